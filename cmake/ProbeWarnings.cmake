@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: Apache-2.0
+# probe_warnings: an INTERFACE target every project target links.
+add_library(probe_warnings INTERFACE)
+if(MSVC)
+  target_compile_options(probe_warnings INTERFACE /W4)
+  if(PROBE_WERROR)
+    target_compile_options(probe_warnings INTERFACE /WX)
+  endif()
+else()
+  target_compile_options(probe_warnings INTERFACE -Wall -Wextra -Wshadow)
+  if(PROBE_WERROR)
+    target_compile_options(probe_warnings INTERFACE -Werror)
+  endif()
+endif()

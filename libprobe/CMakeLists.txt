@@ -1,0 +1,60 @@
+# SPDX-License-Identifier: Apache-2.0
+# libprobe: every algorithm of the toolchain. Each area keeps its own block of sources.
+
+set(PROBE_LIB_SOURCES
+  # core: layouts, SH, projection, threading
+  src/envmap_layout.cpp
+  src/sh.cpp
+  src/sh_projection.cpp
+  src/parallel.cpp
+  # image I/O (EXR via OpenEXR; .hdr/.pfm own reader; OIIO plugin loader)
+  src/image_io.cpp
+  src/exr_io.cpp
+  src/hdr_reader.cpp
+  src/oiio_loader.cpp
+  # colour
+  src/color.cpp
+  # engine profiles
+  src/sh_profiles.cpp
+  # irradiance (issue 3)
+  # shadows / glTF (issue 4)
+)
+
+add_library(probe STATIC ${PROBE_LIB_SOURCES})
+add_library(probe::probe ALIAS probe)
+target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(probe
+  PUBLIC glm::glm
+  PRIVATE probe_warnings OpenEXR::OpenEXR OpenColorIO::OpenColorIO TBB::tbb
+          nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_definitions(probe PRIVATE
+  PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
+  PROBE_VERSION="${PROJECT_VERSION}")
+probe_add_sanitizers(probe)
+
+# The OpenImageIO-backed reader for every non-EXR/.hdr/.pfm format: a module loaded on demand.
+if(TARGET OpenImageIO::OpenImageIO)
+  add_library(probe_oiio MODULE src/oiio_plugin.cpp)
+  target_include_directories(probe_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(probe_oiio PRIVATE probe_warnings OpenImageIO::OpenImageIO glm::glm)
+  set_target_properties(probe_oiio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  probe_add_sanitizers(probe_oiio)
+endif()
+
+# Unit tests next to the code they test: one GoogleTest binary (see tests/CMakeLists.txt).
+set(PROBE_UNIT_TEST_SOURCES
+  # core
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/envmap_layout_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh_projection_test.cpp
+  # image I/O
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/hdr_reader_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/exr_io_test.cpp
+  # colour
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/color_test.cpp
+  # engine profiles
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh_profiles_test.cpp
+  # irradiance (issue 3)
+  # shadows / glTF (issue 4)
+  PARENT_SCOPE)

@@ -1,0 +1,22 @@
+# SPDX-License-Identifier: Apache-2.0
+add_library(probe_cli_common STATIC common/cli_common.cpp)
+target_include_directories(probe_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(probe_cli_common PUBLIC probe::probe CLI11::CLI11 nlohmann_json::nlohmann_json
+                                       PRIVATE probe_warnings)
+probe_add_sanitizers(probe_cli_common)
+
+function(probe_add_tool name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE probe::probe probe_cli_common probe_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  probe_add_sanitizers(${name})
+  if(TARGET probe_oiio)
+    add_dependencies(${name} probe_oiio)
+  endif()
+endfunction()
+
+probe_add_tool(shproject shproject/main.cpp)
+probe_add_tool(probe_make_samples make_samples/main.cpp)
+# irradiance (issue 3)
+# shadowbake (issue 4)
+# probeview (issue 5)

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "cli_common.h"
+
+#include <clocale>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <locale>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace probe::cli {
+
+int Reporter::error(int exit_code, const std::string& path, const std::string& message) const {
+    if (m_json) {
+        nlohmann::json j = {{"tool", m_tool}, {"code", exit_code}, {"path", path}, {"message", message}};
+        std::cerr << j.dump() << std::endl;
+    } else if (path.empty()) {
+        std::cerr << m_tool << ": error: " << message << std::endl;
+    } else {
+        std::cerr << m_tool << ": error: " << path << ": " << message << std::endl;
+    }
+    return exit_code;
+}
+
+void Reporter::warning(const std::string& path, const std::string& message) const {
+    if (m_quiet) return;
+    if (m_json) {
+        nlohmann::json j = {{"tool", m_tool}, {"level", "warning"}, {"path", path}, {"message", message}};
+        std::cerr << j.dump() << std::endl;
+    } else {
+        std::cerr << m_tool << ": warning: " << (path.empty() ? "" : path + ": ") << message << std::endl;
+    }
+}
+
+void Reporter::note(const std::string& path, const std::string& message) const {
+    if (m_quiet) return;
+    if (m_json) {
+        nlohmann::json j = {{"tool", m_tool}, {"level", "note"}, {"path", path}, {"message", message}};
+        std::cerr << j.dump() << std::endl;
+    } else {
+        std::cerr << m_tool << ": note: " << (path.empty() ? "" : path + ": ") << message << std::endl;
+    }
+}
+
+void initProcess() {
+    std::locale::global(std::locale::classic());
+    std::setlocale(LC_ALL, "C");
+    std::ios::sync_with_stdio(false);
+}
+
+bool parse(CLI::App& app, int argc, char** argv, const Reporter& reporter, int& exit_code) {
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        exit_code = app.exit(e);
+        return false;
+    } catch (const CLI::CallForAllHelp& e) {
+        exit_code = app.exit(e);
+        return false;
+    } catch (const CLI::CallForVersion& e) {
+        exit_code = app.exit(e);
+        return false;
+    } catch (const CLI::ParseError& e) {
+        std::string msg = e.what();
+        for (char& c : msg)
+            if (c == '\n') c = ' ';
+        exit_code = reporter.error(kExitUsage, "", msg + " (see --help)");
+        return false;
+    }
+    return true;
+}
+
+Progress::Progress(const std::string& label, bool quiet) : m_label(label) {
+    m_enabled = !quiet && isatty(STDERR_FILENO);
+}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(long long done, long long total) {
+    if (!m_enabled || total <= 0) return;
+    int pct = int(100 * done / total);
+    if (pct == m_last) return;
+    m_last = pct;
+    int bar = pct * 30 / 100;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", m_label.c_str(), bar, "##############################",
+                 30 - bar, "", pct);
+    std::fflush(stderr);
+}
+
+void Progress::finish() {
+    if (m_enabled && m_last >= 0) {
+        std::fprintf(stderr, "\r%*s\r", int(m_label.size()) + 40, "");
+        std::fflush(stderr);
+    }
+    m_last = -1;
+    m_enabled = false;
+}
+
+Result<std::string> readTextInput(const std::string& path) {
+    std::ostringstream ss;
+    if (path == "-") {
+        ss << std::cin.rdbuf();
+        if (std::cin.bad()) return makeError(ErrorCode::InputUnreadable, "cannot read standard input", "-");
+        return ss.str();
+    }
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return makeError(ErrorCode::InputUnreadable, "cannot open file", path);
+    ss << f.rdbuf();
+    if (f.bad()) return makeError(ErrorCode::InputUnreadable, "read error", path);
+    return ss.str();
+}
+
+}  // namespace probe::cli
