@@ -46,3 +46,20 @@ if(PROBE_BUILD_TOOLS)
     gtest_discover_tests(probe_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
   endif()
 endif()
+
+# probeview (issue 5): GL-vs-CPU render tests (label `render`), only when probeview is built.
+if(TARGET probeview_core)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/render/render_tests.cmake)
+  if(TARGET probe_cli_tests)
+    add_dependencies(probe_cli_tests probeview)
+  endif()
+endif()
+
+# colour: the committed built-in OCIO config must pass ociocheck (opencolorio-tools).
+find_program(PROBE_OCIOCHECK ociocheck)
+if(PROBE_OCIOCHECK)
+  add_test(NAME ociocheck_builtin_config
+           COMMAND ${PROBE_OCIOCHECK} --iconfig ${CMAKE_SOURCE_DIR}/tests/ocio/config.ocio)
+  set_tests_properties(ociocheck_builtin_config PROPERTIES LABELS unit
+                       FAIL_REGULAR_EXPRESSION "ERROR|WARNING|failed")
+endif()
