@@ -1,0 +1,391 @@
+// SPDX-License-Identifier: Apache-2.0
+// irradiance: irradiance environment maps from an environment map or from shproject's SH
+// coefficients, by SH evaluation or the exact cosine convolution, and their comparison (SPEC 3).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include <probe/color.h>
+#include <probe/image_io.h>
+#include <probe/irradiance.h>
+#include <probe/sh.h>
+
+using namespace probe;
+using namespace probe::cli;
+using nlohmann::json;
+
+#ifndef PROBE_TOOL_VERSION
+#define PROBE_TOOL_VERSION "0.1.0"
+#endif
+
+namespace {
+
+struct Options {
+    std::vector<std::string> inputs;
+    std::string output, sh_path, method = "sh", layout = "latlong", convention = "gltf";
+    std::string input_layout = "auto", input_convention, size, window = "none", normalize = "E";
+    std::string nonfinite = "error", report;
+    std::optional<double> window_cutoff;
+    int face = 0, order = -1, prefilter = 1, threads = 0;
+    long long max_pixels = 1LL << 30;
+    bool compare = false, quiet = false, json_errors = false;
+};
+
+struct Failure {
+    int code;
+    std::string path, message;
+};
+
+// Output layout from --layout/--latlong-convention/--size/--face (defaults: 128x64 lat-long,
+// 32-pixel cube faces, 128x128 disks).
+Result<EnvLayout> outputLayout(const Options& o) {
+    std::optional<Layout> l = parseLayout(o.layout);
+    std::optional<LatLongConvention> c = parseConvention(o.convention);
+    if (!l) return makeError(ErrorCode::InvalidArgument, "unknown --layout '" + o.layout + "'");
+    if (!c) return makeError(ErrorCode::InvalidArgument, "unknown --latlong-convention '" + o.convention + "' (gltf or openexr)");
+    EnvLayout env{*l, *c, 0, 0};
+    const bool cube = *l != Layout::LatLong && *l != Layout::Angular && *l != Layout::MirrorBall;
+    if (o.face > 0 && !cube) return makeError(ErrorCode::InvalidArgument, "--face needs a cube layout; use --size WxH");
+    if (!o.size.empty()) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
+            w > 65536 || h > 65536)
+            return makeError(ErrorCode::InvalidArgument, "--size must be WxH, e.g. 128x64 (got '" + o.size + "')");
+        env.width = w;
+        env.height = h;
+    } else {
+        int n = o.face > 0 ? o.face : 32;
+        switch (*l) {
+            case Layout::LatLong: env.width = 128, env.height = 64; break;
+            case Layout::Angular: case Layout::MirrorBall: env.width = env.height = 128; break;
+            case Layout::HCross: env.width = 4 * n, env.height = 3 * n; break;
+            case Layout::VCross: env.width = 3 * n, env.height = 4 * n; break;
+            case Layout::HStrip: env.width = 6 * n, env.height = n; break;
+            case Layout::VStrip: case Layout::ExrCube: env.width = n, env.height = 6 * n; break;
+            case Layout::Cube3x2: env.width = 3 * n, env.height = 2 * n; break;
+            case Layout::Faces: env.width = env.height = n; break;
+        }
+    }
+    if (Status st = validateLayout(env); !st)
+        return makeError(ErrorCode::InvalidArgument, "output size: " + st.error().message);
+    return env;
+}
+
+// shproject's JSON: "radiance" (n x [r,g,b], n = (order+1)^2), "convention.order/window/cutoff".
+struct ShInput {
+    ShCoeffs radiance;
+    std::string window = "none";
+};
+
+Result<ShInput> parseShJson(const std::string& text, const std::string& path) {
+    json j = json::parse(text, nullptr, false);
+    if (j.is_discarded()) {
+        bool nan = text.find("NaN") != std::string::npos || text.find("Infinity") != std::string::npos;
+        return makeError(ErrorCode::InputInvalid,
+                         nan ? "coefficients contain NaN or Infinity (not valid JSON; the producer had non-finite values)"
+                             : "malformed JSON (expected shproject's --format json output)",
+                         path);
+    }
+    if (!j.is_object() || !j.contains("radiance") || !j["radiance"].is_array())
+        return makeError(ErrorCode::InputInvalid, "no \"radiance\" array (expected shproject's --format json output)", path);
+    const json& r = j["radiance"];
+    const size_t n = r.size();
+    int order = -1;
+    for (int k = 0; k <= kMaxShOrder; ++k)
+        if (size_t(shCoeffCount(k)) == n) order = k;
+    if (order < 0)
+        return makeError(ErrorCode::InputInvalid, "\"radiance\" has " + std::to_string(n) +
+                                                      " coefficients; expected (order+1)^2, e.g. 9 for order 2", path);
+    if (j.contains("convention") && j["convention"].is_object()) {
+        const json& c = j["convention"];
+        if (c.contains("order") && !(c["order"].is_number_integer() && c["order"].get<int>() == order))
+            return makeError(ErrorCode::InputInvalid, "convention.order does not match the " + std::to_string(n) +
+                                                          " radiance coefficients", path);
+    }
+    ShInput in;
+    if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("window") &&
+        j["convention"]["window"].is_string())
+        in.window = j["convention"]["window"].get<std::string>();
+    in.radiance = ShCoeffs::zero(order);
+    for (size_t i = 0; i < n; ++i) {
+        if (!r[i].is_array() || r[i].size() != 3)
+            return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "] is not an [r, g, b] triple", path);
+        for (int c = 0; c < 3; ++c) {
+            const json& v = r[i][c];
+            if (!v.is_number())
+                return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "][" + std::to_string(c) +
+                                                              "] is not a number" + (v.is_null() ? " (null: NaN/Inf in the producer?)" : ""), path);
+            double d = v.get<double>();
+            if (!std::isfinite(d))
+                return makeError(ErrorCode::NonFinite, "radiance[" + std::to_string(i) + "] is not finite", path);
+            in.radiance.rgb[i][c] = d;
+        }
+    }
+    return in;
+}
+
+// Reads an environment map into the lin_rec709 working space; the layout comes from the file
+// unless --input-layout is given.
+struct EnvInput {
+    EnvLayout layout;
+    Image image;
+};
+
+Result<EnvInput> readEnv(const std::string& path, const Options& o, const Reporter& rep) {
+    ReadOptions ro;
+    ro.max_pixels = o.max_pixels;
+    ro.threads = o.threads;
+    Result<Image> img = readImage(path, ro);
+    if (!img) return img.error();
+    EnvInput e;
+    e.image = std::move(*img);
+    if (o.input_layout == "auto") {
+        Result<EnvLayout> l = detectLayout(e.image.info.hints, e.image.width, e.image.height);
+        if (!l) return makeError(l.error().code, l.error().message + " (or pass --input-layout)", path);
+        e.layout = *l;
+        if (!o.input_convention.empty()) e.layout.convention = *parseConvention(o.input_convention);
+    } else {
+        e.layout = EnvLayout{*parseLayout(o.input_layout),
+                             o.input_convention.empty() ? LatLongConvention::Gltf : *parseConvention(o.input_convention),
+                             e.image.width, e.image.height};
+    }
+    if (Status st = validateLayout(e.layout); !st) return makeError(ErrorCode::InputInvalid, st.error().message, path);
+    if (e.image.info.ldr) rep.warning(path, "LDR input: clipped highlights (the sun) make the irradiance too dark");
+    Result<std::unique_ptr<ColorConverter>> cc =
+        e.image.info.chromaticities ? makeChromaticitiesConverter(*e.image.info.chromaticities, "lin_rec709")
+                                    : makeColorConverter(e.image.info.colorspace, "lin_rec709");
+    if (!cc) return makeError(ErrorCode::InputInvalid, cc.error().message, path);
+    if (!(*cc)->isIdentity()) (*cc)->apply(e.image.rgb.data(), (long long)e.image.width * e.image.height);
+    return e;
+}
+
+// SH radiance of the request: from --sh or projected from the input; then order and window.
+Result<ShCoeffs> shRadiance(const Options& o, const EnvInput* env, const ShInput* sh, const Reporter&) {
+    ShCoeffs radiance;
+    std::string prior_window = "none";
+    if (sh) {
+        radiance = sh->radiance;
+        prior_window = sh->window;
+        if (o.order > radiance.order)
+            return makeError(ErrorCode::InvalidArgument, "--order " + std::to_string(o.order) +
+                                                             " exceeds the order of the coefficients (" +
+                                                             std::to_string(radiance.order) + ")", o.sh_path);
+        if (o.order >= 0 && o.order < radiance.order) {
+            radiance.rgb.resize(shCoeffCount(o.order));
+            radiance.order = o.order;
+        }
+    } else {
+        ProjectOptions po;
+        po.order = o.order >= 0 ? o.order : 2;
+        po.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+        po.exec.threads = o.threads;
+        Result<ShCoeffs> r = projectSh(env->layout, env->image.rgb.data(), po);
+        if (!r) return makeError(r.error().code, r.error().message, o.inputs[0]);
+        radiance = std::move(*r);
+    }
+    const Window w = *parseWindow(o.window);
+    if (w != Window::None && prior_window != "none")
+        return makeError(ErrorCode::InvalidArgument, "the coefficients are already windowed (convention.window = " +
+                                                         prior_window + "); drop --window", o.sh_path);
+    return applyWindow(radiance, resolveWindow(radiance, w, o.window_cutoff));
+}
+
+ExrImage toExr(const IrradianceMap& map, int image, const Options& o, const std::string& method, int order) {
+    ExrImage x;
+    x.width = map.layout.width;
+    x.height = map.layout.height;
+    x.channel_names = {"R", "G", "B"};
+    const size_t per = size_t(x.width) * x.height;
+    x.data.assign(3, std::vector<float>(per));
+    for (size_t k = 0; k < per; ++k)
+        for (int c = 0; c < 3; ++c) x.data[c][k] = map.rgb[(image * per + k) * 3 + c];
+    x.string_attributes["probe:layout"] = std::string(layoutName(map.layout.layout));
+    if (map.layout.layout == Layout::LatLong)
+        x.string_attributes["probe:latlongConvention"] = std::string(conventionName(map.layout.convention));
+    x.string_attributes["irradianceNormalization"] = o.normalize;
+    x.string_attributes["probe:method"] = method;
+    x.string_attributes["probe:workingSpace"] = "lin_rec709";
+    if (method == "sh") {
+        x.string_attributes["probe:shOrder"] = std::to_string(order);
+        x.string_attributes["probe:window"] = o.window;
+    }
+    if (map.layout.layout == Layout::Faces) x.string_attributes["probe:face"] = std::to_string(image);
+    // the OpenEXR envmap attribute only where the pixels follow ImfEnvmap exactly
+    if (map.layout.layout == Layout::LatLong && map.layout.convention == LatLongConvention::OpenExr) x.envmap = 0;
+    if (map.layout.layout == Layout::ExrCube) x.envmap = 1;
+    return x;
+}
+
+Status writeMap(const IrradianceMap& map, const Options& o, const std::string& method, int order) {
+    if (map.layout.layout != Layout::Faces) return writeExrAtomic(o.output, toExr(map, 0, o, method, order));
+    static const char* kNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+    AtomicFileSet set;
+    const size_t at = o.output.find("%s");
+    for (int f = 0; f < 6; ++f) {
+        std::string target = o.output;
+        target.replace(at, 2, kNames[f]);
+        if (Status st = writeExr(set.add(target), toExr(map, f, o, method, order)); !st) return st;
+    }
+    return set.commit();
+}
+
+json statsJson(const ErrorStats& s) {
+    return {{"mean_rel", s.mean_rel}, {"max_rel", s.max_rel}, {"rel_l2", s.rel_l2}, {"max_rel_to_max", s.max_rel_to_max}};
+}
+
+int printComparison(const IrradianceComparison& c, const json& meta, const Options& o, const Reporter& rep) {
+    std::printf("%-10s %14s %14s %14s %14s\n", "channel", "mean_rel", "max_rel", "rel_L2", "max_rel_to_max");
+    const std::pair<const char*, const ErrorStats*> rows[4] = {{"R", &c.r}, {"G", &c.g}, {"B", &c.b}, {"Y", &c.luminance}};
+    for (const auto& [name, s] : rows)
+        std::printf("%-10s %14.6e %14.6e %14.6e %14.6e\n", name, s->mean_rel, s->max_rel, s->rel_l2, s->max_rel_to_max);
+    std::fflush(stdout);
+    if (o.report.empty()) return kExitOk;
+    json j = meta;
+    j["generator"] = "irradiance " PROBE_TOOL_VERSION;
+    j["definition"] = "rel = |A-B| / max(|B|, 1e-3 mean|B|); means and L2 weighted by texel solid angle (SPEC 1.5)";
+    j["errors"] = {{"r", statsJson(c.r)}, {"g", statsJson(c.g)}, {"b", statsJson(c.b)}, {"luminance", statsJson(c.luminance)}};
+    if (Status st = writeTextAtomic(o.report, j.dump(2) + "\n"); !st) return rep.error(st.error());
+    return kExitOk;
+}
+
+int run(const Options& o, const Reporter& rep) {
+    // option combinations
+    const bool two_maps = o.compare && o.inputs.size() == 2;
+    if (o.inputs.size() > (o.compare ? 2u : 1u))
+        return rep.error(kExitUsage, "", "too many inputs (one INPUT, or two maps with --compare)");
+    if (!o.sh_path.empty() && !o.inputs.empty())
+        return rep.error(kExitUsage, "", "--sh replaces INPUT: give one or the other");
+    if (o.sh_path.empty() && o.inputs.empty()) return rep.error(kExitUsage, "", "no input (INPUT or --sh FILE|-)");
+    if (!o.compare && o.output.empty()) return rep.error(kExitUsage, "", "-o OUT.exr is required");
+    if (two_maps && !o.output.empty()) return rep.error(kExitUsage, "", "--compare A.exr B.exr writes no map: drop -o");
+    if (!o.report.empty() && !o.compare) return rep.error(kExitUsage, "", "--report needs --compare");
+    if (o.compare && !o.sh_path.empty()) return rep.error(kExitUsage, "", "--compare needs the environment map (INPUT), not --sh");
+    if (o.method == "exact" && !o.sh_path.empty())
+        return rep.error(kExitUsage, "", "--method exact integrates the environment map: give INPUT instead of --sh");
+    if (o.prefilter != 1 && o.method != "exact" && !o.compare)
+        return rep.error(kExitUsage, "", "--prefilter applies to --method exact (or --compare)");
+    if (!o.size.empty() && o.face > 0) return rep.error(kExitUsage, "", "--size and --face exclude each other");
+    if (!o.input_convention.empty() && !parseConvention(o.input_convention))
+        return rep.error(kExitUsage, "", "unknown --input-latlong-convention '" + o.input_convention + "'");
+    if (o.input_layout != "auto" && !parseLayout(o.input_layout))
+        return rep.error(kExitUsage, "", "unknown --input-layout '" + o.input_layout + "'");
+    if (!parseWindow(o.window)) return rep.error(kExitUsage, "", "unknown --window '" + o.window + "'");
+    const IrradianceNormalization norm = *parseNormalization(o.normalize);
+    ExecOptions exec;
+    exec.threads = o.threads;
+
+    if (two_maps) {  // compare two existing irradiance maps: A against the reference B
+        Result<EnvInput> a = readEnv(o.inputs[0], o, rep);
+        if (!a) return rep.error(a.error());
+        Result<EnvInput> b = readEnv(o.inputs[1], o, rep);
+        if (!b) return rep.error(b.error());
+        IrradianceMap ma{a->layout, std::move(a->image.rgb)}, mb{b->layout, std::move(b->image.rgb)};
+        Result<IrradianceComparison> c = compareIrradiance(ma, mb);
+        if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
+        json meta = {{"a", o.inputs[0]}, {"b", o.inputs[1]}, {"layout", layoutName(mb.layout.layout)},
+                     {"width", mb.layout.width}, {"height", mb.layout.height}};
+        return printComparison(*c, meta, o, rep);
+    }
+
+    Result<EnvLayout> out = outputLayout(o);
+    if (!out) return rep.error(kExitUsage, "", out.error().message);
+    if (out->layout == Layout::Faces && !o.output.empty() && o.output.find("%s") == std::string::npos)
+        return rep.error(kExitUsage, o.output, "--layout faces writes six files: put %s in -o (px nx py ny pz nz)");
+
+    std::optional<ShInput> sh;
+    std::optional<EnvInput> env;
+    if (!o.sh_path.empty()) {
+        Result<std::string> text = readTextInput(o.sh_path);
+        if (!text) return rep.error(text.error());
+        Result<ShInput> p = parseShJson(*text, o.sh_path);
+        if (!p) return rep.error(p.error());
+        sh = std::move(*p);
+    } else {
+        Result<EnvInput> e = readEnv(o.inputs[0], o, rep);
+        if (!e) return rep.error(e.error());
+        env = std::move(*e);
+    }
+
+    ExactOptions xo;
+    xo.prefilter = o.prefilter;
+    xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+    auto exact = [&]() -> Result<IrradianceMap> {
+        Progress bar("irradiance: exact", o.quiet);
+        ExecOptions ex = exec;
+        ex.progress = [&](long long done, long long total) { bar.update(done, total); };
+        Result<IrradianceMap> m = exactIrradianceMap(env->layout, env->image.rgb.data(), *out, norm, xo, ex);
+        bar.finish();
+        if (!m) return makeError(m.error().code, m.error().message, o.inputs[0]);
+        return m;
+    };
+    std::optional<IrradianceMap> sh_map, exact_map;
+    int order = 0;
+    if (o.method == "sh" || o.compare) {
+        Result<ShCoeffs> r = shRadiance(o, env ? &*env : nullptr, sh ? &*sh : nullptr, rep);
+        if (!r) return rep.error(r.error());
+        order = r->order;
+        Result<IrradianceMap> m = shIrradianceMap(*r, *out, norm, exec);
+        if (!m) return rep.error(kExitInput, o.sh_path.empty() ? o.inputs[0] : o.sh_path, m.error().message);
+        sh_map = std::move(*m);
+    }
+    if (o.method == "exact" || o.compare) {
+        Result<IrradianceMap> m = exact();
+        if (!m) return rep.error(m.error());
+        exact_map = std::move(*m);
+    }
+    if (!o.output.empty()) {
+        const IrradianceMap& m = o.method == "exact" ? *exact_map : *sh_map;
+        if (Status st = writeMap(m, o, o.method, order); !st) return rep.error(st.error());
+    }
+    if (!o.compare) return kExitOk;
+    Result<IrradianceComparison> c = compareIrradiance(*sh_map, *exact_map);
+    if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
+    json meta = {{"input", o.inputs[0]}, {"a", {{"method", "sh"}, {"order", order}, {"window", o.window}}},
+                 {"b", {{"method", "exact"}, {"prefilter", o.prefilter}}}, {"layout", layoutName(out->layout)},
+                 {"width", out->width}, {"height", out->height}, {"normalization", o.normalize}};
+    return printComparison(*c, meta, o, rep);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    initProcess();
+    Reporter rep("irradiance");
+    for (int i = 1; i < argc; ++i)  // --json-errors governs even the parse errors
+        if (std::string(argv[i]) == "--json-errors") rep.setJson(true);
+    CLI::App app{"irradiance: irradiance environment maps (SH or exact cosine convolution), and their comparison"};
+    Options o;
+    app.add_option("input", o.inputs, "environment map (EXR, .hdr, ...); with --compare also two irradiance EXRs A B");
+    app.add_option("-o,--output", o.output, "output EXR (with --layout faces: a name with %s)");
+    app.add_option("--sh", o.sh_path, "shproject JSON coefficients instead of INPUT ('-' = stdin)");
+    app.add_option("--method", o.method, "sh (default) or exact")->check(CLI::IsMember({"sh", "exact"}));
+    app.add_option("--layout", o.layout, "output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular, mirrorball");
+    app.add_option("--latlong-convention", o.convention, "output lat-long convention: gltf (default) or openexr");
+    app.add_option("--input-layout", o.input_layout, "input layout (default auto: file attributes, then aspect ratio)");
+    app.add_option("--input-latlong-convention", o.input_convention, "input lat-long convention (gltf or openexr)");
+    app.add_option("--size", o.size, "output size WxH (default 128x64 lat-long)");
+    app.add_option("--face", o.face, "output cube face size (default 32)")->check(CLI::Range(1, 16384));
+    app.add_option("--order", o.order, "SH order of the sh method (default 2, or that of --sh)")->check(CLI::Range(0, kMaxShOrder));
+    app.add_option("--window", o.window, "SH window: none (default), hann, lanczos, sinc4, auto");
+    app.add_option("--window-cutoff", o.window_cutoff, "window cutoff (default order + 1)");
+    app.add_option("--normalize", o.normalize, "E (default: white furnace = pi) or E/pi")->check(CLI::IsMember({"E", "E/pi"}));
+    app.add_option("--prefilter", o.prefilter, "exact method: downsample by N, bright texels kept")->check(CLI::Range(1, 64));
+    app.add_flag("--compare", o.compare, "SH map against the exact one (or two given irradiance EXRs A B): table on stdout");
+    app.add_option("--report", o.report, "with --compare: write the comparison as JSON");
+    app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default) or zero")->check(CLI::IsMember({"error", "zero"}));
+    app.add_option("--max-pixels", o.max_pixels, "refuse larger inputs (default 2^30)")->check(CLI::PositiveNumber);
+    app.add_option("--threads", o.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
+    app.add_flag("-q,--quiet", o.quiet, "only print errors");
+    app.add_flag("--json-errors", o.json_errors, "errors as JSON lines on stderr");
+    app.set_version_flag("--version", "irradiance " PROBE_TOOL_VERSION);
+    int code = 0;
+    if (!parse(app, argc, argv, rep, code)) return code;
+    rep.setQuiet(o.quiet);
+    return run(o, rep);
+}
