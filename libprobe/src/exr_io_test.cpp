@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <string>
 
@@ -18,6 +20,12 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfMatrixAttribute.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
+#include <ImfTiledOutputFile.h>
+#include <ImfChromaticitiesAttribute.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
 
@@ -222,6 +230,320 @@ TEST(ExrIoWrite, AtomicFileSetCommitFailureNamesTarget) {
     ASSERT_FALSE(st);
     EXPECT_EQ(st.error().code, ErrorCode::OutputFailed);
     EXPECT_EQ(st.error().path, dir + "/missing/a.exr");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reader
+
+// Writes an EXR directly with OpenEXR (independent of probe's writer): channels given as
+// name -> function of (x, y) in data-window-relative coordinates, stored as `type`.
+struct TestChannel {
+    std::string name;
+    float (*value)(int x, int y);
+};
+
+float valR(int x, int y) { return float(x) + 0.5f * float(y); }
+float valG(int x, int y) { return 100.0f + float(x * y); }
+float valB(int x, int y) { return -float(x) - 2.0f * float(y); }
+float valY(int x, int y) { return 0.25f * float(x + 3 * y); }
+
+void writeWithOpenExr(const std::string& path, const Imath::Box2i& dw, const std::vector<TestChannel>& chans,
+                      Imf::PixelType type, Imf::Compression comp, bool tiled,
+                      const std::function<void(Imf::Header&)>& extra = {}) {
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    Imf::Header header(dw, dw);
+    header.compression() = comp;
+    if (extra) extra(header);
+    std::vector<std::vector<float>> fplanes(chans.size(), std::vector<float>(size_t(w) * h));
+    std::vector<std::vector<half>> hplanes(chans.size(), std::vector<half>(size_t(w) * h));
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < chans.size(); ++c) {
+        header.channels().insert(chans[c].name, Imf::Channel(type));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                fplanes[c][size_t(y) * w + x] = chans[c].value(x, y);
+                hplanes[c][size_t(y) * w + x] = half(chans[c].value(x, y));
+            }
+        char* base = type == Imf::FLOAT ? (char*)fplanes[c].data() : (char*)hplanes[c].data();
+        const size_t es = type == Imf::FLOAT ? sizeof(float) : sizeof(half);
+        fb.insert(chans[c].name, Imf::Slice::Make(type, base, dw, es, es * w));
+    }
+    if (tiled) {
+        header.setTileDescription(Imf::TileDescription(4, 3, Imf::ONE_LEVEL));
+        Imf::TiledOutputFile out(path.c_str(), header);
+        out.setFrameBuffer(fb);
+        out.writeTiles(0, out.numXTiles() - 1, 0, out.numYTiles() - 1);
+    } else {
+        Imf::OutputFile out(path.c_str(), header);
+        out.setFrameBuffer(fb);
+        out.writePixels(h);
+    }
+}
+
+// Reads the whole image in chunks of `chunk` rows through the streaming API.
+Result<std::vector<float>> readChunked(const std::string& path, int chunk, const ReadOptions& opt = {}) {
+    auto r = openImage(path, opt);
+    if (!r) return r.error();
+    const ImageInfo& info = (*r)->info();
+    std::vector<float> all(size_t(info.width) * info.height * 3, -999.0f);
+    for (int y = 0; y < info.height; y += chunk) {
+        const int n = std::min(chunk, info.height - y);
+        if (Status st = (*r)->readRows(y, n, all.data() + size_t(y) * info.width * 3); !st) return st.error();
+    }
+    return all;
+}
+
+void expectRgb(const std::vector<float>& rgb, int w, int h, float (*fr)(int, int), float (*fg)(int, int),
+               float (*fb)(int, int), float tol = 0.0f) {
+    ASSERT_EQ(rgb.size(), size_t(w) * h * 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float* p = &rgb[(size_t(y) * w + x) * 3];
+            EXPECT_NEAR(p[0], fr(x, y), tol) << x << "," << y;
+            EXPECT_NEAR(p[1], fg(x, y), tol) << x << "," << y;
+            EXPECT_NEAR(p[2], fb(x, y), tol) << x << "," << y;
+        }
+}
+
+// half has 11 significant bits: the test values (< 2048 in magnitude, multiples of 0.25 below
+// 512) are exact in half, so the half path is compared exactly too.
+constexpr float kExact = 0.0f;
+
+TEST(ExrIoRead, ProbeWriterRoundTripAndHints) {
+    const std::string dir = scratch("read_roundtrip");
+    ExrImage img = rampImage(6, 3);
+    img.string_attributes["probe:layout"] = "latlong";
+    img.string_attributes["probe:latlongConvention"] = "gltf";
+    img.envmap = 1;
+    ASSERT_TRUE(writeExrAtomic(dir + "/a.exr", img));
+    auto r = readImage(dir + "/a.exr");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->width, 6);
+    EXPECT_EQ(r->height, 3);
+    EXPECT_EQ(r->info.format, "exr");
+    EXPECT_EQ(r->info.file_channels, 3);
+    EXPECT_EQ(r->info.colorspace, "lin_rec709");
+    EXPECT_EQ(r->info.hints.probe_layout, "latlong");
+    EXPECT_EQ(r->info.hints.probe_convention, "gltf");
+    EXPECT_EQ(r->info.hints.exr_envmap, 1);
+    EXPECT_FALSE(r->info.chromaticities.has_value());
+    for (int i = 0; i < 18; ++i)
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(r->rgb[size_t(i) * 3 + c], img.data[c][i]);
+}
+
+TEST(ExrIoRead, EveryCompressionScanlineAndTiledHalfAndFloatWithDataWindow) {
+    const std::string dir = scratch("read_matrix");
+    // A data window that does not start at the origin: rows are data-window rows, top first.
+    const Imath::Box2i dw(Imath::V2i(-3, 5), Imath::V2i(9, 14));  // 13 x 10
+    const std::vector<TestChannel> rgba = {{"R", valR}, {"G", valG}, {"B", valB}, {"A", valY}};
+    int n = 0;
+    for (Imf::Compression comp : {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION,
+                                  Imf::ZIP_COMPRESSION, Imf::PIZ_COMPRESSION, Imf::PXR24_COMPRESSION,
+                                  Imf::B44_COMPRESSION, Imf::B44A_COMPRESSION, Imf::DWAA_COMPRESSION}) {
+        for (Imf::PixelType type : {Imf::HALF, Imf::FLOAT}) {
+            for (bool tiled : {false, true}) {
+                // Lossy codecs: PXR24 rounds float to 24 bits (exact for these small values,
+                // it keeps 15 mantissa bits); B44/DWA are lossy on half data, so only check
+                // that they decode, to a loose bound (values < 1000, B44 error ≪ 1%).
+                const bool lossy = comp == Imf::B44_COMPRESSION || comp == Imf::B44A_COMPRESSION ||
+                                   comp == Imf::DWAA_COMPRESSION;
+                const std::string path = dir + "/m" + std::to_string(n++) + ".exr";
+                writeWithOpenExr(path, dw, rgba, type, comp, tiled);
+                auto rows = readChunked(path, 3);
+                ASSERT_TRUE(rows) << rows.error().message;
+                expectRgb(*rows, 13, 10, valR, valG, valB, lossy ? 2.0f : kExact);
+            }
+        }
+    }
+}
+
+TEST(ExrIoRead, LayerSelectionAndGrey) {
+    const std::string dir = scratch("read_layers");
+    const Imath::Box2i dw(Imath::V2i(0, 0), Imath::V2i(4, 3));
+    // No root RGB: the default is the first layer alphabetically with R,G,B.
+    writeWithOpenExr(dir + "/layers.exr", dw,
+                     {{"diffuse.R", valR}, {"diffuse.G", valG}, {"diffuse.B", valB},
+                      {"spec.R", valB}, {"spec.G", valR}, {"spec.B", valG}, {"depth.Z", valY}},
+                     Imf::FLOAT, Imf::ZIP_COMPRESSION, false);
+    auto def = readChunked(dir + "/layers.exr", 2);
+    ASSERT_TRUE(def) << def.error().message;
+    expectRgb(*def, 5, 4, valR, valG, valB);
+    ReadOptions opt;
+    opt.channels = "spec";
+    auto spec = readChunked(dir + "/layers.exr", 4, opt);
+    ASSERT_TRUE(spec) << spec.error().message;
+    expectRgb(*spec, 5, 4, valB, valR, valG);
+    opt.channels = "depth.Z";  // a single channel, replicated to RGB
+    auto z = readChunked(dir + "/layers.exr", 1, opt);
+    ASSERT_TRUE(z) << z.error().message;
+    expectRgb(*z, 5, 4, valY, valY, valY);
+    opt.channels = "nosuch";
+    auto bad = openImage(dir + "/layers.exr", opt);
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error().code, ErrorCode::InputInvalid);
+    EXPECT_NE(bad.error().message.find("no such layer"), std::string::npos) << bad.error().message;
+
+    // A luminance-only file reads as grey RGB.
+    writeWithOpenExr(dir + "/y.exr", dw, {{"Y", valY}}, Imf::HALF, Imf::PIZ_COMPRESSION, false);
+    auto y = readChunked(dir + "/y.exr", 3);
+    ASSERT_TRUE(y) << y.error().message;
+    expectRgb(*y, 5, 4, valY, valY, valY);
+
+    // Only a depth channel: no default choice, and the message lists what is there.
+    writeWithOpenExr(dir + "/z.exr", dw, {{"Z", valY}}, Imf::FLOAT, Imf::ZIP_COMPRESSION, false);
+    auto zr = openImage(dir + "/z.exr");
+    ASSERT_FALSE(zr);
+    EXPECT_EQ(zr.error().code, ErrorCode::InputInvalid);
+    EXPECT_EQ(zr.error().message, "no R,G,B or Y channels (channels: Z); pick a layer or part with --channels");
+}
+
+TEST(ExrIoRead, MultiPartSelection) {
+    const std::string dir = scratch("read_multipart");
+    const std::string path = dir + "/mp.exr";
+    const int w = 4, h = 3;
+    std::vector<Imf::Header> headers;
+    for (int p = 0; p < 2; ++p) {
+        Imf::Header hd(w, h);
+        hd.setName(p == 0 ? "depth" : "beauty");
+        hd.setType(Imf::SCANLINEIMAGE);
+        if (p == 0) {
+            hd.channels().insert("Z", Imf::Channel(Imf::FLOAT));
+        } else {
+            for (const char* c : {"R", "G", "B"}) hd.channels().insert(c, Imf::Channel(Imf::FLOAT));
+        }
+        headers.push_back(hd);
+    }
+    {
+        Imf::MultiPartOutputFile out(path.c_str(), headers.data(), 2);
+        std::vector<float> z(w * h), r(w * h), g(w * h), b(w * h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                z[y * w + x] = valY(x, y);
+                r[y * w + x] = valR(x, y);
+                g[y * w + x] = valG(x, y);
+                b[y * w + x] = valB(x, y);
+            }
+        Imf::OutputPart p0(out, 0), p1(out, 1);
+        Imf::FrameBuffer f0, f1;
+        f0.insert("Z", Imf::Slice(Imf::FLOAT, (char*)z.data(), 4, 4 * w));
+        f1.insert("R", Imf::Slice(Imf::FLOAT, (char*)r.data(), 4, 4 * w));
+        f1.insert("G", Imf::Slice(Imf::FLOAT, (char*)g.data(), 4, 4 * w));
+        f1.insert("B", Imf::Slice(Imf::FLOAT, (char*)b.data(), 4, 4 * w));
+        p0.setFrameBuffer(f0);
+        p0.writePixels(h);
+        p1.setFrameBuffer(f1);
+        p1.writePixels(h);
+    }
+    auto def = readChunked(path, 2);  // the first part with RGB: part 1
+    ASSERT_TRUE(def) << def.error().message;
+    expectRgb(*def, w, h, valR, valG, valB);
+    ReadOptions opt;
+    opt.channels = "part:0";
+    auto p0 = openImage(path, opt);
+    ASSERT_FALSE(p0);  // part 0 has only Z
+    EXPECT_EQ(p0.error().code, ErrorCode::InputInvalid);
+    opt.channels = "beauty";  // by part name
+    auto named = readChunked(path, 3, opt);
+    ASSERT_TRUE(named) << named.error().message;
+    expectRgb(*named, w, h, valR, valG, valB);
+    opt.channels = "Z";  // a channel of part 0, as grey
+    auto z = readChunked(path, 3, opt);
+    ASSERT_TRUE(z) << z.error().message;
+    expectRgb(*z, w, h, valY, valY, valY);
+    opt.channels = "part:7";
+    auto p7 = openImage(path, opt);
+    ASSERT_FALSE(p7);
+    EXPECT_EQ(p7.error().message, "--channels part:7: the file has 2 part(s), numbered from 0");
+}
+
+TEST(ExrIoRead, ChromaticitiesAndMaxPixels) {
+    const std::string dir = scratch("read_chroma");
+    const std::string path = dir + "/c.exr";
+    const Imf::Chromaticities ap1(Imath::V2f(0.713f, 0.293f), Imath::V2f(0.165f, 0.830f),
+                                  Imath::V2f(0.128f, 0.044f), Imath::V2f(0.32168f, 0.33767f));
+    writeWithOpenExr(path, Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(6, 4)),
+                     {{"R", valR}, {"G", valG}, {"B", valB}}, Imf::HALF, Imf::ZIP_COMPRESSION, false,
+                     [&](Imf::Header& h) { Imf::addChromaticities(h, ap1); });
+    auto r = openImage(path);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_TRUE((*r)->info().chromaticities.has_value());
+    const std::array<float, 8> want = {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f};
+    EXPECT_EQ(*(*r)->info().chromaticities, want);
+    ReadOptions opt;
+    opt.max_pixels = 34;
+    auto big = openImage(path, opt);
+    ASSERT_FALSE(big);
+    EXPECT_EQ(big.error().code, ErrorCode::InputInvalid);
+    EXPECT_EQ(big.error().message, "image is 7x5 = 35 pixels, more than --max-pixels 34");
+    opt.max_pixels = 35;
+    EXPECT_TRUE(openImage(path, opt));
+}
+
+TEST(ExrIoRead, BadFilesGiveErrorsNotCrashes) {
+    const std::string dir = scratch("read_bad");
+    auto missing = openImage(dir + "/nope.exr");
+    ASSERT_FALSE(missing);
+    EXPECT_EQ(missing.error().code, ErrorCode::InputUnreadable);
+    EXPECT_EQ(missing.error().message, "no such file");
+    EXPECT_EQ(missing.error().path, dir + "/nope.exr");
+
+    std::ofstream(dir + "/empty.exr").close();
+    auto empty = openImage(dir + "/empty.exr");
+    ASSERT_FALSE(empty);
+    EXPECT_EQ(empty.error().code, ErrorCode::InputUnreadable);
+    EXPECT_EQ(empty.error().message, "file is empty");
+
+    std::ofstream(dir + "/text.exr") << "this is not an image\n";
+    auto text = openImage(dir + "/text.exr");
+    ASSERT_FALSE(text);
+    EXPECT_EQ(text.error().code, ErrorCode::InputUnreadable);
+
+    // Truncations at every eighth byte of a real file: each must fail cleanly at open or
+    // while reading, never crash (ASan CI runs this too).
+    ExrImage img = rampImage(16, 16);
+    ASSERT_TRUE(writeExr(dir + "/full.exr", img));
+    std::ifstream f(dir + "/full.exr", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(f)), {});
+    int failures = 0;
+    for (size_t len = 4; len < bytes.size(); len += 8) {
+        const std::string p = dir + "/trunc.exr";
+        std::ofstream(p, std::ios::binary).write(bytes.data(), std::streamsize(len));
+        auto rows = readChunked(p, 5);
+        if (!rows) {
+            ++failures;
+            EXPECT_EQ(rows.error().code, ErrorCode::InputUnreadable) << len << ": " << rows.error().message;
+            EXPECT_EQ(rows.error().message.find('\n'), std::string::npos);
+        }
+    }
+    // Every strict prefix lacks pixel data, so each one is an error.
+    EXPECT_EQ(failures, int((bytes.size() - 4 + 7) / 8));
+}
+
+TEST(ExrIoRead, SharedDataGraceLatlongMatchesInventory) {
+    const std::string path = std::string(PROBE_SHARED_DATA_DIR) + "/envmaps/debevec-grace-latlong-pbrtv2/grace_latlong.exr";
+    if (!fs::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+    auto img = readChunked(path, 37);  // an odd chunk size on purpose
+    ASSERT_TRUE(img) << img.error().message;
+    // INVENTORY.txt (iinfo --stats): 1024 x 512 half; values printed with 6 decimals.
+    const double want_min[3] = {0.000043, 0.000007, 0.000022};
+    const double want_max[3] = {18.375000, 15.070312, 6.894531};
+    const double want_avg[3] = {0.019609, 0.011768, 0.015712};
+    constexpr double kPrinted = 0.5e-6 + 1e-9;  // half a unit of the 6th decimal
+    double mn[3] = {1e30, 1e30, 1e30}, mx[3] = {-1e30, -1e30, -1e30}, sum[3] = {0, 0, 0};
+    const size_t n = img->size() / 3;
+    ASSERT_EQ(n, 1024u * 512u);
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double v = (*img)[i * 3 + c];
+            mn[c] = std::min(mn[c], v);
+            mx[c] = std::max(mx[c], v);
+            sum[c] += v;
+        }
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(mn[c], want_min[c], kPrinted) << c;
+        EXPECT_NEAR(mx[c], want_max[c], kPrinted) << c;
+        EXPECT_NEAR(sum[c] / double(n), want_avg[c], kPrinted) << c;
+    }
 }
 
 }  // namespace

@@ -14,6 +14,8 @@
 #include <unistd.h>
 
 #include "exr_io.h"
+#include "hdr_reader.h"
+#include "oiio_loader.h"
 
 namespace probe {
 
@@ -136,7 +138,42 @@ Status AtomicFileSet::commit() {
 }
 
 Result<std::unique_ptr<ImageReader>> openImage(const std::string& path, const ReadOptions& opt) {
-    return detail::openExrReader(path, opt);
+    // Dispatch on the first bytes, never on the name: a text file called x.exr must get a clear
+    // error, and a .hdr renamed .png still reads.
+    if (opt.max_pixels <= 0)
+        return makeError(ErrorCode::InvalidArgument, "--max-pixels must be positive", path);
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+        const int err = errno;
+        return makeError(ErrorCode::InputUnreadable,
+                         err == ENOENT ? std::string("no such file") : std::string("cannot open: ") + std::strerror(err),
+                         path);
+    }
+    if (S_ISDIR(st.st_mode)) return makeError(ErrorCode::InputUnreadable, "is a directory, not an image", path);
+    unsigned char magic[16] = {};
+    size_t got = 0;
+    {
+        FILE* f = std::fopen(path.c_str(), "rb");
+        if (!f) return makeError(ErrorCode::InputUnreadable, std::string("cannot open: ") + std::strerror(errno), path);
+        got = std::fread(magic, 1, sizeof(magic), f);
+        const bool read_error = std::ferror(f) != 0;
+        const int err = errno;
+        std::fclose(f);
+        if (read_error) return makeError(ErrorCode::InputUnreadable, std::string("cannot read: ") + std::strerror(err), path);
+    }
+    if (got == 0) return makeError(ErrorCode::InputUnreadable, "file is empty", path);
+
+    auto startsWith = [&](const char* s) {
+        const size_t n = std::strlen(s);
+        return got >= n && std::memcmp(magic, s, n) == 0;
+    };
+    if (got >= 4 && std::memcmp(magic, detail::kExrMagic, 4) == 0) return detail::openExrReader(path, opt);
+    if (startsWith("#?RADIANCE") || startsWith("#?RGBE")) return detail::openHdrReader(path, opt);
+    // PFM: "PF" or "Pf" followed by whitespace (a bare "PF" prefix could start a text file).
+    if (got >= 3 && magic[0] == 'P' && (magic[1] == 'F' || magic[1] == 'f') &&
+        (magic[2] == '\n' || magic[2] == '\r' || magic[2] == ' ' || magic[2] == '\t'))
+        return detail::openPfmReader(path, opt);
+    return detail::openOiioReader(path, opt);
 }
 
 Result<Image> readImage(const std::string& path, const ReadOptions& opt) {
