@@ -19,6 +19,10 @@ set(PROBE_LIB_SOURCES
   # irradiance (issue 3)
   src/irradiance.cpp
   # shadows / glTF (issue 4)
+  src/gltf_scene.cpp
+  src/shadow_raster.cpp
+  src/bvh.cpp
+  src/shadow_bake.cpp
 )
 
 add_library(probe STATIC ${PROBE_LIB_SOURCES})
@@ -33,6 +37,10 @@ target_compile_definitions(probe PRIVATE
   PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
   PROBE_VERSION="${PROJECT_VERSION}")
 probe_add_sanitizers(probe)
+# glTF loading (issue 4): Debian ships tinygltf as a shared library (no TINYGLTF_IMPLEMENTATION).
+if(TARGET TinyGLTF::TinyGLTF)
+  target_link_libraries(probe PRIVATE TinyGLTF::TinyGLTF)
+endif()
 
 # The OpenImageIO-backed reader for every non-EXR/.hdr/.pfm format: a module loaded on demand.
 if(TARGET OpenImageIO::OpenImageIO)
@@ -59,4 +67,8 @@ set(PROBE_UNIT_TEST_SOURCES
   # irradiance (issue 3)
   ${CMAKE_CURRENT_SOURCE_DIR}/src/irradiance_test.cpp
   # shadows / glTF (issue 4)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_scene_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow_raster_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/bvh_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow_bake_test.cpp
   PARENT_SCOPE)

@@ -1,0 +1,281 @@
+// SPDX-License-Identifier: Apache-2.0
+// Deterministic multithreaded CPU depth rasteriser (see shadow_raster.h for the conventions).
+//
+// Pipeline: (1) triangle setup in parallel chunks: clip-space transform in double, clipping
+// against the near plane (Sutherland–Hodgman on the polygon, clip-space linear), facing and
+// culling, projection to EXR image space; (2) binning into bands of kBandRows rows (counting
+// sort, serial, fixed order); (3) one task per band: for each row the covered span is solved
+// from the three edge equations, then every texel centre in it is tested exactly with
+// canonically ordered edge functions and the top-left rule (Pineda 1988; the D3D10 fill
+// convention), and depth is the plane value at the centre.
+#include <probe/shadow_raster.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace probe {
+namespace {
+
+constexpr int kBandRows = 16;
+constexpr std::size_t kSetupChunk = 8192;
+
+struct SetupTri {
+    glm::dvec2 v[3];       // image space (x right, y down), in texels
+    double attr[3];        // ortho: −z_view; perspective: 1/w
+    std::uint32_t tri;
+    std::int32_t bary = -1;  // index into the chunk's barycentric table (alpha-masked only)
+    int y0, y1, x0, x1;    // inclusive texel bounding box (clamped)
+};
+
+struct ClipVert {
+    glm::dvec4 c;
+    glm::dvec3 b;  // barycentric coordinates in the source triangle
+};
+
+// Edge function of edge (a, b) at p, evaluated with the lexicographically smaller endpoint
+// first so that the two triangles sharing an edge get exactly opposite values.
+inline double edgeFn(const glm::dvec2& a, const glm::dvec2& b, double px, double py) {
+    bool swap = (b.x < a.x) || (b.x == a.x && b.y < a.y);
+    const glm::dvec2& s = swap ? b : a;
+    const glm::dvec2& e = swap ? a : b;
+    double v = (e.x - s.x) * (py - s.y) - (e.y - s.y) * (px - s.x);
+    return swap ? -v : v;
+}
+
+inline bool topLeft(const glm::dvec2& a, const glm::dvec2& b) {
+    double dx = b.x - a.x, dy = b.y - a.y;
+    return (dy == 0.0 && dx > 0.0) || dy < 0.0;
+}
+
+inline bool inside(double e, bool tl) { return e > 0.0 || (e == 0.0 && tl); }
+
+struct Chunk {
+    std::vector<SetupTri> tris;
+    std::vector<std::array<glm::dvec3, 3>> bary;
+};
+
+}  // namespace
+
+void texelRay(const RasterView& view, double i, double j, glm::dvec3& origin, glm::dvec3& direction) {
+    double x = 2.0 * (i + 0.5) / view.width - 1.0;
+    double y = view.row_zero_ndc_y * (1.0 - 2.0 * (j + 0.5) / view.height);
+    glm::dmat4 inv = glm::inverse(view.projection * view.view);
+    auto unproject = [&](double z) {
+        glm::dvec4 p = inv * glm::dvec4(x, y, z, 1.0);
+        return glm::dvec3(p) / p.w;
+    };
+    bool perspective = view.projection[3][3] == 0.0;
+    glm::dvec3 n = unproject(-1.0), f = unproject(1.0);
+    if (perspective) {
+        glm::dvec4 eye = glm::inverse(view.view) * glm::dvec4(0, 0, 0, 1);
+        origin = glm::dvec3(eye);
+        direction = glm::normalize(n - origin);
+    } else {
+        origin = n;
+        direction = glm::normalize(f - n);
+    }
+}
+
+Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& rv, const ExecOptions& exec,
+                                          RasterStats* stats) {
+    if (rv.width <= 0 || rv.height <= 0 || (long long)rv.width * rv.height > (1LL << 30))
+        return makeError(ErrorCode::InvalidArgument, "depth map size must be positive and at most 2^30 texels");
+    if (rv.row_zero_ndc_y != 1 && rv.row_zero_ndc_y != -1)
+        return makeError(ErrorCode::InvalidArgument, "rowZeroNdcY must be +1 or -1");
+    const int W = rv.width, H = rv.height;
+    const glm::dmat4 M = rv.projection * rv.view;
+    const bool perspective = rv.projection[3][3] == 0.0;
+    const double sy = rv.row_zero_ndc_y;
+    const std::size_t ntri = scene.triangles.size();
+
+    // 1. setup
+    const std::size_t nchunks = (ntri + kSetupChunk - 1) / kSetupChunk;
+    std::vector<Chunk> chunks(nchunks);
+    parallelFor(exec, (long long)nchunks, [&](long long ci) {
+        Chunk& ch = chunks[std::size_t(ci)];
+        std::size_t begin = std::size_t(ci) * kSetupChunk, end = std::min(ntri, begin + kSetupChunk);
+        ch.tris.reserve(end - begin);
+        for (std::size_t t = begin; t < end; ++t) {
+            const SceneTriangle& st = scene.triangles[t];
+            const SceneMaterial& mat = scene.materials[st.material];
+            const bool needs_alpha = mat.alpha_mode == AlphaMode::Mask && mat.texture >= 0 && st.uv >= 0;
+            ClipVert in[3];
+            for (int k = 0; k < 3; ++k) {
+                in[k].c = M * glm::dvec4(st.p[k], 1.0);
+                in[k].b = glm::dvec3(k == 0, k == 1, k == 2);
+            }
+            // near-plane clipping: keep z + w >= 0
+            ClipVert poly[4];
+            int np = 0;
+            double d[3];
+            for (int k = 0; k < 3; ++k) d[k] = in[k].c.z + in[k].c.w;
+            if (d[0] >= 0 && d[1] >= 0 && d[2] >= 0) {
+                poly[0] = in[0];
+                poly[1] = in[1];
+                poly[2] = in[2];
+                np = 3;
+            } else {
+                for (int k = 0; k < 3; ++k) {
+                    const ClipVert& a = in[k];
+                    const ClipVert& b = in[(k + 1) % 3];
+                    double da = d[k], db = d[(k + 1) % 3];
+                    if (da >= 0) poly[np++] = a;
+                    if ((da >= 0) != (db >= 0)) {
+                        double s = da / (da - db);
+                        poly[np++] = ClipVert{a.c + s * (b.c - a.c), a.b + s * (b.b - a.b)};
+                    }
+                }
+            }
+            if (np < 3) continue;
+            for (int f = 1; f + 1 < np; ++f) {
+                const ClipVert* cv[3] = {&poly[0], &poly[f], &poly[f + 1]};
+                SetupTri s;
+                glm::dvec2 ndc[3];
+                bool bad = false;
+                for (int k = 0; k < 3; ++k) {
+                    double w = cv[k]->c.w;
+                    if (!(w > 0.0)) bad = true;
+                    ndc[k] = glm::dvec2(cv[k]->c.x / w, cv[k]->c.y / w);
+                    s.v[k] = glm::dvec2((ndc[k].x + 1.0) * 0.5 * W, (1.0 - sy * ndc[k].y) * 0.5 * H);
+                    if (perspective) {
+                        s.attr[k] = 1.0 / w;
+                    } else {
+                        // −z_view from the view matrix (affine in image space)
+                        glm::dvec3 p = st.p[0] * cv[k]->b.x + st.p[1] * cv[k]->b.y + st.p[2] * cv[k]->b.z;
+                        s.attr[k] = -(rv.view * glm::dvec4(p, 1.0)).z;
+                    }
+                }
+                if (bad) continue;
+                double area_ndc = (ndc[1].x - ndc[0].x) * (ndc[2].y - ndc[0].y) - (ndc[2].x - ndc[0].x) * (ndc[1].y - ndc[0].y);
+                if (area_ndc == 0.0 || !std::isfinite(area_ndc)) continue;
+                if (!mat.double_sided) {
+                    bool front = area_ndc > 0.0;
+                    if (rv.cull == CullMode::Back && !front) continue;
+                    if (rv.cull == CullMode::Front && front) continue;
+                }
+                // orient so that the edge functions are >= 0 inside
+                glm::dvec3 b[3] = {cv[0]->b, cv[1]->b, cv[2]->b};
+                if (edgeFn(s.v[0], s.v[1], s.v[2].x, s.v[2].y) < 0.0) {
+                    std::swap(s.v[1], s.v[2]);
+                    std::swap(s.attr[1], s.attr[2]);
+                    std::swap(b[1], b[2]);
+                }
+                double xmin = std::min({s.v[0].x, s.v[1].x, s.v[2].x}), xmax = std::max({s.v[0].x, s.v[1].x, s.v[2].x});
+                double ymin = std::min({s.v[0].y, s.v[1].y, s.v[2].y}), ymax = std::max({s.v[0].y, s.v[1].y, s.v[2].y});
+                // texel centres c = i + 0.5 with xmin <= c <= xmax
+                double fx0 = std::ceil(xmin - 0.5), fx1 = std::floor(xmax - 0.5);
+                double fy0 = std::ceil(ymin - 0.5), fy1 = std::floor(ymax - 0.5);
+                if (fx1 < 0 || fy1 < 0 || fx0 > W - 1 || fy0 > H - 1 || fx0 > fx1 || fy0 > fy1) continue;
+                s.x0 = int(std::max(fx0, 0.0));
+                s.x1 = int(std::min(fx1, double(W - 1)));
+                s.y0 = int(std::max(fy0, 0.0));
+                s.y1 = int(std::min(fy1, double(H - 1)));
+                s.tri = std::uint32_t(t);
+                if (needs_alpha) {
+                    s.bary = std::int32_t(ch.bary.size());
+                    ch.bary.push_back({b[0], b[1], b[2]});
+                }
+                ch.tris.push_back(s);
+            }
+        }
+    });
+
+    // 2. binning into bands (fixed order: chunk, then triangle)
+    const int nbands = (H + kBandRows - 1) / kBandRows;
+    std::vector<std::uint32_t> band_start(std::size_t(nbands) + 1, 0);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> refs;  // (chunk, index in chunk)
+    long long drawn = 0;
+    for (const Chunk& ch : chunks)
+        for (const SetupTri& s : ch.tris) {
+            for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) band_start[std::size_t(b) + 1]++;
+            ++drawn;
+        }
+    for (int b = 0; b < nbands; ++b) band_start[std::size_t(b) + 1] += band_start[std::size_t(b)];
+    refs.resize(band_start[std::size_t(nbands)]);
+    {
+        std::vector<std::uint32_t> fill(band_start.begin(), band_start.end() - 1);
+        for (std::size_t c = 0; c < chunks.size(); ++c)
+            for (std::size_t k = 0; k < chunks[c].tris.size(); ++k) {
+                const SetupTri& s = chunks[c].tris[k];
+                for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) refs[fill[std::size_t(b)]++] = {std::uint32_t(c), std::uint32_t(k)};
+            }
+    }
+
+    // 3. rasterise bands
+    std::vector<float> depth(std::size_t(W) * H, std::numeric_limits<float>::infinity());
+    const double p00 = rv.projection[0][0], p11 = rv.projection[1][1];
+    const double p20 = rv.projection[2][0], p21 = rv.projection[2][1];
+    const bool radial = rv.depth == DepthKind::Radial;
+    parallelFor(exec, nbands, [&](long long band) {
+        const int row0 = int(band) * kBandRows, row1 = std::min(H - 1, row0 + kBandRows - 1);
+        for (std::uint32_t r = band_start[std::size_t(band)]; r < band_start[std::size_t(band) + 1]; ++r) {
+            const Chunk& ch = chunks[refs[r].first];
+            const SetupTri& s = ch.tris[refs[r].second];
+            const glm::dvec2 &a = s.v[0], &b = s.v[1], &c = s.v[2];
+            const double area = edgeFn(a, b, c.x, c.y);
+            if (!(area > 0.0)) continue;
+            const bool tl0 = topLeft(b, c), tl1 = topLeft(c, a), tl2 = topLeft(a, b);
+            const int ya = std::max(s.y0, row0), yb = std::min(s.y1, row1);
+            for (int j = ya; j <= yb; ++j) {
+                const double py = j + 0.5;
+                // span from the three edges: E(x) = dx·(py − a.y) − dy·(x − a.x)
+                double lo = s.x0, hi = s.x1 + 1.0;
+                bool empty = false;
+                const glm::dvec2* ev[3][2] = {{&b, &c}, {&c, &a}, {&a, &b}};
+                for (auto& e : ev) {
+                    double dx = e[1]->x - e[0]->x, dy = e[1]->y - e[0]->y;
+                    if (dy == 0.0) {
+                        if (dx * (py - e[0]->y) < 0.0) empty = true;
+                        continue;
+                    }
+                    double root = e[0]->x + dx * (py - e[0]->y) / dy;  // E = 0
+                    if (dy < 0.0) lo = std::max(lo, root - 1.0);       // inside for x > root
+                    else hi = std::min(hi, root + 1.0);                // inside for x < root
+                }
+                if (empty) continue;
+                int i0 = std::max(s.x0, int(std::floor(lo))), i1 = std::min(s.x1, int(std::ceil(hi)));
+                float* row = depth.data() + std::size_t(j) * W;
+                for (int i = i0; i <= i1; ++i) {
+                    const double px = i + 0.5;
+                    const double e0 = edgeFn(b, c, px, py), e1 = edgeFn(c, a, px, py), e2 = edgeFn(a, b, px, py);
+                    if (!inside(e0, tl0) || !inside(e1, tl1) || !inside(e2, tl2)) continue;
+                    const double l0 = e0 / area, l1 = e1 / area, l2 = e2 / area;
+                    double z, m0 = l0, m1 = l1, m2 = l2;
+                    if (perspective) {
+                        const double inv_w = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
+                        if (!(inv_w > 0.0)) continue;
+                        z = 1.0 / inv_w;
+                        m0 = l0 * s.attr[0] * z;
+                        m1 = l1 * s.attr[1] * z;
+                        m2 = l2 * s.attr[2] * z;
+                        if (radial) {
+                            const double xn = 2.0 * px / W - 1.0, yn = sy * (1.0 - 2.0 * py / H);
+                            const double vx = (xn + p20) / p00, vy = (yn + p21) / p11;
+                            z *= std::sqrt(vx * vx + vy * vy + 1.0);
+                        }
+                    } else {
+                        z = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
+                    }
+                    const float zf = float(z);
+                    if (!(zf < row[i])) continue;
+                    if (s.bary >= 0) {
+                        const auto& bb = ch.bary[std::size_t(s.bary)];
+                        glm::dvec3 o = m0 * bb[0] + m1 * bb[1] + m2 * bb[2];
+                        if (!alphaCovers(scene, s.tri, o.x, o.y, o.z)) continue;
+                    }
+                    row[i] = zf;
+                }
+            }
+        }
+    });
+    if (stats) {
+        stats->triangles_in = (long long)ntri;
+        stats->triangles_drawn = drawn;
+    }
+    return depth;
+}
+
+}  // namespace probe
