@@ -43,6 +43,9 @@ if(PROBE_BUILD_TOOLS)
       PROBE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}")
     add_dependencies(probe_cli_tests shproject)
+    if(TARGET irradiance)
+      add_dependencies(probe_cli_tests irradiance)
+    endif()
     gtest_discover_tests(probe_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
   endif()
 endif()
@@ -62,4 +65,55 @@ if(PROBE_OCIOCHECK)
            COMMAND ${PROBE_OCIOCHECK} --iconfig ${CMAKE_SOURCE_DIR}/tests/ocio/config.ocio)
   set_tests_properties(ociocheck_builtin_config PROPERTIES LABELS unit
                        FAIL_REGULAR_EXPRESSION "ERROR|WARNING|failed")
+endif()
+
+# engine profiles (sh_profiles): consumer checks. probe_profile_fixtures writes the GLSL/HLSL
+# snippets (compiled as C++ against GLM by probe_profile_snippet_tests) and the fixture of the
+# node tests, which run the real three.js / Babylon.js from tests/js (`npm ci` there first; they
+# are skipped, not failed, without node or node_modules).
+add_executable(probe_profile_fixtures profiles/profile_fixtures.cpp)
+target_link_libraries(probe_profile_fixtures PRIVATE probe::probe probe_warnings nlohmann_json::nlohmann_json)
+set(probe_profile_gen ${CMAKE_CURRENT_BINARY_DIR}/profiles)
+add_custom_command(
+  OUTPUT ${probe_profile_gen}/probe_irradiance.glsl ${probe_profile_gen}/probe_irradiance.hlsl
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${probe_profile_gen}
+  COMMAND probe_profile_fixtures --snippets ${probe_profile_gen}
+  DEPENDS probe_profile_fixtures VERBATIM)
+add_executable(probe_profile_snippet_tests profiles/shader_snippet_test.cpp
+               ${probe_profile_gen}/probe_irradiance.glsl ${probe_profile_gen}/probe_irradiance.hlsl)
+target_include_directories(probe_profile_snippet_tests PRIVATE ${probe_profile_gen} ${CMAKE_CURRENT_SOURCE_DIR}/profiles)
+target_link_libraries(probe_profile_snippet_tests PRIVATE probe::probe GTest::gtest_main probe_warnings)
+probe_add_sanitizers(probe_profile_snippet_tests)
+gtest_discover_tests(probe_profile_snippet_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_test(NAME profiles_js_fixture COMMAND probe_profile_fixtures --json ${probe_profile_gen}/fixture.json)
+set_tests_properties(profiles_js_fixture PROPERTIES LABELS js FIXTURES_SETUP probe_profile_fixture)
+find_program(PROBE_NODE node)
+foreach(js threejs babylon)
+  if(PROBE_NODE)
+    add_test(NAME profiles_js_${js} COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/${js}.test.mjs)
+  else()
+    add_test(NAME profiles_js_${js} COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
+  endif()
+  set_tests_properties(profiles_js_${js} PROPERTIES LABELS js FIXTURES_REQUIRED probe_profile_fixture
+                       ENVIRONMENT PROBE_PROFILE_FIXTURE=${probe_profile_gen}/fixture.json
+                       SKIP_REGULAR_EXPRESSION "PROBE-SKIP")
+endforeach()
+
+# data_samples: contents against the README's closed forms, and byte-for-byte reproducibility.
+if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
+  add_executable(probe_samples_tests samples/samples_test.cpp)
+  target_link_libraries(probe_samples_tests PRIVATE probe::probe GTest::gtest_main probe_warnings
+                        OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+  if(TARGET TinyGLTF::TinyGLTF)
+    target_link_libraries(probe_samples_tests PRIVATE TinyGLTF::TinyGLTF)
+    target_compile_definitions(probe_samples_tests PRIVATE PROBE_HAVE_TINYGLTF=1)
+  endif()
+  target_compile_definitions(probe_samples_tests PRIVATE PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}")
+  probe_add_sanitizers(probe_samples_tests)
+  gtest_discover_tests(probe_samples_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  add_test(NAME data_samples_reproducible
+           COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:probe_make_samples>
+                   -DSAMPLES=${PROBE_TEST_DATA_DIR} -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/data_samples_regen
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/samples/check_samples.cmake)
+  set_tests_properties(data_samples_reproducible PROPERTIES LABELS cli)
 endif()

@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: Apache-2.0
+// The SH lighting probeview consumes: the `matrices` (E(n) = n^T M n) and the 9 `irradiance`
+// coefficients of a shproject JSON (SPEC 2), in the glTF frame.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include <probe/error.h>
+
+namespace probe::view {
+
+struct ShLighting {
+    std::array<glm::dmat4, 3> m{};            ///< per channel r, g, b; symmetric, so M[col][row] = M[row][col]
+    std::array<glm::dvec3, 9> irradiance{};   ///< E_lm, l <= 2 (zero when the JSON has none)
+    bool has_irradiance = false;
+};
+
+/// Parses a shproject JSON (text). Requires "matrices": {"r","g","b"}: 4x4 arrays of finite
+/// numbers; "irradiance" (>= 9 RGB triples) is read when present.
+/// Errors: ErrorCode::InputInvalid naming the offending field, with `path` as the error path.
+Result<ShLighting> parseShLighting(const std::string& text, const std::string& path);
+
+/// E(n) = n^T M n in double, n = (x, y, z, 1): the CPU oracle of the shaders.
+glm::dvec3 evalLighting(const ShLighting& sh, const glm::dvec3& n);
+
+/// E(n) = sum_lm E_lm Y_lm(n) for l <= 2 (SPEC 1.3 basis, polar axis +Z), in double.
+glm::dvec3 evalLightingSh9(const ShLighting& sh, const glm::dvec3& n);
+
+/// The matrices as float column-major arrays for glUniformMatrix4fv (symmetric).
+glm::mat4 lightingMatrix(const ShLighting& sh, int channel);
+
+}  // namespace probe::view
