@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <probe/parallel.h>
 
+#include <algorithm>
 #include <thread>
 
 #include <tbb/blocked_range.h>
@@ -17,7 +18,10 @@ int resolvedThreads(const ExecOptions& exec) {
 
 void parallelFor(const ExecOptions& exec, long long n, const std::function<void(long long)>& body) {
     if (n <= 0) return;
-    int threads = resolvedThreads(exec);
+    // More workers than cores buys nothing (and oneTBB warns about it); results do not depend on
+    // the count, so the request is capped at the hardware concurrency.
+    const int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = std::min(resolvedThreads(exec), hw);
     if (threads == 1 || n == 1) {
         for (long long i = 0; i < n; ++i) body(i);
         return;

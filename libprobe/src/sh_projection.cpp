@@ -1,1 +1,256 @@
 // SPDX-License-Identifier: Apache-2.0
+// Streaming SH projection of environment maps.
+//
+// gltf lat-long (exact): in the polar frame about +Y the basis separates,
+//   Yhat_lm(theta, phi) = N_lm P_l^|m|(cos theta) {cos, sin}(|m| phi),
+// so the exact integral of Yhat_lm over the texel cell [theta0,theta1] x [phi0,phi1] is a row
+// table  R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt  times a column table  ∫ {cos,sin}(|m| p) dp.
+// The column integrals are closed-form; the row integrals use composite Gauss-Legendre in theta
+// (pieces of at most pi/32, 12 nodes: the integrand is a trigonometric polynomial of degree <= 9,
+// so the rule is exact to rounding). Yhat_lm(d) = Y_lm(P d) with P = (x, z, y), and one exact band
+// rotation D(T P) takes the result to the +Z-polar world basis (T = frame adjustments).
+//
+// Other layouts: w_lm = Y_lm(d_centre) Omega(texel) in the layout frame, then the band rotation
+// D(T). This midpoint rule has an O(1/N^2) error per band (docs/sh.md gives the measured leakage).
+//
+// Determinism: each row's contribution is computed independently (in column order); rows are
+// added to fixed 16-row blocks in row order and blocks are summed in order at the end.
+#include <probe/sh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "quadrature_impl.h"
+
+namespace probe {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kBlockRows = 16;
+constexpr float kDefaultInfClamp = 65504.0f;  // largest half float: what an HDR file can hold
+
+struct RowStats {
+    glm::dvec3 min{std::numeric_limits<double>::infinity()};
+    glm::dvec3 max{-std::numeric_limits<double>::infinity()};
+    glm::dvec3 weighted{0.0};  // sum L Omega
+    double solid_angle = 0.0;
+    long long nonfinite = 0, negative = 0;
+    int first_nonfinite_x = -1;
+};
+
+}  // namespace
+
+struct ShProjector::Impl {
+    EnvLayout env;
+    ProjectOptions opt;
+    int n = 9;
+    bool exact_latlong = false;
+    // exact lat-long tables
+    std::vector<double> col_tab;  // per column: [c0, c1, s1, c2, s2, ...] (2 order + 1 values)
+    std::vector<double> row_tab;  // per row: R_lm for all lm (n values)
+    // block accumulators: (image, block) -> n RGB sums
+    int blocks_per_image = 0;
+    std::vector<glm::dvec3> block_acc;
+    ProjectionStats stats;
+    bool stats_init = false;
+
+    int stride() const { return 2 * opt.order + 1; }
+
+    void buildLatLongTables() {
+        const int w = env.width, h = env.height, order = opt.order;
+        col_tab.assign(size_t(w) * stride(), 0.0);
+        for (int i = 0; i < w; ++i) {
+            const double p0 = 2.0 * kPi * (double(i) / w - 0.5), p1 = 2.0 * kPi * (double(i + 1) / w - 0.5);
+            double* t = &col_tab[size_t(i) * stride()];
+            t[0] = p1 - p0;
+            for (int m = 1; m <= order; ++m) {
+                t[2 * m - 1] = (std::sin(m * p1) - std::sin(m * p0)) / m;  // ∫ cos(m p)
+                t[2 * m] = (std::cos(m * p0) - std::cos(m * p1)) / m;      // ∫ sin(m p)
+            }
+        }
+        // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
+        // factor is 1 at phi = 0), which also carries sqrt(2) K_lm.
+        row_tab.assign(size_t(h) * n, 0.0);
+        const auto& gl = gaussLegendre(12);
+        std::vector<double> y(n);
+        for (int j = 0; j < h; ++j) {
+            const double t0 = kPi * j / h, t1 = kPi * (j + 1) / h;
+            const int pieces = std::max(1, int(std::ceil((t1 - t0) / (kPi / 32.0))));
+            double* r = &row_tab[size_t(j) * n];
+            for (int p = 0; p < pieces; ++p) {
+                const double a = t0 + (t1 - t0) * p / pieces, b = t0 + (t1 - t0) * (p + 1) / pieces;
+                const double c = 0.5 * (a + b), half = 0.5 * (b - a);
+                for (size_t q = 0; q < gl.x.size(); ++q) {
+                    const double t = c + half * gl.x[q];
+                    const double wq = half * gl.w[q] * std::sin(t);
+                    shBasis(order, glm::dvec3(std::sin(t), 0.0, std::cos(t)), y.data());
+                    for (int l = 0; l <= order; ++l)
+                        for (int m = 0; m <= l; ++m) r[shIndex(l, m)] += wq * y[shIndex(l, m)];
+                }
+            }
+            // m < 0 entries share the m > 0 row integral (sin(|m| phi) in place of cos).
+            for (int l = 0; l <= order; ++l)
+                for (int m = 1; m <= l; ++m) r[shIndex(l, -m)] = r[shIndex(l, m)];
+        }
+    }
+
+    // Applies the non-finite / clamp policy to one value; returns the value to use.
+    float sanitize(float v, bool& nonfinite) const {
+        if (!std::isfinite(v)) {
+            nonfinite = true;
+            switch (opt.nonfinite) {
+                case NonfinitePolicy::Error:
+                case NonfinitePolicy::Zero: return 0.0f;
+                case NonfinitePolicy::Clamp: {
+                    if (std::isnan(v)) return 0.0f;
+                    const float lim = opt.clamp_max > 0 ? float(opt.clamp_max) : kDefaultInfClamp;
+                    return v > 0 ? lim : -lim;
+                }
+            }
+        }
+        if (opt.clamp_max > 0 && v > opt.clamp_max) return float(opt.clamp_max);
+        return v;
+    }
+
+    void rowContribution(int image, int j, const float* row, glm::dvec3* out, RowStats& st) const {
+        const int w = env.width;
+        for (int k = 0; k < n; ++k) out[k] = glm::dvec3(0.0);
+        if (exact_latlong) {
+            const int s = stride();
+            std::vector<glm::dvec3> acc(s, glm::dvec3(0.0));
+            const double omega = (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
+            for (int i = 0; i < w; ++i) {
+                bool nf = false;
+                const glm::dvec3 L(sanitize(row[3 * i], nf), sanitize(row[3 * i + 1], nf), sanitize(row[3 * i + 2], nf));
+                accountTexel(st, L, omega, nf, i);
+                const double* t = &col_tab[size_t(i) * s];
+                for (int k = 0; k < s; ++k) acc[k] += L * t[k];
+            }
+            const double* r = &row_tab[size_t(j) * n];
+            for (int l = 0; l <= opt.order; ++l) {
+                out[shIndex(l, 0)] = r[shIndex(l, 0)] * acc[0];
+                for (int m = 1; m <= l; ++m) {
+                    out[shIndex(l, m)] = r[shIndex(l, m)] * acc[2 * m - 1];
+                    out[shIndex(l, -m)] = r[shIndex(l, -m)] * acc[2 * m];
+                }
+            }
+            return;
+        }
+        double y[shCoeffCount(kMaxShOrder)];
+        for (int i = 0; i < w; ++i) {
+            const TexelGeometry g = texelGeometry(env, image, i, j);
+            if (g.solid_angle <= 0.0) continue;
+            bool nf = false;
+            const glm::dvec3 L(sanitize(row[3 * i], nf), sanitize(row[3 * i + 1], nf), sanitize(row[3 * i + 2], nf));
+            accountTexel(st, L, g.solid_angle, nf, i);
+            if (opt.order == 2) shBasisOrder2(g.dir, y);
+            else shBasis(opt.order, g.dir, y);
+            const glm::dvec3 lw = L * g.solid_angle;
+            for (int k = 0; k < n; ++k) out[k] += lw * y[k];
+        }
+    }
+
+    static void accountTexel(RowStats& st, const glm::dvec3& L, double omega, bool nonfinite, int i) {
+        st.min = glm::min(st.min, L);
+        st.max = glm::max(st.max, L);
+        st.weighted += L * omega;
+        st.solid_angle += omega;
+        if (nonfinite) {
+            if (st.nonfinite == 0) st.first_nonfinite_x = i;
+            ++st.nonfinite;
+        }
+        if (L.x < 0 || L.y < 0 || L.z < 0) ++st.negative;
+    }
+};
+
+ShProjector::ShProjector(const EnvLayout& env, const ProjectOptions& opt) : m_impl(new Impl) {
+    PROBE_ASSERT(opt.order >= 0 && opt.order <= kMaxShOrder, "SH order out of range");
+    m_impl->env = env;
+    m_impl->opt = opt;
+    m_impl->n = shCoeffCount(opt.order);
+    m_impl->exact_latlong = env.layout == Layout::LatLong && env.convention == LatLongConvention::Gltf;
+    if (m_impl->exact_latlong) m_impl->buildLatLongTables();
+    m_impl->blocks_per_image = (env.height + kBlockRows - 1) / kBlockRows;
+    m_impl->block_acc.assign(size_t(imageCount(env)) * m_impl->blocks_per_image * m_impl->n, glm::dvec3(0.0));
+    m_impl->stats.min = glm::dvec3(std::numeric_limits<double>::infinity());
+    m_impl->stats.max = glm::dvec3(-std::numeric_limits<double>::infinity());
+}
+
+ShProjector::~ShProjector() { delete m_impl; }
+
+void ShProjector::addRows(int image, int y0, int count, const float* rgb) {
+    Impl& im = *m_impl;
+    const int n = im.n, w = im.env.width;
+    std::vector<glm::dvec3> contrib(size_t(count) * n);
+    std::vector<RowStats> rs(count);
+    parallelFor(im.opt.exec, count, [&](long long r) {
+        im.rowContribution(image, y0 + int(r), rgb + size_t(r) * w * 3, &contrib[size_t(r) * n], rs[r]);
+    });
+    // Sequential, row-ordered merge: deterministic for any thread count and chunking.
+    for (int r = 0; r < count; ++r) {
+        const int j = y0 + r;
+        glm::dvec3* acc = &im.block_acc[(size_t(image) * im.blocks_per_image + j / kBlockRows) * n];
+        for (int k = 0; k < n; ++k) acc[k] += contrib[size_t(r) * n + k];
+        ProjectionStats& s = im.stats;
+        const RowStats& st = rs[r];
+        s.min = glm::min(s.min, st.min);
+        s.max = glm::max(s.max, st.max);
+        s.mean_radiance += st.weighted;  // normalised in finish()
+        s.solid_angle += st.solid_angle;
+        if (st.nonfinite > 0 && s.nonfinite_pixels == 0) {
+            s.first_nonfinite_x = st.first_nonfinite_x;
+            s.first_nonfinite_y = j;
+            s.first_nonfinite_image = image;
+        }
+        s.nonfinite_pixels += st.nonfinite;
+        s.negative_pixels += st.negative;
+    }
+}
+
+Result<ShCoeffs> ShProjector::finish(const glm::dmat3& transform) {
+    Impl& im = *m_impl;
+    ProjectionStats& s = im.stats;
+    if (s.solid_angle > 0) s.mean_radiance /= s.solid_angle;
+    if (!(s.min.x <= s.max.x)) s.min = s.max = glm::dvec3(0.0);
+    if (im.opt.nonfinite == NonfinitePolicy::Error && s.nonfinite_pixels > 0) {
+        std::string where = "(" + std::to_string(s.first_nonfinite_x) + ", " + std::to_string(s.first_nonfinite_y) + ")";
+        if (im.env.layout == Layout::Faces) where += " of face " + std::to_string(s.first_nonfinite_image);
+        return makeError(ErrorCode::NonFinite, std::to_string(s.nonfinite_pixels) + " pixel(s) are NaN or infinite, the first at " +
+                                                   where + "; use --nonfinite zero or --nonfinite clamp to accept them");
+    }
+    ShCoeffs c = ShCoeffs::zero(im.opt.order);
+    const size_t nblocks = im.block_acc.size() / im.n;
+    for (size_t b = 0; b < nblocks; ++b)
+        for (int k = 0; k < im.n; ++k) c.rgb[k] += im.block_acc[b * im.n + k];
+    glm::dmat3 r = transform;
+    if (im.exact_latlong) {
+        // Yhat(d) = Y(P d), P = (x, z, y) (P = P^-1): world coefficients = D(T P) Lhat.
+        const glm::dmat3 p(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, 1), glm::dvec3(0, 1, 0));
+        r = transform * p;
+    }
+    return rotateSh(c, r);
+}
+
+const ProjectionStats& ShProjector::stats() const { return m_impl->stats; }
+
+Result<ShCoeffs> projectSh(const EnvLayout& env, const float* rgb, const ProjectOptions& opt, const glm::dmat3& transform,
+                           ProjectionStats* stats) {
+    Status st = validateLayout(env);
+    if (!st) return st.error();
+    ShProjector proj(env, opt);
+    const size_t image_floats = size_t(env.width) * env.height * 3;
+    for (int im = 0; im < imageCount(env); ++im)
+        for (int y = 0; y < env.height; y += 64) {
+            const int count = std::min(64, env.height - y);
+            proj.addRows(im, y, count, rgb + im * image_floats + size_t(y) * env.width * 3);
+        }
+    Result<ShCoeffs> r = proj.finish(transform);
+    if (stats) *stats = proj.stats();
+    return r;
+}
+
+}  // namespace probe

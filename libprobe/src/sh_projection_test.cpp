@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <probe/sh.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace probe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// gltf lat-long projection is an exact integral: only rounding remains.
+constexpr double kExactTol = 1e-12;
+
+EnvLayout make(Layout l, int w, int h, LatLongConvention c = LatLongConvention::Gltf) {
+    EnvLayout e;
+    e.layout = l;
+    e.width = w;
+    e.height = h;
+    e.convention = c;
+    return e;
+}
+
+// Fills every texel with f(texel centre direction) (for all images of the layout).
+std::vector<float> render(const EnvLayout& env, const std::function<glm::dvec3(const glm::dvec3&)>& f) {
+    std::vector<float> img(size_t(imageCount(env)) * env.width * env.height * 3, 0.0f);
+    size_t k = 0;
+    for (int im = 0; im < imageCount(env); ++im)
+        for (int j = 0; j < env.height; ++j)
+            for (int i = 0; i < env.width; ++i, k += 3) {
+                const TexelGeometry g = texelGeometry(env, im, i, j);
+                const glm::dvec3 v = f(g.dir);
+                img[k] = float(v.x), img[k + 1] = float(v.y), img[k + 2] = float(v.z);
+            }
+    return img;
+}
+
+ShCoeffs project(const EnvLayout& env, const std::vector<float>& img, int order, int threads = 2,
+                 const glm::dmat3& t = glm::dmat3(1.0)) {
+    ProjectOptions opt;
+    opt.order = order;
+    opt.exec.threads = threads;
+    auto r = projectSh(env, img.data(), opt, t);
+    EXPECT_TRUE(r.ok());
+    return r.ok() ? *r : ShCoeffs::zero(order);
+}
+
+TEST(ShProjection, WhiteFurnaceGltfLatLongIsExactAtEverySize) {
+    for (int h : {1, 2, 3, 7, 32, 100, 512}) {
+        const EnvLayout env = make(Layout::LatLong, 2 * h, h);
+        const auto img = render(env, [](const glm::dvec3&) { return glm::dvec3(1.0); });
+        const ShCoeffs L = project(env, img, 4);
+        EXPECT_NEAR(L.rgb[0].x / (2.0 * std::sqrt(kPi)), 1.0, kExactTol) << h;
+        for (size_t i = 1; i < L.rgb.size(); ++i) EXPECT_LE(std::abs(L.rgb[i].y), kExactTol) << h << " coeff " << i;
+        const ShCoeffs E = irradianceFromRadiance(L);
+        EXPECT_NEAR(E.rgb[0].z / (2.0 * kPi * std::sqrt(kPi)), 1.0, kExactTol);
+        const IrradianceMatrices m = irradianceMatrices(L);
+        for (glm::dvec3 n : {glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, -2, 3))})
+            EXPECT_NEAR(evalMatrices(m, n).x / kPi, 1.0, kExactTol);
+    }
+}
+
+TEST(ShProjection, WhiteFurnaceCubeLayoutsBands1To3VanishBySymmetry) {
+    // Cube texel sets are symmetric under the octahedral group: bands 1..3 cancel exactly.
+    // Band 4 leaks at O(1/N^2) (midpoint rule); the measured values are in docs/sh.md.
+    auto band4 = [](const EnvLayout& env) {
+        const auto img = render(env, [](const glm::dvec3&) { return glm::dvec3(1.0); });
+        const ShCoeffs L = project(env, img, 4);
+        EXPECT_NEAR(L.rgb[0].x / (2 * std::sqrt(kPi)), 1.0, kExactTol) << layoutName(env.layout);
+        for (int i = 1; i < 16; ++i) EXPECT_LE(std::abs(L.rgb[i].x), kExactTol) << layoutName(env.layout) << " " << i;
+        double b4 = 0;
+        for (int i = 16; i < 25; ++i) b4 = std::max(b4, std::abs(L.rgb[i].x));
+        return b4 / L.rgb[0].x;
+    };
+    for (Layout l : {Layout::HCross, Layout::VCross, Layout::HStrip, Layout::VStrip, Layout::Faces, Layout::Cube3x2, Layout::ExrCube}) {
+        auto sized = [&](int n) {
+            switch (l) {
+                case Layout::HCross: return make(l, 4 * n, 3 * n);
+                case Layout::VCross: return make(l, 3 * n, 4 * n);
+                case Layout::HStrip: return make(l, 6 * n, n);
+                case Layout::VStrip: case Layout::ExrCube: return make(l, n, 6 * n);
+                case Layout::Cube3x2: return make(l, 3 * n, 2 * n);
+                default: return make(l, n, n);
+            }
+        };
+        const double leak32 = band4(sized(32)), leak64 = band4(sized(64));
+        // Measured at 32: 4.6e-4 (GL faces); second order: halving the texel divides it by ~4.
+        EXPECT_LT(leak32, 1e-3) << layoutName(l);
+        EXPECT_GT(leak32 / leak64, 3.5) << layoutName(l);
+        EXPECT_LT(leak32 / leak64, 4.5) << layoutName(l);
+    }
+}
+
+TEST(ShProjection, WhiteFurnaceOtherLayoutsLeakAtSecondOrder) {
+    // Midpoint-rule leakage into l >= 1 shrinks like 1/N^2: doubling N divides it by ~4.
+    struct Case {
+        Layout layout;
+        LatLongConvention conv;
+        int n;  // height (lat-long) or size
+    };
+    for (Case c : {Case{Layout::LatLong, LatLongConvention::OpenExr, 64}, Case{Layout::Angular, LatLongConvention::Gltf, 128},
+                   Case{Layout::MirrorBall, LatLongConvention::Gltf, 128}}) {
+        double leak[2];
+        for (int k = 0; k < 2; ++k) {
+            const int n = c.n << k;
+            const EnvLayout env = c.layout == Layout::LatLong ? make(c.layout, 2 * n, n, c.conv) : make(c.layout, n, n);
+            const auto img = render(env, [](const glm::dvec3&) { return glm::dvec3(1.0); });
+            const ShCoeffs L = project(env, img, 2);
+            EXPECT_NEAR(L.rgb[0].x / (2 * std::sqrt(kPi)), 1.0, 1e-12) << layoutName(c.layout);
+            leak[k] = 0;
+            for (int i = 1; i < 9; ++i) leak[k] = std::max(leak[k], std::abs(L.rgb[i].x) / L.rgb[0].x);
+        }
+        EXPECT_LT(leak[0], 5e-3) << layoutName(c.layout);
+        // Second order: the ratio is ~4 (allow 2.5 for rounding at the finer size).
+        EXPECT_TRUE(leak[1] < 1e-9 || leak[0] / leak[1] > 2.5) << layoutName(c.layout) << " " << leak[0] << " " << leak[1];
+    }
+}
+
+TEST(ShProjection, OrthonormalityOverEachLayout) {
+    // Project Y_j (sampled at texel centres) and compare with delta_ij.
+    constexpr double kOrthoTol = 1e-3;
+    for (const EnvLayout& env : {make(Layout::LatLong, 128, 64), make(Layout::LatLong, 128, 64, LatLongConvention::OpenExr),
+                                 make(Layout::Faces, 32, 32), make(Layout::HCross, 128, 96), make(Layout::ExrCube, 32, 192),
+                                 make(Layout::Angular, 128, 128), make(Layout::MirrorBall, 256, 256)}) {
+        for (int j = 0; j < 9; ++j) {
+            const auto img = render(env, [&](const glm::dvec3& d) {
+                double y[9];
+                shBasisOrder2(d, y);
+                return glm::dvec3(y[j]);
+            });
+            const ShCoeffs L = project(env, img, 2);
+            for (int i = 0; i < 9; ++i)
+                EXPECT_NEAR(L.rgb[i].x, i == j ? 1.0 : 0.0, kOrthoTol) << layoutName(env.layout) << " " << i << "," << j;
+        }
+    }
+}
+
+// Zonal coefficients of a uniform cap of half-angle alpha about +axis, radiance 1:
+// L_l0 = 2 pi K_l0 ∫_{cos a}^1 P_l(t) dt; rotated to axis a: L_lm = sqrt(4pi/(2l+1)) L_l0 Y_lm(a).
+ShCoeffs capCoefficients(int order, double alpha, const glm::dvec3& axis) {
+    ShCoeffs c = ShCoeffs::zero(order);
+    double y[shCoeffCount(kMaxShOrder)];
+    shBasis(order, axis, y);
+    const double t = std::cos(alpha);
+    for (int l = 0; l <= order; ++l) {
+        const double integral = l == 0 ? 1.0 - t : (std::legendre(l - 1, t) - std::legendre(l + 1, t)) / (2.0 * l + 1.0);
+        const double zl = 2.0 * kPi * std::sqrt((2.0 * l + 1.0) / (4.0 * kPi)) * integral;
+        for (int m = -l; m <= l; ++m) c.rgb[shIndex(l, m)] = glm::dvec3(std::sqrt(4.0 * kPi / (2.0 * l + 1.0)) * zl * y[shIndex(l, m)]);
+    }
+    return c;
+}
+
+TEST(ShProjection, CapAlignedWithRowsIsExact) {
+    // A cap around +Y whose rim is a row boundary is piecewise constant on the cells: exact.
+    const int h = 180, rows = 7;  // alpha = 7 degrees
+    const EnvLayout env = make(Layout::LatLong, 2 * h, h);
+    std::vector<float> img(size_t(2 * h) * h * 3, 0.0f);
+    std::fill(img.begin(), img.begin() + size_t(rows) * 2 * h * 3, 1.0f);
+    const ShCoeffs L = project(env, img, 6);
+    const ShCoeffs ref = capCoefficients(6, kPi * rows / h, {0, 1, 0});
+    for (size_t i = 0; i < L.rgb.size(); ++i) EXPECT_NEAR(L.rgb[i].x, ref.rgb[i].x, kExactTol) << i;
+}
+
+TEST(ShProjection, SmallBrightCapAnyDirection) {
+    // A 3-degree cap of radiance 1000 in an arbitrary direction, rendered by texel-centre
+    // membership at 2048x1024. The error comes only from rim texels: ~perimeter x texel / area.
+    const double alpha = 3.0 * kPi / 180.0;
+    const glm::dvec3 axis = glm::normalize(glm::dvec3(0.4, 0.5, -0.7));
+    const EnvLayout env = make(Layout::LatLong, 2048, 1024);
+    const auto img = render(env, [&](const glm::dvec3& d) { return glm::dvec3(glm::dot(d, axis) >= std::cos(alpha) ? 1000.0 : 0.0); });
+    const ShCoeffs L = project(env, img, 2);
+    const ShCoeffs ref = capCoefficients(2, alpha, axis);
+    // Rim error estimate: 2 pi alpha * (pi/1024) / (pi alpha^2) ~ 4% ... averaged over the rim
+    // it cancels to well under 1%.
+    constexpr double kCapRelTol = 1e-2;
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(L.rgb[i].x / 1000.0, ref.rgb[i].x, kCapRelTol * std::abs(ref.rgb[0].x)) << i;
+}
+
+TEST(ShProjection, SameEnvironmentInEveryLayout) {
+    // A smooth environment (sky gradient + broad lobe) sampled at texel centres of each layout.
+    // Tolerance: the midpoint rule's O(h^2) error for h = 2/64 on a cube face, with a margin.
+    constexpr double kLayoutTol = 2e-3;
+    const glm::dvec3 lobe = glm::normalize(glm::dvec3(0.6, 0.3, -0.5));
+    auto f = [&](const glm::dvec3& d) {
+        const double s = std::exp(4.0 * (glm::dot(d, lobe) - 1.0));
+        return glm::dvec3(0.5 + 0.4 * d.y + 2.0 * s, 0.3 + 0.1 * d.x + s, 0.2 + 0.2 * d.z * d.z);
+    };
+    const EnvLayout ref_env = make(Layout::LatLong, 1024, 512);
+    const ShCoeffs ref = project(ref_env, render(ref_env, f), 2);
+    for (const EnvLayout& env : {make(Layout::LatLong, 256, 128, LatLongConvention::OpenExr), make(Layout::HCross, 256, 192),
+                                 make(Layout::VCross, 192, 256), make(Layout::HStrip, 384, 64), make(Layout::VStrip, 64, 384),
+                                 make(Layout::Faces, 64, 64), make(Layout::ExrCube, 64, 384), make(Layout::Angular, 256, 256),
+                                 make(Layout::MirrorBall, 512, 512)}) {
+        const ShCoeffs L = project(env, render(env, f), 2);
+        for (int i = 0; i < 9; ++i)
+            for (int ch = 0; ch < 3; ++ch)
+                EXPECT_NEAR(L.rgb[i][ch], ref.rgb[i][ch], kLayoutTol * ref.rgb[0][ch]) << layoutName(env.layout) << " " << i;
+    }
+}
+
+TEST(ShProjection, TransformRotatesTheEnvironment) {
+    // Projecting with T equals rotating the unrotated projection by T.
+    std::mt19937 rng(9);
+    const EnvLayout env = make(Layout::LatLong, 64, 32);
+    const auto img = render(env, [](const glm::dvec3& d) { return glm::dvec3(1 + d.x, 1 + d.y * d.z, 2 + d.z); });
+    FrameOptions fr;
+    fr.up_z = true;
+    fr.rotate_y_deg = 33;
+    fr.flip_x = true;
+    const glm::dmat3 t = frameTransform(fr);
+    const ShCoeffs a = project(env, img, 3, 2, t);
+    const ShCoeffs b = rotateSh(project(env, img, 3), t);
+    for (size_t i = 0; i < a.rgb.size(); ++i) EXPECT_NEAR(a.rgb[i].x, b.rgb[i].x, 1e-12);
+    // --rotate-y 90 moves the image centre (+X) to -Z: a lobe at +X shows up in L1,0 (z) < 0.
+    const auto lobe = render(env, [](const glm::dvec3& d) { return glm::dvec3(std::max(0.0, d.x)); });
+    FrameOptions r90;
+    r90.rotate_y_deg = 90;
+    const ShCoeffs c = project(env, lobe, 1, 2, frameTransform(r90));
+    EXPECT_LT(c.rgb[2].x, -0.5);
+    EXPECT_NEAR(c.rgb[3].x, 0.0, 1e-12);
+}
+
+TEST(ShProjection, DeterministicForAnyThreadCount) {
+    const EnvLayout env = make(Layout::LatLong, 300, 150);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 100.0f);
+    std::vector<float> img(size_t(300) * 150 * 3);
+    for (float& v : img) v = u(rng);
+    const ShCoeffs a = project(env, img, 4, 1), b = project(env, img, 4, 2), c = project(env, img, 4, 8);
+    ASSERT_EQ(std::memcmp(a.rgb.data(), b.rgb.data(), a.rgb.size() * sizeof(glm::dvec3)), 0);
+    ASSERT_EQ(std::memcmp(a.rgb.data(), c.rgb.data(), a.rgb.size() * sizeof(glm::dvec3)), 0);
+    // Chunking does not matter either.
+    ProjectOptions opt;
+    opt.order = 4;
+    ShProjector p(env, opt);
+    for (int y = 0; y < 150; y += 7) p.addRows(0, y, std::min(7, 150 - y), img.data() + size_t(y) * 300 * 3);
+    const ShCoeffs d = *p.finish();
+    ASSERT_EQ(std::memcmp(a.rgb.data(), d.rgb.data(), a.rgb.size() * sizeof(glm::dvec3)), 0);
+}
+
+TEST(ShProjection, NonFinitePolicies) {
+    const EnvLayout env = make(Layout::LatLong, 8, 4);
+    std::vector<float> img(8 * 4 * 3, 1.0f);
+    img[(2 * 8 + 5) * 3 + 1] = std::numeric_limits<float>::quiet_NaN();
+    img[(3 * 8 + 1) * 3] = std::numeric_limits<float>::infinity();
+    ProjectOptions opt;
+    ProjectionStats st;
+    auto r = projectSh(env, img.data(), opt, glm::dmat3(1.0), &st);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::NonFinite);
+    EXPECT_NE(r.error().message.find("2 pixel(s)"), std::string::npos);
+    EXPECT_NE(r.error().message.find("(5, 2)"), std::string::npos);
+    opt.nonfinite = NonfinitePolicy::Zero;
+    ASSERT_TRUE(projectSh(env, img.data(), opt, glm::dmat3(1.0), &st).ok());
+    EXPECT_EQ(st.nonfinite_pixels, 2);
+    EXPECT_EQ(st.max.x, 1.0);
+    opt.nonfinite = NonfinitePolicy::Clamp;
+    opt.clamp_max = 50.0;
+    ASSERT_TRUE(projectSh(env, img.data(), opt, glm::dmat3(1.0), &st).ok());
+    EXPECT_EQ(st.max.x, 50.0);
+    EXPECT_NEAR(st.solid_angle, 4 * kPi, 1e-12);
+}
+
+}  // namespace
+}  // namespace probe
