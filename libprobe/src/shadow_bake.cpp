@@ -18,7 +18,7 @@
 namespace probe {
 namespace {
 
-using json = nlohmann::json;
+using json = nlohmann::ordered_json;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kWideSpot = kPi / 3.0;  // outerConeAngle above 60° → cube

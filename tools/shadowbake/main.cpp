@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: Apache-2.0
+// shadowbake: light-space shadow maps for glTF 2.0 scenes (SPEC 4). Parses options, loads the
+// scene, calls probe::bakeShadows, writes every output through one AtomicFileSet (maps, then
+// the depfile, then the JSON sidecar), and exits with the SPEC 6 codes.
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli_common.h"
+
+#include <probe/gltf_scene.h>
+#include <probe/image_io.h>
+#include <probe/shadow_bake.h>
+
+namespace {
+
+using namespace probe;
+using namespace probe::cli;
+
+struct Options {
+    std::string input, prefix, light = "all", sun, sun_to, spot, point, camera, cull = "none", blend = "opaque",
+                                         moments = "none", planar, depfile;
+    int size = 2048, scene = -1, cascades = 0, threads = 0;
+    double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
+    bool quiet = false, json_errors = false;
+};
+
+// Comma/colon-separated doubles, locale-independent.
+std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, std::size_t count) {
+    std::vector<double> out;
+    const char* p = s.data();
+    const char* end = s.data() + s.size();
+    while (p <= end) {
+        const char* q = std::find(p, end, sep);
+        double v;
+        auto r = std::from_chars(p, q, v);
+        if (r.ec != std::errc() || r.ptr != q || !std::isfinite(v)) return std::nullopt;
+        out.push_back(v);
+        if (q == end) break;
+        p = q + 1;
+    }
+    if (out.size() != count) return std::nullopt;
+    return out;
+}
+
+std::string depEscape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        if (c == ' ') o += "\\ ";
+        else if (c == '$') o += "$$";
+        else o += c;
+    }
+    return o;
+}
+
+SceneLight cliLight(const std::string& type, const glm::dvec3& pos, const glm::dvec3& dir) {
+    SceneLight l;
+    l.name = type;
+    l.type = type == "sun" ? "directional" : type;
+    l.world = glm::dmat4(1.0);
+    l.world[2] = glm::dvec4(-dir, 0.0);  // the light looks down its −Z
+    l.world[3] = glm::dvec4(pos, 1.0);
+    return l;
+}
+
+int run(const Options& opt, const Reporter& rep) {
+    // command-line light
+    BakeOptions bo;
+    int given = !opt.sun.empty() + !opt.sun_to.empty() + !opt.spot.empty() + !opt.point.empty();
+    if (given > 1) return rep.error(kExitUsage, "", "at most one of --sun, --sun-to, --spot, --point may be given");
+    auto bad = [&](const char* o, const char* form) {
+        return rep.error(kExitUsage, "", std::string(o) + " expects " + form + " (see --help)");
+    };
+    if (!opt.sun.empty() || !opt.sun_to.empty()) {
+        auto v = parseNumbers(opt.sun.empty() ? opt.sun_to : opt.sun, ',', 3);
+        glm::dvec3 d = v ? glm::dvec3((*v)[0], (*v)[1], (*v)[2]) : glm::dvec3(0.0);
+        if (!v || glm::length(d) == 0.0) return bad(opt.sun.empty() ? "--sun-to" : "--sun", "a non-zero direction DX,DY,DZ");
+        d = glm::normalize(d);
+        bo.cli_light = cliLight("sun", glm::dvec3(0.0), opt.sun.empty() ? -d : d);
+    } else if (!opt.spot.empty()) {
+        auto colon1 = opt.spot.find(':'), colon2 = opt.spot.rfind(':');
+        std::optional<std::vector<double>> p, d, a;
+        if (colon1 != std::string::npos && colon2 != colon1) {
+            p = parseNumbers(opt.spot.substr(0, colon1), ',', 3);
+            d = parseNumbers(opt.spot.substr(colon1 + 1, colon2 - colon1 - 1), ',', 3);
+            a = parseNumbers(opt.spot.substr(colon2 + 1), ',', 1);
+        }
+        if (!p || !d || !a || (*a)[0] <= 0.0 || (*a)[0] > 90.0 || glm::length(glm::dvec3((*d)[0], (*d)[1], (*d)[2])) == 0.0)
+            return bad("--spot", "X,Y,Z:DX,DY,DZ:OUTER_DEG with 0 < OUTER_DEG <= 90");
+        bo.cli_light = cliLight("spot", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::normalize(glm::dvec3((*d)[0], (*d)[1], (*d)[2])));
+        bo.cli_light->outer_cone = (*a)[0] * 3.14159265358979323846 / 180.0;
+    } else if (!opt.point.empty()) {
+        auto p = parseNumbers(opt.point, ',', 3);
+        if (!p) return bad("--point", "X,Y,Z");
+        bo.cli_light = cliLight("point", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3(0, 0, -1));
+    }
+    if (!opt.planar.empty()) {
+        auto p = parseNumbers(opt.planar, ',', 4);
+        if (!p || glm::length(glm::dvec3((*p)[0], (*p)[1], (*p)[2])) == 0.0) return bad("--planar", "a plane A,B,C,D with (A,B,C) != 0");
+        bo.planar = glm::dvec4((*p)[0], (*p)[1], (*p)[2], (*p)[3]);
+    }
+    if (opt.cascades > 0 && opt.camera.empty()) return rep.error(kExitUsage, "", "--cascades needs --camera NAME|INDEX");
+    bo.size = opt.size;
+    bo.light = opt.light;
+    bo.camera = opt.camera;
+    bo.cascades = opt.cascades;
+    bo.split_lambda = opt.split_lambda;
+    bo.aspect = opt.aspect;
+    bo.cull = opt.cull == "back" ? CullMode::Back : opt.cull == "front" ? CullMode::Front : CullMode::None;
+    bo.moments = opt.moments == "vsm" ? MomentsMode::Vsm : opt.moments == "esm" ? MomentsMode::Esm : MomentsMode::None;
+    bo.moments_blur = opt.moments_blur;
+    bo.esm_exponent = opt.esm_exponent;
+    bo.prefix = opt.prefix;
+    auto slash = opt.input.find_last_of('/');
+    bo.scene_name = slash == std::string::npos ? opt.input : opt.input.substr(slash + 1);
+
+    // scene
+    GltfLoadOptions lo;
+    lo.scene = opt.scene;
+    lo.skip_blend = opt.blend == "skip";
+    auto scene = loadGltfScene(opt.input, lo);
+    if (!scene) return rep.error(scene.error());
+    for (const std::string& n : scene->notes) rep.note(opt.input, n);
+
+    // bake, writing every map to a temporary of one set
+    AtomicFileSet files;
+    Progress progress("shadowbake", opt.quiet);
+    ExecOptions exec;
+    exec.threads = opt.threads;
+    exec.progress = [&](long long d, long long t) { progress.update(d, t); };
+    auto json_text = bakeShadows(*scene, bo, exec, [&](const MapPlan& m, const ExrImage& img) -> Status {
+        return writeExr(files.add(m.file), img);
+    });
+    progress.finish();
+    if (!json_text) return rep.error(json_text.error());
+    auto writeText = [&](const std::string& target, const std::string& text) -> Status {
+        std::string tmp = files.add(target);
+        std::ofstream f(tmp, std::ios::binary);
+        f << text;
+        f.close();
+        if (!f) return makeError(ErrorCode::OutputFailed, "cannot write (does the folder exist and is it writable?)", target);
+        return {};
+    };
+    const std::string json_path = opt.prefix + ".json";
+    if (!opt.depfile.empty()) {
+        std::string dep = depEscape(json_path) + ":";
+        for (const std::string& f : scene->files_read) dep += " " + depEscape(f);
+        Status s = writeText(opt.depfile, dep + "\n");
+        if (!s) return rep.error(s.error());
+    }
+    Status s = writeText(json_path, *json_text);
+    if (!s) return rep.error(s.error());
+    s = files.commit();
+    if (!s) return rep.error(s.error());
+    return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    initProcess();
+    CLI::App app{"shadowbake: light-space shadow maps (float EXR + JSON) for glTF 2.0 scenes"};
+    app.set_version_flag("--version", std::string("shadowbake ") + PROBE_VERSION_STRING);
+    Options opt;
+    app.add_option("scene", opt.input, "glTF scene (.gltf or .glb)")->required();
+    app.add_option("-o,--output", opt.prefix, "output prefix: PREFIX.json and PREFIX_<light>_n<node>[_f<face>|_c<cascade>].exr")->required();
+    app.add_option("--light", opt.light, "scene light: NAME, KHR_lights_punctual INDEX, or all")->capture_default_str();
+    app.add_option("--size", opt.size, "map size N (N x N per map, face and cascade)")->check(CLI::Range(1, 32768))->capture_default_str();
+    app.add_option("--scene", opt.scene, "glTF scene index (default: the file's default scene)")->check(CLI::NonNegativeNumber);
+    app.add_option("--sun", opt.sun, "directional light travelling along DX,DY,DZ");
+    app.add_option("--sun-to", opt.sun_to, "directional light, DX,DY,DZ points toward the sun");
+    app.add_option("--spot", opt.spot, "spot light X,Y,Z:DX,DY,DZ:OUTER_DEG");
+    app.add_option("--point", opt.point, "point light X,Y,Z");
+    app.add_option("--camera", opt.camera, "glTF camera NAME or INDEX for cascades");
+    app.add_option("--cascades", opt.cascades, "number of cascades (needs --camera)")->check(CLI::Range(1, 16));
+    app.add_option("--split-lambda", opt.split_lambda, "practical split weight (0 uniform, 1 logarithmic)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+    app.add_option("--aspect", opt.aspect, "aspect ratio for cameras without aspectRatio")->check(CLI::PositiveNumber)->capture_default_str();
+    app.add_option("--cull", opt.cull, "face culling")->check(CLI::IsMember({"none", "back", "front"}))->capture_default_str();
+    app.add_option("--blend", opt.blend, "alphaMode BLEND: opaque casts, skip does not")->check(CLI::IsMember({"opaque", "skip"}))->capture_default_str();
+    app.add_option("--moments", opt.moments, "extra moment channels")->check(CLI::IsMember({"none", "vsm", "esm"}))->capture_default_str();
+    app.add_option("--moments-blur", opt.moments_blur, "VSM Gaussian sigma in texels")->check(CLI::Range(0.0, 64.0))->capture_default_str();
+    app.add_option("--esm-exponent", opt.esm_exponent, "ESM exponent c (at most 88)")->check(CLI::Range(0.001, 88.0))->capture_default_str();
+    app.add_option("--planar", opt.planar, "plane A,B,C,D for planar projection-shadow matrices");
+    app.add_option("--depfile", opt.depfile, "write a Make-syntax depfile");
+    app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+    app.add_flag("-q,--quiet", opt.quiet, "only print errors");
+    app.add_flag("--json-errors", opt.json_errors, "errors as JSON objects on stderr");
+    Reporter rep("shadowbake");
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--json-errors") rep.setJson(true);
+    int code = 0;
+    if (!parse(app, argc, argv, rep, code)) return code;
+    rep.setJson(opt.json_errors);
+    rep.setQuiet(opt.quiet);
+    return run(opt, rep);
+}
