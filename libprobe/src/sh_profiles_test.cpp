@@ -15,6 +15,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <locale>
 #include <numbers>
 #include <regex>
@@ -93,6 +94,13 @@ double maxAbs(const std::vector<glm::dvec3>& v) {
 
 double maxDiff(const glm::dvec3& a, const glm::dvec3& b) {
     return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+}
+
+// For RecordProperty: the measured error, in the XML/JSON test report.
+std::string sci(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3e", v);
+    return buf;
 }
 
 double parseNumber(const std::string& s) {
@@ -315,6 +323,7 @@ TEST(ShProfiles, FilamentShTxtGivesIrradianceOverPi) {
     for (int k = 0; k < kNormals; ++k)
         worst = std::max(worst, maxDiff(filamentIrradianceSh(sh, x.normals[k]) * kPi, glm::max(x.e[k], 0.0)));
     EXPECT_LE(worst, kRoundTripTol * x.max_e) << text;
+    RecordProperty("error_over_max_e", sci(worst / x.max_e));
 }
 
 // A wrong sign is visible: negating the printed L1-1 moves E by far more than the tolerance.
@@ -359,6 +368,7 @@ void checkUnity(UnityFrame frame, uint64_t seed) {
         worst = std::max(worst, maxDiff(unityShadeSH9(u, glm::dvec4(nu, 1.0)) * kPi, x.e[k]));
     }
     EXPECT_LE(worst, kRoundTripTol * x.max_e);
+    ::testing::Test::RecordProperty("error_over_max_e", sci(worst / x.max_e));
 }
 
 TEST(ShProfiles, UnityShadeSH9GltfImportFrame) { checkUnity(UnityFrame::GltfImport, 20); }
@@ -416,19 +426,26 @@ TEST(ShProfiles, NumbersRoundTripExactly) {
     for (char ch : glsl) EXPECT_TRUE(static_cast<unsigned char>(ch) < 128) << "non-ASCII output";
 }
 
-// The C++ global locale must not leak into the text (shproject also pins it, but the library
-// must not depend on that).
+// A global C++ locale with ',' decimals and '.' grouping (as de_DE has) must not leak into the
+// text (shproject also pins the classic locale, but the library must not depend on that). The
+// facet is built in code so the test does not need a system locale to be installed.
+struct CommaDecimals : std::numpunct<char> {
+    char do_decimal_point() const override { return ','; }
+    char do_thousands_sep() const override { return '.'; }
+    std::string do_grouping() const override { return "\3"; }
+};
+
 TEST(ShProfiles, LocaleIndependent) {
     const ShCoeffs L = randomRadiance(90);
-    const std::string before = render(ShProfile::Filament, L) + render(ShProfile::Hlsl, L) + render(ShProfile::Unity, L);
-    std::locale comma;
-    try {
-        comma = std::locale("de_DE.UTF-8");
-    } catch (const std::exception&) {
-        GTEST_SKIP() << "de_DE.UTF-8 locale not installed";
-    }
-    const std::locale old = std::locale::global(comma);
-    const std::string after = render(ShProfile::Filament, L) + render(ShProfile::Hlsl, L) + render(ShProfile::Unity, L);
+    auto all = [&] {
+        std::string s;
+        for (const char* n : {"threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"})
+            s += render(*parseShProfile(n), L);
+        return s;
+    };
+    const std::string before = all();
+    const std::locale old = std::locale::global(std::locale(std::locale::classic(), new CommaDecimals));
+    const std::string after = all();
     std::locale::global(old);
     EXPECT_EQ(before, after);
 }

@@ -5,6 +5,8 @@
 // wrong sign, constant, index or matrix order in the emitted text changes what is compiled here.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -61,6 +63,12 @@ Reference reference() {
     return r;
 }
 
+std::string sci(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3e", v);
+    return buf;
+}
+
 double maxDiff(const glm::dvec3& a, const glm::dvec3& b) {
     return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
 }
@@ -70,7 +78,7 @@ TEST(ShProfileSnippets, GlslEqualsEvalMatrices) {
     double worst = 0.0;
     for (size_t k = 0; k < r.n.size(); ++k) worst = std::max(worst, maxDiff(glsl_shim::probeIrradiance(r.n[k]), r.e[k]));
     EXPECT_LE(worst, kRoundTripTol * r.max_e);
-    RecordProperty("max_abs_error", std::to_string(worst));
+    RecordProperty("error_over_max_e", sci(worst / r.max_e));
 }
 
 TEST(ShProfileSnippets, HlslEqualsEvalMatrices) {
@@ -78,7 +86,7 @@ TEST(ShProfileSnippets, HlslEqualsEvalMatrices) {
     double worst = 0.0;
     for (size_t k = 0; k < r.n.size(); ++k) worst = std::max(worst, maxDiff(hlsl_shim::probeIrradiance(r.n[k]), r.e[k]));
     EXPECT_LE(worst, kRoundTripTol * r.max_e);
-    RecordProperty("max_abs_error", std::to_string(worst));
+    RecordProperty("error_over_max_e", sci(worst / r.max_e));
 }
 
 // The fixture is not degenerate: E varies over the sphere by much more than the tolerance, so a
