@@ -3,6 +3,7 @@
 // renamed on success, removed on failure; the scheme of OIIO's maketexture.cpp).
 #include <probe/image_io.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -183,8 +184,15 @@ Result<Image> readImage(const std::string& path, const ReadOptions& opt) {
     img.info = (*reader)->info();
     img.width = img.info.width;
     img.height = img.info.height;
-    img.rgb.resize(size_t(img.width) * size_t(img.height) * 3);
-    if (Status st = (*reader)->readRows(0, img.height, img.rgb.data()); !st) return st.error();
+    // Grow the buffer chunk by chunk: a truncated file that claims huge dimensions fails after
+    // its first chunk instead of after a max_pixels-sized allocation.
+    const size_t row_floats = size_t(img.width) * 3;
+    const int chunk = int(std::max<size_t>(1, (size_t(16) << 20) / (row_floats * sizeof(float))));
+    for (int y = 0; y < img.height; y += chunk) {
+        const int n = std::min(chunk, img.height - y);
+        img.rgb.resize(size_t(y + n) * row_floats);
+        if (Status st = (*reader)->readRows(y, n, img.rgb.data() + size_t(y) * row_floats); !st) return st.error();
+    }
     return img;
 }
 
