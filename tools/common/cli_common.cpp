@@ -100,6 +100,48 @@ void Progress::finish() {
     m_enabled = false;
 }
 
+static void prettyInto(const nlohmann::ordered_json& j, int indent, std::string& out) {
+    const std::string pad(size_t(indent) * 2, ' '), pad_in(size_t(indent + 1) * 2, ' ');
+    if (j.is_object()) {
+        if (j.empty()) {
+            out += "{}";
+            return;
+        }
+        out += "{\n";
+        bool first = true;
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            if (!first) out += ",\n";
+            first = false;
+            out += pad_in + nlohmann::ordered_json(it.key()).dump() + ": ";
+            prettyInto(it.value(), indent + 1, out);
+        }
+        out += "\n" + pad + "}";
+    } else if (j.is_array()) {
+        bool scalars = true;
+        for (const auto& e : j) scalars = scalars && !e.is_structured();
+        if (scalars) {
+            out += j.dump();  // compact: "[1.0,0.5,0.25]"
+            return;
+        }
+        out += "[\n";
+        for (size_t k = 0; k < j.size(); ++k) {
+            out += pad_in;
+            prettyInto(j[k], indent + 1, out);
+            out += k + 1 < j.size() ? ",\n" : "\n";
+        }
+        out += pad + "]";
+    } else {
+        out += j.dump();
+    }
+}
+
+std::string prettyJson(const nlohmann::ordered_json& j) {
+    std::string out;
+    prettyInto(j, 0, out);
+    out += "\n";
+    return out;
+}
+
 Result<std::string> readTextInput(const std::string& path) {
     std::ostringstream ss;
     if (path == "-") {

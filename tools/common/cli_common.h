@@ -6,6 +6,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <probe/error.h>
 
@@ -61,6 +62,10 @@ private:
     bool m_enabled = false;
     int m_last = -1;
 };
+
+/// JSON text with 2-space indentation where arrays of scalars stay on one line (so an RGB triple
+/// or a matrix row reads as one line). Numbers keep nlohmann's round-trip formatting.
+std::string prettyJson(const nlohmann::ordered_json& j);
 
 /// Reads a whole file or "-" (stdin). Errors: InputUnreadable.
 Result<std::string> readTextInput(const std::string& path);

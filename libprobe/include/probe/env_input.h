@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: Apache-2.0
+// Environment-map files -> SH radiance: open (one file or six faces), detect the layout, convert
+// colour to the working space, stream the rows through the projector. What shproject and
+// irradiance share.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <probe/envmap_layout.h>
+#include <probe/error.h>
+#include <probe/image_io.h>
+#include <probe/sh.h>
+
+namespace probe {
+
+struct EnvInputOptions {
+    /// One path, or six face paths in the order +X -X +Y -Y +Z -Z (then layout is Faces).
+    std::vector<std::string> paths;
+    std::optional<Layout> layout;                  ///< nullopt = auto-detect (SPEC 1.2)
+    std::optional<LatLongConvention> convention;   ///< overrides the detected convention
+    FrameOptions frame;
+    std::string colorspace;                        ///< "" = from the file
+    std::string working_space = "lin_rec709";
+    ReadOptions read;
+    ProjectOptions project;
+    int chunk_rows = 64;                           ///< rows per streamed chunk (multiple of 16)
+};
+
+struct EnvProjection {
+    ShCoeffs radiance;          ///< world frame, not windowed
+    ProjectionStats stats;
+    EnvLayout layout;           ///< width/height of one image (a face for Faces)
+    ImageInfo info;             ///< of the first file
+    std::string colorspace;     ///< the input colour space that was converted from
+    glm::dmat3 transform{1.0};  ///< frameTransform(frame)
+    std::vector<std::string> warnings;  ///< for people (LDR clipping, negative pixels)
+};
+
+/// Expands `--faces` syntax: "A,B,C,D,E,F" or a pattern with one %s replaced by px nx py ny pz nz.
+/// Errors: InvalidArgument.
+Result<std::vector<std::string>> expandFaces(const std::string& faces);
+
+/// Projects an environment file (or six faces) onto SH. Peak memory is O(width x chunk_rows).
+/// Errors: every error of openImage / detectLayout / validateLayout / colour conversion, and
+/// NonFinite from the projection; Error::path names the offending file.
+Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt);
+
+/// Reads a whole environment (one file or six faces) into memory in the working space, with the
+/// same layout detection and colour handling as projectEnvironmentFile (images concatenated).
+struct EnvImage {
+    EnvLayout layout;
+    std::vector<float> rgb;   ///< imageCount(layout) images, RGB interleaved, row 0 on top
+    ImageInfo info;
+    std::string colorspace;
+    std::vector<std::string> warnings;
+};
+Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt);
+
+}  // namespace probe

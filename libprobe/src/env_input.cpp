@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <probe/env_input.h>
+
+#include <memory>
+
+#include <probe/color.h>
+
+namespace probe {
+
+namespace {
+
+struct OpenedEnv {
+    std::vector<std::unique_ptr<ImageReader>> readers;
+    EnvLayout layout;
+    std::unique_ptr<ColorConverter> converter;
+    std::string colorspace;
+    std::vector<std::string> warnings;
+};
+
+Error withPath(Error e, const std::string& path) {
+    if (e.path.empty()) e.path = path;
+    return e;
+}
+
+Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
+    OpenedEnv env;
+    if (opt.paths.empty()) return makeError(ErrorCode::InvalidArgument, "no input given");
+    const bool faces = opt.paths.size() == 6;
+    if (!faces && opt.paths.size() != 1) return makeError(ErrorCode::InvalidArgument, "give one input or six faces");
+    for (const std::string& p : opt.paths) {
+        auto r = openImage(p, opt.read);
+        if (!r) return withPath(r.error(), p);
+        env.readers.push_back(std::move(*r));
+    }
+    const ImageInfo& info = env.readers[0]->info();
+    if (faces) {
+        for (size_t k = 0; k < 6; ++k) {
+            const ImageInfo& fi = env.readers[k]->info();
+            if (fi.width != fi.height)
+                return makeError(ErrorCode::InputInvalid, "cube face is " + std::to_string(fi.width) + "x" +
+                                                              std::to_string(fi.height) + ", faces must be square", fi.path);
+            if (fi.width != info.width)
+                return makeError(ErrorCode::InputInvalid, "cube face is " + std::to_string(fi.width) + "x" + std::to_string(fi.height) +
+                                                              " but the first face is " + std::to_string(info.width) + "x" +
+                                                              std::to_string(info.height) + "; all six faces must be equal", fi.path);
+        }
+        env.layout = EnvLayout{Layout::Faces, LatLongConvention::Gltf, info.width, info.height};
+    } else if (opt.layout) {
+        env.layout = EnvLayout{*opt.layout, LatLongConvention::Gltf, info.width, info.height};
+        if (*opt.layout == Layout::Faces)
+            return makeError(ErrorCode::InvalidArgument, "--layout faces needs --faces with six files", info.path);
+        // A file that names its own convention keeps it unless --latlong-convention says otherwise.
+        if (*opt.layout == Layout::LatLong) {
+            if (info.hints.probe_convention == "openexr" || (info.hints.probe_convention.empty() && info.hints.exr_envmap == 0))
+                env.layout.convention = LatLongConvention::OpenExr;
+        }
+    } else {
+        auto d = detectLayout(info.hints, info.width, info.height);
+        if (!d) return withPath(d.error(), info.path);
+        env.layout = *d;
+    }
+    if (opt.convention) env.layout.convention = *opt.convention;
+    Status st = validateLayout(env.layout);
+    if (!st) return withPath(st.error(), info.path);
+
+    // Colour: --colorspace wins; else EXR chromaticities; else the reader's colour space.
+    Result<std::unique_ptr<ColorConverter>> conv = makeError(ErrorCode::InvalidArgument, "");
+    if (!opt.colorspace.empty()) {
+        env.colorspace = opt.colorspace;
+        conv = makeColorConverter(opt.colorspace, opt.working_space);
+    } else if (info.chromaticities) {
+        env.colorspace = colorspaceForChromaticities(*info.chromaticities);
+        if (env.colorspace.empty()) env.colorspace = "chromaticities";
+        conv = makeChromaticitiesConverter(*info.chromaticities, opt.working_space);
+    } else {
+        env.colorspace = info.colorspace;
+        conv = makeColorConverter(info.colorspace, opt.working_space);
+    }
+    if (!conv) return withPath(conv.error(), info.path);
+    env.converter = std::move(*conv);
+    if (info.ldr)
+        env.warnings.push_back("8/16-bit " + info.format + " input is display-referred and clips bright sources (the sun): "
+                               "use an HDR file (EXR, .hdr) for lighting");
+    return env;
+}
+
+}  // namespace
+
+Result<std::vector<std::string>> expandFaces(const std::string& faces) {
+    std::vector<std::string> out;
+    const size_t pct = faces.find("%s");
+    if (pct != std::string::npos) {
+        if (faces.find("%s", pct + 2) != std::string::npos)
+            return makeError(ErrorCode::InvalidArgument, "--faces pattern must contain exactly one %s");
+        for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"}) out.push_back(faces.substr(0, pct) + f + faces.substr(pct + 2));
+        return out;
+    }
+    size_t start = 0;
+    while (true) {
+        const size_t comma = faces.find(',', start);
+        out.push_back(faces.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    if (out.size() != 6)
+        return makeError(ErrorCode::InvalidArgument, "--faces needs six comma-separated files (+X,-X,+Y,-Y,+Z,-Z) or a pattern with %s; got " +
+                                                         std::to_string(out.size()));
+    for (const auto& f : out)
+        if (f.empty()) return makeError(ErrorCode::InvalidArgument, "--faces has an empty file name");
+    return out;
+}
+
+Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
+    auto opened = openEnv(opt);
+    if (!opened) return opened.error();
+    OpenedEnv& env = *opened;
+    EnvProjection out;
+    out.layout = env.layout;
+    out.info = env.readers[0]->info();
+    out.colorspace = env.colorspace;
+    out.warnings = env.warnings;
+    out.transform = frameTransform(opt.frame);
+
+    ShProjector proj(env.layout, opt.project);
+    const int w = env.layout.width, h = env.layout.height;
+    const int chunk = std::max(16, opt.chunk_rows / 16 * 16);
+    std::vector<float> buf(size_t(w) * chunk * 3);
+    const long long total = (long long)imageCount(env.layout) * h;
+    long long done = 0;
+    for (int im = 0; im < imageCount(env.layout); ++im) {
+        ImageReader& rd = *env.readers[im];
+        for (int y = 0; y < h; y += chunk) {
+            const int count = std::min(chunk, h - y);
+            Status st = rd.readRows(y, count, buf.data());
+            if (!st) return withPath(st.error(), rd.info().path);
+            if (!env.converter->isIdentity()) env.converter->apply(buf.data(), (long long)w * count);
+            proj.addRows(im, y, count, buf.data());
+            done += count;
+            if (opt.project.exec.progress) opt.project.exec.progress(done, total);
+        }
+    }
+    auto r = proj.finish(out.transform);
+    out.stats = proj.stats();
+    if (!r) {
+        Error e = r.error();
+        e.path = env.readers[out.stats.first_nonfinite_image]->info().path;
+        return e;
+    }
+    out.radiance = std::move(*r);
+    if (out.stats.negative_pixels > 0)
+        out.warnings.push_back(std::to_string(out.stats.negative_pixels) + " pixel(s) have negative values (kept as they are)");
+    return out;
+}
+
+Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt) {
+    auto opened = openEnv(opt);
+    if (!opened) return opened.error();
+    OpenedEnv& env = *opened;
+    EnvImage out;
+    out.layout = env.layout;
+    out.info = env.readers[0]->info();
+    out.colorspace = env.colorspace;
+    out.warnings = env.warnings;
+    const int w = env.layout.width, h = env.layout.height;
+    out.rgb.resize(size_t(imageCount(env.layout)) * w * h * 3);
+    for (int im = 0; im < imageCount(env.layout); ++im) {
+        float* dst = out.rgb.data() + size_t(im) * w * h * 3;
+        Status st = env.readers[im]->readRows(0, h, dst);
+        if (!st) return withPath(st.error(), env.readers[im]->info().path);
+        if (!env.converter->isIdentity()) env.converter->apply(dst, (long long)w * h);
+    }
+    return out;
+}
+
+}  // namespace probe
