@@ -98,6 +98,16 @@ foreach(js threejs babylon)
                        ENVIRONMENT PROBE_PROFILE_FIXTURE=${probe_profile_gen}/fixture.json
                        SKIP_REGULAR_EXPRESSION "PROBE-SKIP")
 endforeach()
+if(TARGET shproject)
+  # end to end: the real CLI's threejs/gltf/babylon documents against its own json matrices
+  if(PROBE_NODE)
+    add_test(NAME profiles_js_shproject COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/shproject.test.mjs)
+  else()
+    add_test(NAME profiles_js_shproject COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
+  endif()
+  set_tests_properties(profiles_js_shproject PROPERTIES LABELS "js;cli" SKIP_REGULAR_EXPRESSION "PROBE-SKIP"
+                       ENVIRONMENT "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SHPROJECT_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr")
+endif()
 
 # data_samples: contents against the README's closed forms, and byte-for-byte reproducibility.
 if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
