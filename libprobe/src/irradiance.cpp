@@ -275,12 +275,19 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
 
     const TexelSet geo = inputTexels(in, opt.transform);
     CosineSamples s;
+    // energy with Neumaier-compensated summation (millions of terms; a plain double sum drifts ~1e-11)
+    glm::dvec3 comp(0.0);
     for (size_t k = 0; k < total; ++k) {
-        if (geo.omega[k] > 0.0) {
-            ++s.input_texels;
-            s.energy += texel(k) * geo.omega[k];
+        if (!(geo.omega[k] > 0.0)) continue;
+        ++s.input_texels;
+        const glm::dvec3 v = texel(k) * geo.omega[k];
+        for (int c = 0; c < 3; ++c) {
+            const double t = s.energy[c] + v[c];
+            comp[c] += std::abs(s.energy[c]) >= std::abs(v[c]) ? (s.energy[c] - t) + v[c] : (v[c] - t) + s.energy[c];
+            s.energy[c] = t;
         }
     }
+    s.energy += comp;
 
     if (opt.prefilter == 1) {
         s.ax.reserve(s.input_texels);
