@@ -125,5 +125,5 @@ if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
            COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:probe_make_samples>
                    -DSAMPLES=${PROBE_TEST_DATA_DIR} -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/data_samples_regen
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/samples/check_samples.cmake)
-  set_tests_properties(data_samples_reproducible PROPERTIES LABELS cli)
+  set_tests_properties(data_samples_reproducible PROPERTIES LABELS "cli;slow" TIMEOUT 600)
 endif()
