@@ -358,6 +358,18 @@ std::string sanitizedLightName(const SceneLight& light, std::size_t k) {
     return s;
 }
 
+SceneLight commandLineLight(const std::string& type, const glm::dvec3& position, const glm::dvec3& direction, double outer_cone) {
+    SceneLight l;
+    l.type = type;
+    l.name = type == "directional" ? "sun" : type;
+    l.world = glm::dmat4(1.0);
+    glm::dvec3 d = glm::length(direction) > 0 ? glm::normalize(direction) : glm::dvec3(0, 0, -1);
+    l.world[2] = glm::dvec4(-d, 0.0);  // the light looks down its −Z
+    l.world[3] = glm::dvec4(position, 1.0);
+    l.outer_cone = outer_cone;
+    return l;
+}
+
 glm::dmat4 lightViewMatrix(const SceneLight& light) {
     glm::dvec3 x, y, z;
     lightBasis(light, x, y, z);

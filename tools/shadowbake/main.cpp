@@ -56,16 +56,6 @@ std::string depEscape(const std::string& s) {
     return o;
 }
 
-SceneLight cliLight(const std::string& type, const glm::dvec3& pos, const glm::dvec3& dir) {
-    SceneLight l;
-    l.name = type;
-    l.type = type == "sun" ? "directional" : type;
-    l.world = glm::dmat4(1.0);
-    l.world[2] = glm::dvec4(-dir, 0.0);  // the light looks down its −Z
-    l.world[3] = glm::dvec4(pos, 1.0);
-    return l;
-}
-
 int run(const Options& opt, const Reporter& rep) {
     // command-line light
     BakeOptions bo;
@@ -79,7 +69,7 @@ int run(const Options& opt, const Reporter& rep) {
         glm::dvec3 d = v ? glm::dvec3((*v)[0], (*v)[1], (*v)[2]) : glm::dvec3(0.0);
         if (!v || glm::length(d) == 0.0) return bad(opt.sun.empty() ? "--sun-to" : "--sun", "a non-zero direction DX,DY,DZ");
         d = glm::normalize(d);
-        bo.cli_light = cliLight("sun", glm::dvec3(0.0), opt.sun.empty() ? -d : d);
+        bo.cli_light = commandLineLight("directional", glm::dvec3(0.0), opt.sun.empty() ? -d : d);
     } else if (!opt.spot.empty()) {
         auto colon1 = opt.spot.find(':'), colon2 = opt.spot.rfind(':');
         std::optional<std::vector<double>> p, d, a;
@@ -90,12 +80,12 @@ int run(const Options& opt, const Reporter& rep) {
         }
         if (!p || !d || !a || (*a)[0] <= 0.0 || (*a)[0] > 90.0 || glm::length(glm::dvec3((*d)[0], (*d)[1], (*d)[2])) == 0.0)
             return bad("--spot", "X,Y,Z:DX,DY,DZ:OUTER_DEG with 0 < OUTER_DEG <= 90");
-        bo.cli_light = cliLight("spot", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::normalize(glm::dvec3((*d)[0], (*d)[1], (*d)[2])));
-        bo.cli_light->outer_cone = (*a)[0] * 3.14159265358979323846 / 180.0;
+        bo.cli_light = commandLineLight("spot", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3((*d)[0], (*d)[1], (*d)[2]),
+                                        (*a)[0] * 3.14159265358979323846 / 180.0);
     } else if (!opt.point.empty()) {
         auto p = parseNumbers(opt.point, ',', 3);
         if (!p) return bad("--point", "X,Y,Z");
-        bo.cli_light = cliLight("point", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3(0, 0, -1));
+        bo.cli_light = commandLineLight("point", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3(0, 0, -1));
     }
     if (!opt.planar.empty()) {
         auto p = parseNumbers(opt.planar, ',', 4);
