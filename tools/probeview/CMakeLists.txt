@@ -76,11 +76,13 @@ add_library(probeview_core STATIC
   image_out.cpp
   draw2d.cpp
   sheet.cpp
+  shadow_set.cpp
+  scene_render.cpp
   ${_gen}/probe_shaders.h)
 target_include_directories(probeview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${_gen})
 target_link_libraries(probeview_core
   PUBLIC probe::probe probeview_glad glm::glm
-  PRIVATE probe_warnings PkgConfig::PROBE_OSMESA PkgConfig::PROBE_STB nlohmann_json::nlohmann_json)
+  PRIVATE probe_warnings PkgConfig::PROBE_OSMESA PkgConfig::PROBE_STB nlohmann_json::nlohmann_json OpenEXR::OpenEXR)
 probe_add_sanitizers(probeview_core)
 
 probe_add_tool(probeview main.cpp)

@@ -178,6 +178,12 @@ void GlMesh::draw() const {
     glBindVertexArray(0);
 }
 
+void GlMesh::drawRange(size_t first, size_t count) const {
+    glBindVertexArray(m_vao);
+    glDrawElements(GL_TRIANGLES, GLsizei(count), GL_UNSIGNED_INT, reinterpret_cast<const void*>(first * sizeof(unsigned)));
+    glBindVertexArray(0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Textures
 

@@ -81,6 +81,8 @@ public:
     GlMesh(const GlMesh&) = delete;
     GlMesh& operator=(const GlMesh&) = delete;
     void draw() const;
+    /// Draws `count` indices starting at index `first`.
+    void drawRange(size_t first, size_t count) const;
 
 private:
     GLuint m_vao = 0, m_buf[4] = {0, 0, 0, 0};

@@ -1,24 +1,201 @@
 // SPDX-License-Identifier: Apache-2.0
 // probeview: the OSMesa renderer that validates probe's outputs visually (SPEC 5).
+//   probeview SCENE.gltf --sh SH.json [--shadows PREFIX.json] [--filter F] [--camera C] [--size WxH] [--ev EV] -o OUT
+//   probeview --sheet ENV --sh SH.json [--exact IRR.exr] [--panel N] [--ev EV] -o OUT
+//   probeview --light-depth PREFIX.json SCENE.gltf -o DIR
+#include <filesystem>
 #include <iostream>
+#include <map>
+
+#include <probe/gltf_scene.h>
+#include <probe/image_io.h>
 
 #include "cli_common.h"
+#include "image_out.h"
 #include "osmesa_context.h"
+#include "scene_render.h"
+#include "sheet.h"
+#include "sh_lighting.h"
+#include "shadow_set.h"
+
+namespace {
+
+using namespace probe;
+using namespace probe::view;
+
+struct Options {
+    std::string scene, sh, shadows, camera, size = "1280x720", filter = "pcf3", output;
+    std::string sheet_env, exact, light_depth;
+    std::optional<double> ev;
+    int panel = 256;
+    bool gl_info = false, quiet = false, json_errors = false;
+};
+
+Result<ShLighting> loadSh(const std::string& path) {
+    auto text = cli::readTextInput(path);
+    if (!text) return text.error();
+    return parseShLighting(*text, path);
+}
+
+Result<std::pair<Image, EnvLayout>> loadEnv(const std::string& path) {
+    auto img = readImage(path);
+    if (!img) return img.error();
+    auto layout = detectLayout(img->info.hints, img->width, img->height);
+    if (!layout) {
+        Error e = layout.error();
+        e.path = path;
+        return e;
+    }
+    return std::make_pair(std::move(*img), *layout);
+}
+
+int runSheet(const Options& o, const cli::Reporter& rep) {
+    if (o.sh.empty()) return rep.error(cli::kExitUsage, "", "--sheet needs --sh SH.json (see --help)");
+    if (auto k = outputKind(o.output); !k) return rep.error(k.error());
+    auto sh = loadSh(o.sh);
+    if (!sh) return rep.error(sh.error());
+    auto env = loadEnv(o.sheet_env);
+    if (!env) return rep.error(env.error());
+    std::optional<std::pair<Image, EnvLayout>> exact;
+    if (!o.exact.empty()) {
+        auto e = loadEnv(o.exact);
+        if (!e) return rep.error(e.error());
+        exact = std::move(*e);
+    }
+    auto ctx = OsMesaContext::create();
+    if (!ctx) return rep.error(ctx.error());
+    SheetOptions so;
+    so.panel = o.panel;
+    so.ev = o.ev;
+    SheetStats stats;
+    auto img = renderSheet(env->first, env->second, *sh, exact ? &exact->first : nullptr, exact ? &exact->second : nullptr,
+                           so, stats);
+    if (!img) return rep.error(img.error());
+    Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}});
+    if (!st) return rep.error(st.error());
+    if (exact)
+        rep.note(o.output, "SH vs exact on " + std::to_string(stats.pixels) + " sphere pixels: mean rel " +
+                               std::to_string(stats.mean_rel) + ", max rel " + std::to_string(stats.max_rel));
+    return cli::kExitOk;
+}
+
+int runLightDepth(const Options& o, const cli::Reporter& rep) {
+    if (o.scene.empty()) return rep.error(cli::kExitUsage, "", "--light-depth needs the SCENE.gltf (see --help)");
+    auto text = cli::readTextInput(o.light_depth);
+    if (!text) return rep.error(text.error());
+    auto lights = parseShadowJson(*text, o.light_depth);
+    if (!lights) return rep.error(lights.error());
+    auto scene = loadGltfScene(o.scene);
+    if (!scene) return rep.error(scene.error());
+    auto ctx = OsMesaContext::create();
+    if (!ctx) return rep.error(ctx.error());
+    std::error_code ec;
+    std::filesystem::create_directories(o.output, ec);
+    if (ec) return rep.error(cli::kExitOutput, o.output, "cannot create the output folder (" + ec.message() + ")");
+    AtomicFileSet files;
+    for (const auto& l : *lights)
+        for (const auto& m : l.maps) {
+            auto z = renderLightDepth(*scene, m);
+            if (!z) return rep.error(z.error());
+            ExrImage exr;
+            exr.width = m.width;
+            exr.height = m.height;
+            exr.channel_names = {"Z"};
+            exr.data = {std::move(*z)};
+            exr.string_attributes["probe:generator"] = "probeview --light-depth";
+            std::string target = (std::filesystem::path(o.output) / m.file_name).string();
+            Status st = writeExr(files.add(target), exr);
+            if (!st) return rep.error(st.error());
+        }
+    Status st = files.commit();
+    if (!st) return rep.error(st.error());
+    return cli::kExitOk;
+}
+
+int runView(const Options& o, const cli::Reporter& rep) {
+    if (o.sh.empty()) return rep.error(cli::kExitUsage, "", "rendering a scene needs --sh SH.json (see --help)");
+    if (auto k = outputKind(o.output); !k) return rep.error(k.error());
+    int w = 0, h = 0;
+    if (std::sscanf(o.size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0 || w > 16384 || h > 16384)
+        return rep.error(cli::kExitUsage, "", "--size must be WxH, e.g. 1280x720 (each 1..16384)");
+    static const std::map<std::string, ShadowFilter> kFilters = {
+        {"hard", ShadowFilter::Hard}, {"pcf3", ShadowFilter::Pcf3}, {"pcf5", ShadowFilter::Pcf5}, {"poisson", ShadowFilter::Poisson}};
+    auto f = kFilters.find(o.filter);
+    if (f == kFilters.end()) return rep.error(cli::kExitUsage, "", "--filter must be hard, pcf3, pcf5 or poisson");
+    auto sh = loadSh(o.sh);
+    if (!sh) return rep.error(sh.error());
+    auto scene = loadGltfScene(o.scene);
+    if (!scene) return rep.error(scene.error());
+    std::vector<ShadeLight> lights;
+    if (!o.shadows.empty()) {
+        auto text = cli::readTextInput(o.shadows);
+        if (!text) return rep.error(text.error());
+        auto l = parseShadowJson(*text, o.shadows);
+        if (!l) return rep.error(l.error());
+        Status st = loadShadowMaps(*l);
+        if (!st) return rep.error(st.error());
+        lights = std::move(*l);
+    } else {
+        lights = sceneLights(*scene);
+    }
+    auto base = readBaseColors(o.scene, scene->materials.size());
+    if (!base) return rep.error(base.error());
+    auto cam = chooseCamera(*scene, o.camera, w, h);
+    if (!cam) return rep.error(cam.error());
+    auto ctx = OsMesaContext::create();
+    if (!ctx) return rep.error(ctx.error());
+    ViewOptions vo;
+    vo.width = w;
+    vo.height = h;
+    vo.filter = f->second;
+    auto img = renderView(*scene, *base, *sh, lights, *cam, vo);
+    if (!img) return rep.error(img.error());
+    Status st = writeRendered(o.output, img->radiance, o.ev.value_or(0.0),
+                              {{"probe:generator", "probeview"}, {"probe:camera", cam->description}});
+    if (!st) return rep.error(st.error());
+    return cli::kExitOk;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-    using namespace probe;
     cli::initProcess();
     cli::Reporter rep("probeview");
     CLI::App app{"probeview: render SH lighting and shadow maps with OSMesa (SPEC 5)"};
-    bool gl_info = false;
-    app.add_flag("--gl-info", gl_info, "print the OpenGL version and renderer and exit");
+    Options o;
+    app.add_option("scene", o.scene, "glTF scene (.gltf/.glb)");
+    app.add_option("--sh", o.sh, "shproject JSON (its \"matrices\")");
+    app.add_option("--shadows", o.shadows, "shadowbake's OUT_PREFIX.json (lights and maps)");
+    app.add_option("--filter", o.filter, "shadow filter: hard, pcf3 (default), pcf5, poisson");
+    app.add_option("--camera", o.camera, "glTF camera name or index (default: the first, else auto-framed)");
+    app.add_option("--size", o.size, "image size WxH (default 1280x720)");
+    app.add_option("--ev", o.ev, "PNG exposure: values are multiplied by 2^EV before the tone map");
+    app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");
+    app.add_option("--exact", o.exact, "with --sheet: the exact irradiance map (irradiance --method exact)");
+    app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")->check(CLI::Range(64, 2048));
+    app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
+    app.add_option("-o,--output", o.output, "output .png (tone-mapped) or .exr (linear); a folder for --light-depth");
+    app.add_flag("--gl-info", o.gl_info, "print the OpenGL version and renderer and exit");
+    app.add_flag("-q,--quiet", o.quiet, "only print errors");
+    app.add_flag("--json-errors", o.json_errors, "errors as JSON objects on stderr");
     int code = 0;
     if (!cli::parse(app, argc, argv, rep, code)) return code;
-    auto ctx = view::OsMesaContext::create();
-    if (!ctx) return rep.error(ctx.error());
-    if (gl_info) {
+    rep.setJson(o.json_errors);
+    rep.setQuiet(o.quiet);
+    if (o.gl_info) {
+        auto ctx = OsMesaContext::create();
+        if (!ctx) return rep.error(ctx.error());
         std::cout << (*ctx)->version() << "\n" << (*ctx)->renderer() << "\n" << (*ctx)->glslVersion() << "\n";
         return cli::kExitOk;
     }
-    return cli::kExitOk;
+    int modes = int(!o.sheet_env.empty()) + int(!o.light_depth.empty());
+    if (modes > 1) return rep.error(cli::kExitUsage, "", "--sheet and --light-depth cannot be used together");
+    if (o.output.empty()) return rep.error(cli::kExitUsage, "", "no output: give -o FILE (see --help)");
+    if (!o.sheet_env.empty()) {
+        if (!o.scene.empty()) return rep.error(cli::kExitUsage, o.scene, "--sheet takes no scene");
+        return runSheet(o, rep);
+    }
+    if (!o.light_depth.empty()) return runLightDepth(o, rep);
+    if (o.scene.empty()) return rep.error(cli::kExitUsage, "", "no scene: give SCENE.gltf, --sheet ENV or --light-depth JSON (see --help)");
+    return runView(o, rep);
 }

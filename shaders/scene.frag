@@ -1,0 +1,91 @@
+#version 330 core
+// SPDX-License-Identifier: Apache-2.0
+// probeview's scene shading (SPEC 5), one pass per term, added with GL_ONE/GL_ONE blending:
+//   pass u_light < 0:  L_out = baseColor/pi * n^T M n   (and the G-buffer: world position, normal)
+//   pass u_light = k:  L_out = baseColor/pi * V_k E_k   (and V_k in the mask target)
+#include "sh_irradiance.glsl"
+#include "lights.glsl"
+#include "shadow.glsl"
+
+in vec3 v_world;
+in vec3 v_normal;
+in vec2 v_uv;
+
+uniform vec4 u_base_color;
+uniform int u_has_texture;
+uniform sampler2D u_base_texture;    // unit 0, sRGB-decoded by the uploader
+uniform mat4 u_sh_r;
+uniform mat4 u_sh_g;
+uniform mat4 u_sh_b;
+uniform int u_pass_light;            // -1: the SH pass
+
+uniform ProbeLight u_lamp;
+uniform int u_shadow_kind;           // 0 none, 1 2D map(s), 2 cube
+uniform int u_filter;                // 0 hard, 1 pcf3, 2 pcf5, 3 poisson
+uniform int u_cascades;              // number of 2D maps (1 unless cascaded)
+uniform mat4 u_shadow_matrix[4];
+uniform float u_texel_size[4];       // texelWorldSize or texelWorldSizePerMetre
+uniform int u_perspective;           // spot map
+uniform ProbeShadowBias u_bias[4];
+uniform sampler2D u_shadow0;         // units 1..4
+uniform sampler2D u_shadow1;
+uniform sampler2D u_shadow2;
+uniform sampler2D u_shadow3;
+uniform samplerCube u_shadow_cube;   // unit 5
+uniform mat4 u_camera_view;          // the cascades' camera
+uniform vec4 u_split_far;
+
+layout(location = 0) out vec4 o_radiance;
+layout(location = 1) out vec4 o_mask;     // (V_k, 0, 0, 1) in light passes
+layout(location = 2) out vec4 o_world;    // SH pass: (world position, 1)
+layout(location = 3) out vec4 o_normal;   // SH pass: (shading normal, 1)
+
+float filtered(sampler2D map, vec3 coord) {
+    if (u_filter == 1) return probeShadowPcf(map, coord, 1);
+    if (u_filter == 2) return probeShadowPcf(map, coord, 2);
+    if (u_filter == 3) return probeShadowPoisson(map, coord, 2.0);
+    return probeShadowHard(map, coord);
+}
+
+float visibility2d(int k, vec3 p, vec3 n, vec3 l) {
+    vec4 pb = probeShadowBiasedPoint(u_shadow_matrix[k], u_perspective != 0, u_texel_size[k], u_bias[k], p, n, l);
+    vec3 coord = probeShadowCoord(u_shadow_matrix[k], pb.xyz);
+    coord.z -= pb.w;
+    if (k == 0) return filtered(u_shadow0, coord);
+    if (k == 1) return filtered(u_shadow1, coord);
+    if (k == 2) return filtered(u_shadow2, coord);
+    return filtered(u_shadow3, coord);
+}
+
+void main() {
+    vec3 n = normalize(v_normal);
+    if (!gl_FrontFacing) n = -n;   // two-sided shading: the side the camera sees
+    vec3 base = u_base_color.rgb;
+    if (u_has_texture != 0) base *= texture(u_base_texture, v_uv).rgb;
+    const float kInvPi = 0.31830988618379067;
+    if (u_pass_light < 0) {
+        vec3 e = probeIrradianceFromMatrices(u_sh_r, u_sh_g, u_sh_b, n);
+        o_radiance = vec4(base * kInvPi * e, 1.0);
+        o_mask = vec4(0.0);
+        o_world = vec4(v_world, 1.0);
+        o_normal = vec4(n, 1.0);
+        return;
+    }
+    vec3 l = probeLightDir(u_lamp, v_world);
+    vec3 e = probeLightIrradiance(u_lamp, v_world, n);
+    float v = 1.0;
+    if (u_shadow_kind == 1) {
+        int k = 0;
+        if (u_cascades > 1) {
+            k = probeSelectCascade(u_camera_view, v_world, u_split_far, u_cascades);
+            if (k < 0) k = u_cascades - 1;
+        }
+        v = visibility2d(k, v_world, n, l);
+    } else if (u_shadow_kind == 2) {
+        v = probeShadowCube(u_shadow_cube, u_lamp.position, u_texel_size[0], u_bias[0], v_world, n);
+    }
+    o_radiance = vec4(base * kInvPi * v * e, 0.0);
+    o_mask = vec4(v, 0.0, 0.0, 0.0);
+    o_world = vec4(0.0);
+    o_normal = vec4(0.0);
+}
