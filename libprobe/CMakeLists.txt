@@ -49,6 +49,9 @@ if(TARGET OpenImageIO::OpenImageIO)
   target_link_libraries(probe_oiio PRIVATE probe_warnings OpenImageIO::OpenImageIO glm::glm)
   set_target_properties(probe_oiio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
   probe_add_sanitizers(probe_oiio)
+  # Built with the library so the unit tests and every tool find it in ${CMAKE_BINARY_DIR}/lib
+  # (the library itself never links it: it is dlopen()ed on demand).
+  add_dependencies(probe probe_oiio)
 endif()
 
 # Unit tests next to the code they test: one GoogleTest binary (see tests/CMakeLists.txt).

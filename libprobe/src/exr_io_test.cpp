@@ -2,6 +2,7 @@
 // Tests of the OpenEXR writer/reader and the atomic outputs. Written files are read back with
 // OpenEXR directly (an independent oracle for the writer).
 #include "exr_io.h"
+#include "oiio_loader.h"
 
 #include <cmath>
 #include <cstdio>
@@ -10,8 +11,12 @@
 #include <functional>
 #include <fstream>
 #include <string>
+#include <cstdint>
+#include <cstdlib>
 
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <ImfChannelList.h>
@@ -543,6 +548,174 @@ TEST(ExrIoRead, SharedDataGraceLatlongMatchesInventory) {
         EXPECT_NEAR(mn[c], want_min[c], kPrinted) << c;
         EXPECT_NEAR(mx[c], want_max[c], kPrinted) << c;
         EXPECT_NEAR(sum[c] / double(n), want_avg[c], kPrinted) << c;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The OpenImageIO plugin
+
+bool mapsOpenImageIo() {
+    std::ifstream maps("/proc/self/maps");
+    std::string line;
+    while (std::getline(maps, line))
+        if (line.find("libOpenImageIO") != std::string::npos) return true;
+    return false;
+}
+
+// Runs this test binary again with one test selected; returns its exit status.
+int runSelf(const std::string& filter) {
+    const std::string exe = fs::read_symlink("/proc/self/exe").string();
+    std::string arg = "--gtest_filter=" + filter;
+    char* argv[] = {const_cast<char*>(exe.c_str()), arg.data(), nullptr};
+    pid_t pid = 0;
+    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, environ) != 0) return -1;
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(ImageIoPlugin, ExrAndHdrReadingNeverMapsOpenImageIo) {
+    if (detail::oiioPluginLoaded()) {
+        // Another test of this process loaded the plugin already: check in a fresh process.
+        EXPECT_EQ(runSelf("ImageIoPlugin.ExrAndHdrReadingNeverMapsOpenImageIo"), 0);
+        return;
+    }
+    // This binary must not link OpenImageIO itself (≈0.45 s per test process, NOTES-deps.md).
+    ASSERT_FALSE(mapsOpenImageIo()) << "the unit-test binary links OpenImageIO";
+    const std::string dir = scratch("no_oiio");
+    ASSERT_TRUE(writeExr(dir + "/a.exr", rampImage(4, 2)));
+    std::ofstream(dir + "/b.hdr", std::ios::binary) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 1\n"
+                                                    << std::string("\x10\x20\x30\x88", 4);
+    std::ofstream(dir + "/c.pfm", std::ios::binary) << "Pf\n1 1\n-1\n" << std::string(4, '\0');
+    EXPECT_TRUE(readImage(dir + "/a.exr"));
+    EXPECT_TRUE(readImage(dir + "/b.hdr"));
+    EXPECT_TRUE(readImage(dir + "/c.pfm"));
+    EXPECT_FALSE(readImage(dir + "/missing.png"));  // a missing file is refused before any plugin
+    EXPECT_FALSE(detail::oiioPluginLoaded());
+    EXPECT_FALSE(mapsOpenImageIo());
+}
+
+TEST(ImageIoPlugin, CandidateOrder) {
+    ::setenv("PROBE_PLUGIN_PATH", "/opt/a:/opt/b/custom.so", 1);
+    const std::vector<std::string> c = detail::oiioPluginCandidates();
+    ::unsetenv("PROBE_PLUGIN_PATH");
+    ASSERT_GE(c.size(), 5u);
+    EXPECT_EQ(c[0], "/opt/a/probe_oiio.so");
+    EXPECT_EQ(c[1], "/opt/b/custom.so");
+    const std::string exe_dir = fs::read_symlink("/proc/self/exe").parent_path().string();
+    EXPECT_EQ(c[2], exe_dir + "/probe_oiio.so");
+    EXPECT_EQ(c[3], exe_dir + "/../lib/probe_oiio.so");
+    EXPECT_EQ(c.back(), std::string(PROBE_BUILD_DIR) + "/lib/probe_oiio.so");
+}
+
+// CRC-32 (ISO 3309, as PNG chunks use) and Adler-32 (RFC 1950), for the hand-made PNG.
+uint32_t crc32(const std::string& s) {
+    uint32_t c = 0xffffffffu;
+    for (unsigned char b : s) {
+        c ^= b;
+        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+uint32_t adler32(const std::string& s) {
+    uint32_t a = 1, b = 0;
+    for (unsigned char x : s) {
+        a = (a + x) % 65521;
+        b = (b + a) % 65521;
+    }
+    return (b << 16) | a;
+}
+std::string be32(uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
+std::string pngChunk(const std::string& type, const std::string& data) {
+    return be32(uint32_t(data.size())) + type + data + be32(crc32(type + data));
+}
+
+// A 3x2 8-bit RGB PNG (PNG spec, W3C 2003): rows with filter byte 0, one stored (uncompressed)
+// deflate block inside a zlib stream.
+std::string tinyPng(const unsigned char (&rgb)[2][3][3]) {
+    std::string raw;
+    for (int y = 0; y < 2; ++y) {
+        raw += '\0';
+        for (int x = 0; x < 3; ++x)
+            for (int c = 0; c < 3; ++c) raw += char(rgb[y][x][c]);
+    }
+    const uint16_t len = uint16_t(raw.size());
+    std::string z = std::string{char(0x78), char(0x01), char(0x01)} + char(len & 255) + char(len >> 8) +
+                    char(~len & 255) + char((~len >> 8) & 255) + raw + be32(adler32(raw));
+    const std::string ihdr = be32(3) + be32(2) + std::string{8, 2, 0, 0, 0};  // 8-bit, RGB
+    return std::string("\x89PNG\r\n\x1a\n", 8) + pngChunk("IHDR", ihdr) + pngChunk("IDAT", z) + pngChunk("IEND", "");
+}
+
+bool pluginBuilt() { return fs::exists(std::string(PROBE_BUILD_DIR) + "/lib/probe_oiio.so"); }
+
+TEST(ImageIoPlugin, PngThroughThePlugin) {
+    if (!pluginBuilt()) GTEST_SKIP() << "probe_oiio not built (no OpenImageIO)";
+    const std::string dir = scratch("png");
+    const unsigned char px[2][3][3] = {{{0, 255, 51}, {102, 153, 204}, {1, 2, 3}},
+                                       {{255, 255, 255}, {0, 0, 0}, {128, 64, 32}}};
+    std::ofstream(dir + "/t.png", std::ios::binary) << tinyPng(px);
+    auto img = readImage(dir + "/t.png");
+    ASSERT_TRUE(img) << img.error().message;
+    EXPECT_TRUE(detail::oiioPluginLoaded());
+    EXPECT_EQ(img->info.format, "oiio:png");
+    EXPECT_TRUE(img->info.ldr);
+    EXPECT_EQ(img->info.colorspace, "srgb_texture");  // still encoded: color.h linearises
+    EXPECT_EQ(img->width, 3);
+    EXPECT_EQ(img->height, 2);
+    constexpr float kUint8ToFloat = 1e-7f;  // OIIO converts v -> v / 255 in float
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x)
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(img->rgb[(size_t(y) * 3 + x) * 3 + c], px[y][x][c] / 255.0f, kUint8ToFloat) << x << y << c;
+
+    // A text file named .exr: a clear error through the plugin as well.
+    std::ofstream(dir + "/text.exr") << "hello\n";
+    auto text = readImage(dir + "/text.exr");
+    ASSERT_FALSE(text);
+    EXPECT_EQ(text.error().code, ErrorCode::InputUnreadable);
+    EXPECT_EQ(text.error().message.rfind("not an EXR, Radiance HDR or PFM file, and no other reader recognises it", 0), 0u)
+        << text.error().message;
+    // A corrupt PNG (IDAT cut): an error, never a crash.
+    std::string bad = tinyPng(px);
+    bad.resize(bad.size() - 30);
+    std::ofstream(dir + "/bad.png", std::ios::binary) << bad;
+    auto b = readImage(dir + "/bad.png");
+    ASSERT_FALSE(b);
+    EXPECT_EQ(b.error().code, ErrorCode::InputUnreadable);
+}
+
+TEST(ImageIoPlugin, SharedDataDdsCubeMapsMatchInventory) {
+    if (!pluginBuilt()) GTEST_SKIP() << "probe_oiio not built (no OpenImageIO)";
+    const std::string root = std::string(PROBE_SHARED_DATA_DIR) + "/envmaps/debevec-cross-bc6h-starsx/";
+    if (!fs::exists(root)) GTEST_SKIP() << "shared data absent: " << root;
+    struct Want {
+        const char* file;
+        int w;
+        double avg[3];
+    } wants[] = {
+        {"galileo_cross.dds", 256, {1.411112, 1.029055, 0.950635}},
+        {"grace_cross.dds", 256, {2.942324, 1.682956, 2.054948}},
+        {"rnl_cross.dds", 256, {1.068334, 1.203105, 1.275361}},
+        {"stpeters_cross.dds", 256, {0.954278, 0.671604, 0.581474}},
+        {"uffizi_cross.dds", 512, {0.758109, 0.731708, 0.826627}},
+    };
+    constexpr double kPrinted = 0.5e-6 + 1e-9;  // INVENTORY.txt prints 6 decimals
+    for (const Want& w : wants) {
+        auto img = readImage(root + w.file);
+        ASSERT_TRUE(img) << w.file << ": " << img.error().message;
+        EXPECT_EQ(img->width, w.w);
+        EXPECT_EQ(img->height, 6 * w.w);
+        EXPECT_EQ(img->info.format, "oiio:dds");
+        EXPECT_FALSE(img->info.ldr);
+        EXPECT_EQ(img->info.hints.textureformat, "CubeFace Environment");
+        EXPECT_TRUE(img->info.hints.dds_cubemap);
+        double sum[3] = {0, 0, 0};
+        const size_t n = img->rgb.size() / 3;
+        for (size_t i = 0; i < n; ++i)
+            for (int c = 0; c < 3; ++c) sum[c] += img->rgb[i * 3 + c];
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / double(n), w.avg[c], kPrinted) << w.file << " " << c;
     }
 }
 
