@@ -173,6 +173,7 @@ private:
     int m_next_row = 0;
     bool m_xyze = false;
     float m_inv_exposure = 1.0f;
+    std::array<float, 256> m_scale{};  // 2^(e - 136) / exposure, exact (a product of powers of two)
     std::vector<unsigned char> m_line;   // one scanline of RGBE (streaming)
     std::vector<unsigned char> m_whole;  // every scanline (orientations that need the whole image)
 };
@@ -254,6 +255,7 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
     m_inv_exposure = float(1.0 / exposure);
     if (!std::isfinite(m_inv_exposure) || m_inv_exposure <= 0.0f)
         return makeError(ErrorCode::InputInvalid, "EXPOSURE product " + std::to_string(exposure) + " is out of range", path);
+    for (int e = 0; e < 256; ++e) m_scale[size_t(e)] = std::ldexp(1.0f, e - (128 + 8)) * m_inv_exposure;
 
     // Resolution string: "[+-][XY] N [+-][XY] M", first axis the major (scanline order) one.
     line.clear();
@@ -375,7 +377,7 @@ void HdrReader::toFloat(const unsigned char* rgbe, float* rgb) const {
         rgb[0] = rgb[1] = rgb[2] = 0.0f;
         return;
     }
-    const float f = std::ldexp(1.0f, int(rgbe[3]) - (128 + 8)) * m_inv_exposure;
+    const float f = m_scale[rgbe[3]];
     float v[3] = {float(rgbe[0]) * f, float(rgbe[1]) * f, float(rgbe[2]) * f};
     if (m_xyze) {
         for (int r = 0; r < 3; ++r)
