@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -159,6 +160,15 @@ bool nearEdge(const Environment& env, const glm::dvec3& centre, double radius) {
     return false;
 }
 
+// splitmix64 of the texel index, mapped to [-1, 1).
+double texelHash(std::uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    x ^= x >> 31;
+    return static_cast<double>(x >> 11) * 0x1.0p-52 - 1.0;
+}
+
 // Adds the integral of radiance over the sub-rectangle [pa,pb] x [qa,qb] of `cell` to `sum` and
 // its solid angle to `weight`, splitting 2x2 (up to `depth` times) where an edge may cross it.
 void integrate(const Environment& env, const Cell& cell, double pa, double pb, double qa, double qb, int depth,
@@ -240,6 +250,9 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
                 }
                 continue;
             }
+            // Refine only texels an edge may cross (a sub-cell of a texel no edge reaches is never
+            // crossed either); this keeps the cost of the large benchmark maps linear in texels.
+            const int depth = nearEdge(env, centre, angularRadius(*cell, centre, 0.0, 1.0, 0.0, 1.0)) ? sampling.depth : 0;
             const int n = sampling.base;
             glm::dvec3 sum(0.0);
             double weight = 0.0;
@@ -247,7 +260,7 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
                 const double qa = static_cast<double>(b) / n, qb = static_cast<double>(b + 1) / n;
                 for (int a = 0; a < n; ++a) {
                     const double pa = static_cast<double>(a) / n, pb = static_cast<double>(a + 1) / n;
-                    integrate(env, *cell, pa, pb, qa, qb, sampling.depth, sum, weight);
+                    integrate(env, *cell, pa, pb, qa, qb, depth, sum, weight);
                 }
             }
             if (std::abs(weight - geo.solid_angle) > kSolidAngleCheckTol * geo.solid_angle) {
@@ -257,7 +270,8 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
                 }
                 continue;
             }
-            const glm::dvec3 avg = sum / weight;
+            glm::dvec3 avg = sum / weight;
+            if (sampling.noise > 0.0) avg *= 1.0 + sampling.noise * texelHash(static_cast<std::uint64_t>(j) * w + i);
             float* out = &rgb[(static_cast<size_t>(j) * w + i) * 3];
             out[0] = static_cast<float>(avg.x);
             out[1] = static_cast<float>(avg.y);

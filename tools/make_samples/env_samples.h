@@ -50,6 +50,9 @@ glm::dvec3 skySunDirection();
 struct Sampling {
     int base = 8;
     int depth = 9;
+    /// If > 0, each texel is multiplied by 1 + noise * h, h in [-1, 1) a hash of the texel index
+    /// (deterministic): benchmark inputs get photo-like entropy for the EXR/.hdr codecs.
+    double noise = 0.0;
 };
 
 /// Rasterises `env` into `layout` (gltf lat-long, hcross, vcross, hstrip, vstrip): RGB

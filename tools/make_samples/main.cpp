@@ -81,8 +81,9 @@ int writeSamples(const cli::Reporter& rep, const std::string& dir, const ExecOpt
 }
 
 int writeBench(const cli::Reporter& rep, const std::string& dir, const ExecOptions& exec) {
-    // Large inputs: coarser supersampling (texels are 4-32x smaller than the committed ones).
-    const Sampling sampling{2, 4};
+    // Large inputs: coarser supersampling (texels are 4-32x smaller than the committed ones) and
+    // +-5% per-texel noise so the codecs see photo-like entropy, not constant rows.
+    const Sampling sampling{2, 4, 0.05};
     for (int w : {1024, 4096, 8192}) {
         const std::string name = "bench_sky_sun_" + std::to_string(w) + "x" + std::to_string(w / 2);
         if (int rc = writeEnv(rep, dir, {name, skySun, latlong(w), true}, sampling, exec); rc != cli::kExitOk) {
