@@ -571,8 +571,9 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
         for (int r : model.scenes[scene_index].nodes) {
             if (r < 0 || std::size_t(r) >= node_count)
                 return L.invalid("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) + " does not exist");
-            stack.push_back(r);
         }
+        const auto& roots = model.scenes[scene_index].nodes;
+        for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back(*it);
         std::vector<char> seen(node_count, 0);
         while (!stack.empty()) {
             int n = stack.back();

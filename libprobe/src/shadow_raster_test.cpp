@@ -77,9 +77,9 @@ TEST(ShadowRaster, DirectionalQuadsExactDepth) {
             high += std::abs(expect - got) < 1e-3 && (o + t * d).y > 0.5;
         }
     EXPECT_GT(high, 96 * 96 / 40);  // the upper quad is really seen (about 3 % of the map)
-    // the light looks straight down with +Z up: world +X is image right, world −Z image up
-    glm::dvec4 px = m.raster.view * glm::dvec4(1, 0, 0, 0), pz = m.raster.view * glm::dvec4(0, 0, -1, 0);
-    EXPECT_NEAR(px.x, 1.0, 1e-12);
+    // the light looks straight down, so up = +Z (SPEC 4); lookAt's right = forward × up = −X
+    glm::dvec4 px = m.raster.view * glm::dvec4(1, 0, 0, 0), pz = m.raster.view * glm::dvec4(0, 0, 1, 0);
+    EXPECT_NEAR(px.x, -1.0, 1e-12);
     EXPECT_NEAR(pz.y, 1.0, 1e-12);
 }
 
