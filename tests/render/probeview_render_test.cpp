@@ -125,3 +125,246 @@ TEST(ProbeviewRender, SphereIrradianceMatchesCpu) {
 
 }  // namespace
 }  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// Light-view depth and shadow masks against libprobe's CPU rasteriser and ray caster.
+
+#include <filesystem>
+#include <limits>
+#include <set>
+
+#include <probe/bvh.h>
+#include <probe/gltf_scene.h>
+#include <probe/shadow_bake.h>
+#include <probe/shadow_raster.h>
+
+#include "scene_render.h"
+#include "shadow_set.h"
+
+namespace probe::view {
+namespace {
+
+// The sidecar fields of a planned map, as probeview reads them from the JSON.
+ShadowMapInfo mapInfo(const MapPlan& p) {
+    ShadowMapInfo m;
+    m.width = p.raster.width;
+    m.height = p.raster.height;
+    m.row_zero_ndc_y = p.raster.row_zero_ndc_y;
+    m.view = p.raster.view;
+    m.projection = p.raster.projection;
+    m.radial = p.radial;
+    if (!p.radial) m.shadow_matrix = shadowMatrix(p);
+    m.near_plane = p.near_plane;
+    m.far_plane = p.far_plane;
+    m.texel_world_size = p.texel_world_size;
+    m.texel_world_size_per_metre = p.texel_world_size_per_metre;
+    m.bias_constant = p.bias_constant;
+    m.bias_slope = p.bias_slope;
+    m.bias_normal = p.bias_normal;
+    m.face = p.face;
+    m.cascade = p.cascade;
+    m.split_near = p.split_near;
+    m.split_far = p.split_far;
+    return m;
+}
+
+bool sameDepth(float a, float b, double rel) {
+    if (std::isinf(a) || std::isinf(b)) return a == b;
+    return std::abs(double(a) - double(b)) <= rel * std::max(std::abs(double(b)), 1e-30);
+}
+
+struct DepthCase {
+    std::string name;
+    std::string path;
+    std::optional<SceneLight> cli_light;
+};
+
+std::string samplePath(const std::string& rel) { return std::string(PROBE_TEST_DATA_DIR) + "/" + rel; }
+std::string sharedPath(const std::string& rel) { return std::string(PROBE_SHARED_DATA_DIR) + "/" + rel; }
+
+// GL light-view depth (R32F from a perspective-correct varying) equals shadowbake's CPU depth:
+// within 1e-5 relative on >= 99.9% of texels; every other texel is at a coverage edge, i.e.
+// its GL value equals (1e-5) the CPU value of a texel within one texel of it.
+void checkLightDepth(const DepthCase& c, int size) {
+    auto scene = loadGltfScene(c.path);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    BakeOptions bo;
+    bo.size = size;
+    bo.cli_light = c.cli_light;
+    auto lights = selectLights(*scene, bo);
+    ASSERT_TRUE(lights.ok()) << lights.error().message;
+    auto plans = planShadowMaps(*scene, *lights, bo);
+    ASSERT_TRUE(plans.ok()) << plans.error().message;
+    constexpr double kRel = 1e-5;           // issue 5: float32 depth from two rasterisers
+    constexpr double kMinAgreement = 0.999; // issue 5: >= 99.9% of texels
+    long long total_finite = 0;
+    const Bvh bvh = buildBvh(*scene);
+    for (const MapPlan& p : *plans) {
+        auto cpu = rasterizeDepth(*scene, p.raster);
+        ASSERT_TRUE(cpu.ok()) << cpu.error().message;
+        auto gl = renderLightDepth(*scene, mapInfo(p));
+        ASSERT_TRUE(gl.ok()) << gl.error().message;
+        const int w = p.raster.width, h = p.raster.height;
+        long long agree = 0, edge = 0, bad = 0, finite = 0, ulp_floor = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                size_t i = size_t(y) * w + x;
+                float g = (*gl)[i], r = (*cpu)[i];
+                if (!std::isinf(r)) ++finite;
+                if (sameDepth(g, r, kRel)) {
+                    ++agree;
+                    continue;
+                }
+                // Within one texel of an edge where the front surface changes: the ray-cast
+                // oracle's front triangle (or miss) is not the same through all 9 texel
+                // centres of the 3x3 neighbourhood. There the two rasterisers' coverage rules
+                // (llvmpipe snaps to 1/256 px, libprobe does not) may pick different triangles.
+                std::set<long long> ids;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        glm::dvec3 o, d;
+                        texelRay(p.raster, std::clamp(x + dx, 0, w - 1), std::clamp(y + dy, 0, h - 1), o, d);
+                        auto hit = intersectRay(bvh, *scene, o, d, 0.0, std::numeric_limits<double>::infinity());
+                        ids.insert(hit ? (long long)hit->triangle : -1);
+                    }
+                bool near_edge = ids.size() > 1;
+                // Near Z = 0 (a near plane fitted tightly to the scene) relative error is
+                // ill-conditioned: GL interpolates the plane in float32, whose terms are of the
+                // size of the depth range, so its absolute error floor is one float32 ulp of
+                // `far` (2^-23 far). Counted separately and capped.
+                const double kUlpFar = p.far_plane * std::ldexp(1.0, -23);
+                if (!near_edge && !std::isinf(g) && !std::isinf(r) && std::abs(double(g) - double(r)) <= kUlpFar) {
+                    ++ulp_floor;
+                    continue;
+                }
+                if (!near_edge && bad < 5) {
+                    std::printf("  texel (%d,%d): GL %.9g CPU %.9g; CPU 3x3:", x, y, g, r);
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            int xx = std::clamp(x + dx, 0, w - 1), yy = std::clamp(y + dy, 0, h - 1);
+                            std::printf(" %.9g", (*cpu)[size_t(yy) * w + xx]);
+                        }
+                    std::printf("\n");
+                }
+                (near_edge ? edge : bad) += 1;
+            }
+        double frac = double(agree) / (double(w) * h);
+        std::printf("%s map %s: %lld finite texels, agree %.5f%%, edge %lld, within 1 ulp(far) %lld, other %lld\n",
+                    c.name.c_str(), std::filesystem::path(p.file).filename().c_str(), finite, 100 * frac, edge, ulp_floor,
+                    bad);
+        constexpr double kMaxUlpFloorFraction = 1e-3;  // these count against the 0.1% allowance
+        EXPECT_LE(double(edge + ulp_floor), kMaxUlpFloorFraction * double(w) * h);
+        total_finite += finite;
+        EXPECT_GE(frac, kMinAgreement) << c.name << " " << p.file;
+        EXPECT_EQ(bad, 0) << c.name << " " << p.file << ": texels that differ away from any edge";
+    }
+    EXPECT_GT(total_finite, 0) << "the maps see nothing: the test would be vacuous";
+}
+
+TEST(ProbeviewRender, LightDepthMatchesCpuSun) {
+    REQUIRE_GL();
+    checkLightDepth({"ground_box_sun", samplePath("ground_box_sun.gltf"), {}}, 512);
+}
+
+TEST(ProbeviewRender, LightDepthMatchesCpuSpot) {
+    REQUIRE_GL();
+    checkLightDepth({"ground_box_spot", samplePath("ground_box_spot.gltf"), {}}, 512);
+}
+
+TEST(ProbeviewRender, LightDepthMatchesCpuPointFaces) {
+    REQUIRE_GL();
+    checkLightDepth({"ground_box_point", samplePath("ground_box_point.gltf"), {}}, 256);
+}
+
+TEST(ProbeviewRender, LightDepthMatchesCpuRealSamples) {
+    REQUIRE_GL();
+    const std::string cubes = sharedPath("gltf/BevyLights/Cubes.glb");
+    const std::string dof = sharedPath("gltf/BevyLights/DepthOfFieldExample.glb");
+    if (!std::filesystem::exists(cubes) || !std::filesystem::exists(dof))
+        GTEST_SKIP() << "shared data (BevyLights) absent";
+    checkLightDepth({"BevyLights/Cubes (point)", cubes, {}}, 256);
+    checkLightDepth({"BevyLights/DepthOfFieldExample (sun)", dof, {}}, 1024);
+    const std::string engine = sharedPath("gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb");
+    if (std::filesystem::exists(engine))
+        checkLightDepth({"2CylinderEngine (spot)", engine, commandLineLight("spot", {0, 400, 300}, {0, -0.8, -0.6}, 0.6)},
+                        512);
+}
+
+// Shadow mask of a rendered view (hard filter, the SPEC 4 bias) against libprobe's ray-cast
+// visibility from the same surface points: >= 99% of the lit-facing pixels agree.
+void checkShadowMask(const std::string& gltf, int map_size) {
+    auto scene = loadGltfScene(gltf);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    BakeOptions bo;
+    bo.size = map_size;
+    auto lights = selectLights(*scene, bo);
+    ASSERT_TRUE(lights.ok()) << lights.error().message;
+    auto plans = planShadowMaps(*scene, *lights, bo);
+    ASSERT_TRUE(plans.ok()) << plans.error().message;
+    ASSERT_EQ(lights->size(), 1u);
+    Scene light_only;
+    light_only.lights = *lights;
+    ShadeLight l = sceneLights(light_only)[0];
+    for (const MapPlan& p : *plans) {
+        ShadowMapInfo m = mapInfo(p);
+        auto z = rasterizeDepth(*scene, p.raster);
+        ASSERT_TRUE(z.ok());
+        m.z = std::move(*z);
+        l.maps.push_back(std::move(m));
+    }
+    ShLighting sh = testLighting();
+    ViewOptions vo;
+    vo.width = 320;
+    vo.height = 240;
+    vo.filter = ShadowFilter::Hard;
+    // From above, so the shadows on the ground are in view.
+    auto cam = chooseCamera(*scene, "auto", vo.width, vo.height, glm::dvec3(0.3, 1.0, 0.2));
+    ASSERT_TRUE(cam.ok());
+    auto img = renderView(*scene, std::vector<glm::dvec3>(scene->materials.size(), glm::dvec3(0.8)), sh, {l}, *cam, vo);
+    ASSERT_TRUE(img.ok()) << img.error().message;
+    Bvh bvh = buildBvh(*scene);
+    const double scale = glm::length(scene->bounds_max - scene->bounds_min);
+    long long tested = 0, agree = 0, shadowed = 0;
+    for (size_t i = 0; i < img->coverage.size(); ++i) {
+        if (img->coverage[i] != 1.0f) continue;
+        glm::dvec3 p(img->world[i * 3], img->world[i * 3 + 1], img->world[i * 3 + 2]);
+        glm::dvec3 n(img->normal[i * 3], img->normal[i * 3 + 1], img->normal[i * 3 + 2]);
+        glm::dvec3 to_light = l.type == "directional" ? -l.direction : l.position - p;
+        double dist = l.type == "directional" ? std::numeric_limits<double>::infinity() : glm::length(to_light);
+        glm::dvec3 dir = glm::normalize(to_light);
+        if (glm::dot(n, dir) <= 0.05) continue;  // facing away or grazing: E_k ~ 0, V irrelevant
+        if (l.type == "spot" && glm::dot(-dir, l.direction) < std::cos(l.outer_cone)) continue;  // outside the cone
+        // Start the ray a little off the surface (float world positions from the G-buffer).
+        glm::dvec3 o = p + n * (1e-4 * scale);
+        bool ray_lit = !occluded(bvh, *scene, o, dir, 0.0, dist - 1e-4 * scale);
+        bool map_lit = img->mask[i] >= 0.5f;
+        ++tested;
+        agree += ray_lit == map_lit;
+        shadowed += !ray_lit;
+    }
+    constexpr double kMinAgreement = 0.99;  // issue 5
+    double frac = tested ? double(agree) / tested : 0.0;
+    std::printf("%s: %lld lit-facing pixels, %lld in shadow by ray cast, agreement %.4f%%\n", gltf.c_str(), tested,
+                shadowed, 100 * frac);
+    EXPECT_GT(tested, 1000);
+    EXPECT_GT(shadowed, 50) << "no shadow in view: the test would be vacuous";
+    EXPECT_GE(frac, kMinAgreement);
+}
+
+TEST(ProbeviewRender, ShadowMaskMatchesRayCastSun) {
+    REQUIRE_GL();
+    checkShadowMask(samplePath("ground_box_sun.gltf"), 1024);
+}
+
+TEST(ProbeviewRender, ShadowMaskMatchesRayCastSpot) {
+    REQUIRE_GL();
+    checkShadowMask(samplePath("ground_box_spot.gltf"), 1024);
+}
+
+TEST(ProbeviewRender, ShadowMaskMatchesRayCastPoint) {
+    REQUIRE_GL();
+    checkShadowMask(samplePath("ground_box_point.gltf"), 512);
+}
+
+}  // namespace
+}  // namespace probe::view

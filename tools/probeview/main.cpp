@@ -26,6 +26,7 @@ using namespace probe::view;
 struct Options {
     std::string scene, sh, shadows, camera, size = "1280x720", filter = "pcf3", output;
     std::string sheet_env, exact, light_depth;
+    std::vector<double> view_from = {1.0, 0.8, 1.4};
     std::optional<double> ev;
     int panel = 256;
     bool gl_info = false, quiet = false, json_errors = false;
@@ -140,7 +141,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
     }
     auto base = readBaseColors(o.scene, scene->materials.size());
     if (!base) return rep.error(base.error());
-    auto cam = chooseCamera(*scene, o.camera, w, h);
+    auto cam = chooseCamera(*scene, o.camera, w, h, glm::dvec3(o.view_from[0], o.view_from[1], o.view_from[2]));
     if (!cam) return rep.error(cam.error());
     auto ctx = OsMesaContext::create();
     if (!ctx) return rep.error(ctx.error());
@@ -167,7 +168,10 @@ int main(int argc, char** argv) {
     app.add_option("--sh", o.sh, "shproject JSON (its \"matrices\")");
     app.add_option("--shadows", o.shadows, "shadowbake's OUT_PREFIX.json (lights and maps)");
     app.add_option("--filter", o.filter, "shadow filter: hard, pcf3 (default), pcf5, poisson");
-    app.add_option("--camera", o.camera, "glTF camera name or index (default: the first, else auto-framed)");
+    app.add_option("--camera", o.camera, "glTF camera name or index, or auto (default: the first camera, else auto-framed)");
+    app.add_option("--view-from", o.view_from, "auto-framed camera: direction from the scene centre (default 1,0.8,1.4)")
+        ->delimiter(',')
+        ->expected(3);
     app.add_option("--size", o.size, "image size WxH (default 1280x720)");
     app.add_option("--ev", o.ev, "PNG exposure: values are multiplied by 2^EV before the tone map");
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");

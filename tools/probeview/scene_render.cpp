@@ -18,10 +18,13 @@ namespace probe::view {
 // ---------------------------------------------------------------------------------------------
 // Camera
 
-Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int width, int height) {
+Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int width, int height,
+                                const glm::dvec3& view_from) {
     const double aspect = double(width) / double(height);
     const SceneCamera* cam = nullptr;
-    if (!name.empty()) {
+    if (name == "auto") {
+        // auto-framed even when the glTF has cameras
+    } else if (!name.empty()) {
         for (const auto& c : scene.cameras)
             if (c.name == name) cam = &c;
         if (!cam && std::all_of(name.begin(), name.end(), ::isdigit)) {
@@ -64,8 +67,9 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
     double r = std::max(0.5 * glm::length(scene.bounds_max - scene.bounds_min), 1e-6);
     double fit = std::min(fov, 2.0 * std::atan(std::tan(fov / 2) * aspect));
     double dist = r / std::sin(fit / 2);
-    glm::dvec3 dir = glm::normalize(glm::dvec3(1.0, 0.8, 1.4));
-    vc.view = glm::lookAt(c + dir * dist, c, glm::dvec3(0, 1, 0));
+    glm::dvec3 dir = glm::normalize(view_from);
+    glm::dvec3 up = std::abs(dir.y) > 0.99 ? glm::dvec3(0, 0, -1) : glm::dvec3(0, 1, 0);
+    vc.view = glm::lookAt(c + dir * dist, c, up);
     vc.projection = glm::perspective(fov, aspect, std::max(dist - r, 1e-3 * dist) * 0.5, dist + r * 1.5);
     vc.description = "auto-framed";
     return vc;

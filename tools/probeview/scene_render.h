@@ -28,10 +28,12 @@ struct ViewCamera {
 };
 
 /// The glTF camera `name` (a name or an index; "" = the first camera), or, when the scene has
-/// none and `name` is empty, a camera auto-framed on the scene bounds: 40 degrees vertical fov,
-/// looking at the bounds centre from the direction (1, 0.8, 1.4), the bounding sphere filling
-/// the view. The aspect ratio is the image's. Errors: InvalidArgument (camera not found).
-Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int width, int height);
+/// none and `name` is empty, or when `name` is "auto", a camera auto-framed on the scene bounds: 40 degrees vertical fov,
+/// looking at the bounds centre from the direction `view_from` (default (1, 0.8, 1.4)), the
+/// bounding sphere filling the view. The aspect ratio is the image's.
+/// Errors: InvalidArgument (camera not found).
+Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int width, int height,
+                                const glm::dvec3& view_from = {1.0, 0.8, 1.4});
 
 /// Per-material base colour factors (RGB, linear) read from the glTF JSON; index as
 /// Scene::materials (0 = default material, white).
