@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <probe/env_input.h>
 
+#include <future>
 #include <memory>
 
 #include <probe/color.h>
@@ -124,20 +125,32 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     ShProjector proj(env.layout, opt.project);
     const int w = env.layout.width, h = env.layout.height;
     const int chunk = std::max(16, opt.chunk_rows / 16 * 16);
-    std::vector<float> buf(size_t(w) * chunk * 3);
+    // The chunks in reading order; chunk k+1 is decoded on another thread while chunk k is
+    // converted and projected (the projection order, hence the result, is unchanged).
+    struct Chunk {
+        int image, y, count;
+    };
+    std::vector<Chunk> chunks;
+    for (int im = 0; im < imageCount(env.layout); ++im)
+        for (int y = 0; y < h; y += chunk) chunks.push_back({im, y, std::min(chunk, h - y)});
+    std::vector<float> bufs[2] = {std::vector<float>(size_t(w) * chunk * 3), std::vector<float>(size_t(w) * chunk * 3)};
+    auto readChunk = [&](size_t k) {
+        const Chunk& c = chunks[k];
+        return env.readers[c.image]->readRows(c.y, c.count, bufs[k % 2].data());
+    };
     const long long total = (long long)imageCount(env.layout) * h;
     long long done = 0;
-    for (int im = 0; im < imageCount(env.layout); ++im) {
-        ImageReader& rd = *env.readers[im];
-        for (int y = 0; y < h; y += chunk) {
-            const int count = std::min(chunk, h - y);
-            Status st = rd.readRows(y, count, buf.data());
-            if (!st) return withPath(st.error(), rd.info().path);
-            if (!env.converter->isIdentity()) env.converter->apply(buf.data(), (long long)w * count);
-            proj.addRows(im, y, count, buf.data());
-            done += count;
-            if (opt.project.exec.progress) opt.project.exec.progress(done, total);
-        }
+    std::future<Status> pending = std::async(std::launch::deferred, readChunk, size_t(0));
+    for (size_t k = 0; k < chunks.size(); ++k) {
+        Status st = pending.get();
+        if (!st) return withPath(st.error(), env.readers[chunks[k].image]->info().path);
+        if (k + 1 < chunks.size()) pending = std::async(std::launch::async, readChunk, k + 1);
+        const Chunk& c = chunks[k];
+        float* buf = bufs[k % 2].data();
+        if (!env.converter->isIdentity()) env.converter->apply(buf, (long long)w * c.count);
+        proj.addRows(c.image, c.y, c.count, buf);
+        done += c.count;
+        if (opt.project.exec.progress) opt.project.exec.progress(done, total);
     }
     auto r = proj.finish(out.transform);
     out.stats = proj.stats();
