@@ -13,6 +13,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
 
 #include "cli_runner.h"
@@ -164,6 +165,44 @@ TEST(ShprojectCli, SameEnvironmentInLatLongAndCrossSamples) {
     for (int i = 0; i < 9; ++i)
         for (int c = 0; c < 3; ++c)
             EXPECT_NEAR(ja["radiance"][i][c].get<double>(), jb["radiance"][i][c].get<double>(), 1e-2 * l00) << i;
+}
+
+TEST(ShprojectCli, ExrChromaticitiesAreConvertedToTheWorkingSpace) {
+    // An ACEScg (AP1) file of constant (1, 0, 0): in lin_rec709 it is the first column of the
+    // published AP1 -> Rec.709 matrix, (1.70505, -0.13026, -0.02400) (5 digits: tolerance 1e-4).
+    const std::string d = scratchDir("shp_chroma");
+    {
+        Imf::Header hdr(16, 8);
+        for (const char* c : {"R", "G", "B"}) hdr.channels().insert(c, Imf::Channel(Imf::FLOAT));
+        Imf::addChromaticities(hdr, Imf::Chromaticities(Imath::V2f(0.713f, 0.293f), Imath::V2f(0.165f, 0.830f),
+                                                        Imath::V2f(0.128f, 0.044f), Imath::V2f(0.32168f, 0.33767f)));
+        std::vector<float> px(16 * 8 * 3, 0.0f);
+        for (size_t k = 0; k < px.size(); k += 3) px[k] = 1.0f;
+        Imf::OutputFile out((d + "/ap1.exr").c_str(), hdr);
+        Imf::FrameBuffer fb;
+        const char* names[3] = {"R", "G", "B"};
+        for (int c = 0; c < 3; ++c) fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(px.data() + c), 12, 16 * 12));
+        out.setFrameBuffer(fb);
+        out.writePixels(8);
+    }
+    RunResult r = run(shproject() + " " + q(d + "/ap1.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["input"]["colorspace"], "ACEScg");
+    const double k = 2.0 * std::sqrt(kPi);
+    EXPECT_NEAR(j["radiance"][0][0].get<double>() / k, 1.70505, 1e-4);
+    EXPECT_NEAR(j["radiance"][0][1].get<double>() / k, -0.13026, 1e-4);
+    EXPECT_NEAR(j["radiance"][0][2].get<double>() / k, -0.02400, 1e-4);
+    // In the ACEScg working space the values stay as they are.
+    r = run(shproject() + " " + q(d + "/ap1.exr") + " --working-space ACEScg");
+    j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["convention"]["workingSpace"], "ACEScg");
+    EXPECT_NEAR(j["radiance"][0][0].get<double>() / k, 1.0, 1e-6);
+    EXPECT_NEAR(j["radiance"][0][1].get<double>() / k, 0.0, 1e-6);
+    // --colorspace overrides the file; an unknown name is a usage error.
+    r = run(shproject() + " " + q(d + "/ap1.exr") + " --colorspace lin_rec709");
+    EXPECT_NEAR(nlohmann::json::parse(r.out)["radiance"][0][0].get<double>() / k, 1.0, 1e-12);
+    EXPECT_EQ(run(shproject() + " " + q(d + "/ap1.exr") + " --colorspace nope").exit_code, 1);
 }
 
 TEST(ShprojectCli, FacesInput) {
