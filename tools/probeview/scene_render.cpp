@@ -69,6 +69,23 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
     double dist = r / std::sin(fit / 2);
     glm::dvec3 dir = glm::normalize(view_from);
     glm::dvec3 up = std::abs(dir.y) > 0.99 ? glm::dvec3(0, 0, -1) : glm::dvec3(0, 1, 0);
+    // Pull in from the enclosing-sphere distance until the 8 bounds corners span 90% of the
+    // view (bisection on the distance; the sphere distance always fits).
+    auto fits = [&](double d) {
+        glm::dmat4 v = glm::lookAt(c + dir * d, c, up);
+        const double tx = std::tan(fov / 2) * aspect, ty = std::tan(fov / 2);
+        for (int k = 0; k < 8; ++k) {
+            glm::dvec3 q((k & 1) ? scene.bounds_max.x : scene.bounds_min.x, (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
+                         (k & 4) ? scene.bounds_max.z : scene.bounds_min.z);
+            glm::dvec3 pv = glm::dvec3(v * glm::dvec4(q, 1.0));
+            if (-pv.z <= 1e-6 * d) return false;
+            if (std::abs(pv.x) > 0.9 * tx * -pv.z || std::abs(pv.y) > 0.9 * ty * -pv.z) return false;
+        }
+        return true;
+    };
+    double lo = 0.0, hi = 1.5 * dist;  // at the sphere distance the corners may touch the edges
+    for (int it = 0; it < 40; ++it) (fits(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+    dist = hi;
     vc.view = glm::lookAt(c + dir * dist, c, up);
     vc.projection = glm::perspective(fov, aspect, std::max(dist - r, 1e-3 * dist) * 0.5, dist + r * 1.5);
     vc.description = "auto-framed";

@@ -1,0 +1,44 @@
+#!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
+# Makes the README/docs pictures from data_samples/ with the built tools:
+#   docs/images/view_sun.png    the sample scene lit by the sample sky (SH) and its sun, with shadows
+#   docs/images/view_spot.png   the same scene lit by a spot light, PCF 5x5
+#   docs/images/view_point.png  the same scene lit by a point light (cube shadow map)
+#   docs/images/sheet_sky.png   sheet: sky with sun, SH vs exact irradiance, relative error
+#   docs/images/sheet_studio.png
+# Usage: scripts/make_pictures.sh [BUILD_DIR]   (default build/release; needs probeview built)
+set -eu
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build/release}
+bin=$build/bin
+samples=$here/data_samples
+out=$here/docs/images
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT INT TERM
+mkdir -p "$out"
+export LP_NUM_THREADS=2
+
+for t in shproject irradiance shadowbake probeview; do
+  [ -x "$bin/$t" ] || { echo "make_pictures.sh: $bin/$t not built" >&2; exit 3; }
+done
+
+"$bin/shproject" "$samples/sky_sun_latlong.exr" -o "$tmp/sky.json"
+"$bin/shproject" "$samples/studio_latlong.exr" -o "$tmp/studio.json"
+"$bin/irradiance" "$samples/sky_sun_latlong.exr" --method exact --size 128x64 -q -o "$tmp/sky_exact.exr"
+"$bin/irradiance" "$samples/studio_latlong.exr" --method exact --size 128x64 -q -o "$tmp/studio_exact.exr"
+
+"$bin/probeview" --sheet "$samples/sky_sun_latlong.exr" --sh "$tmp/sky.json" --exact "$tmp/sky_exact.exr" -q \
+  -o "$out/sheet_sky.png"
+"$bin/probeview" --sheet "$samples/studio_latlong.exr" --sh "$tmp/studio.json" --exact "$tmp/studio_exact.exr" -q \
+  -o "$out/sheet_studio.png"
+
+for light in sun spot point; do
+  "$bin/shadowbake" "$samples/ground_box_$light.gltf" -o "$tmp/$light" --size 2048 -q
+done
+"$bin/probeview" "$samples/ground_box_sun.gltf" --sh "$tmp/sky.json" --shadows "$tmp/sun.json" --filter pcf3 \
+  --camera auto --view-from -1,1.1,0.6 --size 960x540 --ev -2.5 -o "$out/view_sun.png"
+"$bin/probeview" "$samples/ground_box_spot.gltf" --sh "$tmp/studio.json" --shadows "$tmp/spot.json" --filter pcf5 \
+  --camera auto --view-from 1,1.1,0.8 --size 960x540 --ev -1 -o "$out/view_spot.png"
+"$bin/probeview" "$samples/ground_box_point.gltf" --sh "$tmp/studio.json" --shadows "$tmp/point.json" --filter poisson \
+  --camera auto --view-from 1,1.1,0.8 --size 960x540 --ev -1 -o "$out/view_point.png"
+echo "make_pictures.sh: wrote $(ls "$out" | tr '\n' ' ')"
