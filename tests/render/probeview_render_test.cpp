@@ -368,3 +368,53 @@ TEST(ProbeviewRender, ShadowMaskMatchesRayCastPoint) {
 
 }  // namespace
 }  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// Reference-image regression on the linear EXR outputs (tests/regression/probeview_*): inputs
+// are committed in src/ so only probeview is under test; compared with OpenImageIO's idiff
+// (ImageBufAlgo::compare): fail above 1e-3 on more than 0.1% of the pixels. Update on purpose
+// with PROBE_UPDATE_REFS=1 and look at the diff (idiff -o diff.exr -abs -scale 100).
+
+#include "cli_runner.h"
+
+namespace probe::view {
+namespace {
+
+void regression(const std::string& name, const std::string& args) {
+    namespace fs = std::filesystem;
+    if (!fs::exists(probe::test::tool("probeview"))) GTEST_SKIP() << "probeview not built";
+    auto idiff = probe::test::run("command -v idiff");
+    if (idiff.exit_code != 0) GTEST_SKIP() << "idiff (openimageio-tools) not installed";
+    const std::string case_dir = std::string(PROBE_SOURCE_DIR) + "/tests/regression/" + name;
+    const std::string out_dir = probe::test::scratchDir("regression_" + name);
+    const std::string out = out_dir + "/out.exr", ref = case_dir + "/ref/out.exr";
+    std::string cmd = "cd '" + case_dir + "/src' && LP_NUM_THREADS=2 '" + probe::test::tool("probeview") + "' " + args +
+                      " -q -o '" + out + "'";
+    auto r = probe::test::run(cmd);
+    ASSERT_EQ(r.exit_code, 0) << cmd << "\n" << r.err;
+    if (std::getenv("PROBE_UPDATE_REFS")) {
+        fs::create_directories(case_dir + "/ref");
+        fs::copy_file(out, ref, fs::copy_options::overwrite_existing);
+        GTEST_SKIP() << "reference updated: " << ref;
+    }
+    ASSERT_TRUE(fs::exists(ref)) << "no reference " << ref << " (PROBE_UPDATE_REFS=1 creates it)";
+    constexpr const char* kThresholds = "-fail 1e-3 -failpercent 0.1 -warn 2e-3 -warnpercent 0.1";  // issue 5
+    auto c = probe::test::run("idiff " + std::string(kThresholds) + " '" + ref + "' '" + out + "'");
+    EXPECT_LE(c.exit_code, 1) << "idiff says the output differs from " << ref << ":\n" << c.out << c.err;
+}
+
+TEST(ProbeviewRegression, SampleSceneLinearExr) {
+    REQUIRE_GL();
+    regression("probeview_scene", "'" + std::string(PROBE_TEST_DATA_DIR) +
+                                      "/ground_box_sun.gltf' --sh sky.json --shadows sun.json --filter pcf3 "
+                                      "--camera auto --view-from -1,1.1,0.6 --size 320x180");
+}
+
+TEST(ProbeviewRegression, SheetLinearExr) {
+    REQUIRE_GL();
+    regression("probeview_sheet", "--sheet '" + std::string(PROBE_TEST_DATA_DIR) +
+                                      "/sky_sun_latlong.exr' --sh sky.json --exact sky_exact.exr --panel 96");
+}
+
+}  // namespace
+}  // namespace probe::view
