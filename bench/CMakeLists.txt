@@ -11,3 +11,15 @@ target_link_libraries(sh_leakage PRIVATE probe::probe probe_warnings)
 # irradiance (issue 3)
 add_executable(irradiance_bench irradiance_bench.cpp)
 target_link_libraries(irradiance_bench PRIVATE probe::probe benchmark::benchmark probe_warnings)
+
+# probeview (issue 5): GL render and light-depth timings (needs OSMesa)
+if(TARGET probeview_core)
+  add_executable(probeview_bench probeview_bench.cpp)
+  target_link_libraries(probeview_bench PRIVATE probeview_core probe::probe benchmark::benchmark probe_warnings)
+  target_compile_definitions(probeview_bench PRIVATE PROBE_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/data_samples"
+                             PROBE_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
+endif()
+
+# shadowbake (issue 4): one depth pass, wall time / triangles per second / peak RSS
+add_executable(shadow_bench shadow_bench.cpp)
+target_link_libraries(shadow_bench PRIVATE probe::probe probe_warnings)
