@@ -114,14 +114,19 @@ endif()
 
 # data_samples: contents against the README's closed forms, and byte-for-byte reproducibility.
 if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
-  add_executable(probe_samples_tests samples/samples_test.cpp)
+  add_executable(probe_samples_tests samples/samples_test.cpp support/cli_runner.cpp)
+  target_include_directories(probe_samples_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_link_libraries(probe_samples_tests PRIVATE probe::probe GTest::gtest_main probe_warnings
                         OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+  if(TARGET shproject)
+    add_dependencies(probe_samples_tests shproject)
+  endif()
   if(TARGET TinyGLTF::TinyGLTF)
     target_link_libraries(probe_samples_tests PRIVATE TinyGLTF::TinyGLTF)
     target_compile_definitions(probe_samples_tests PRIVATE PROBE_HAVE_TINYGLTF=1)
   endif()
-  target_compile_definitions(probe_samples_tests PRIVATE PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}")
+  target_compile_definitions(probe_samples_tests PRIVATE PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
+                             PROBE_BIN_DIR="${CMAKE_BINARY_DIR}/bin" PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}")
   probe_add_sanitizers(probe_samples_tests)
   gtest_discover_tests(probe_samples_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   add_test(NAME data_samples_reproducible

@@ -27,6 +27,8 @@
 
 #include <probe/envmap_layout.h>
 
+#include "cli_runner.h"
+
 namespace {
 
 using probe::EnvLayout;
@@ -257,6 +259,78 @@ TEST(DataSamples, LightsSitWhereTheReadmeSays) {
         }
         const double angle_deg = std::acos(std::min(1.0, glm::dot(glm::normalize(sum), kSunDir))) / kDeg;
         EXPECT_LT(angle_deg, kCentroidTolDeg) << name;
+    }
+}
+
+// --- end to end: shproject against the README's closed-form SH ---------------------------
+
+// Real SH, no Condon-Shortley phase, index l(l+1)+m (SPEC 1.3), bands 0..2.
+std::array<double, 9> shBasis(const glm::dvec3& d) {
+    const double k0 = 0.5 / std::sqrt(kPi), k1 = std::sqrt(3 / (4 * kPi)), k2 = 0.5 * std::sqrt(15 / kPi);
+    const double k20 = 0.25 * std::sqrt(5 / kPi), k22 = 0.25 * std::sqrt(15 / kPi);
+    return {k0, k1 * d.y, k1 * d.z, k1 * d.x, k2 * d.x * d.y, k2 * d.y * d.z, k20 * (3 * d.z * d.z - 1),
+            k2 * d.x * d.z, k22 * (d.x * d.x - d.y * d.y)};
+}
+constexpr int kBand[9] = {0, 1, 1, 1, 2, 2, 2, 2, 2};
+
+// Funk-Hecke: g(d . a) projects to 2 pi Y_lm(a) int g P_l. Caps: int P_0..2 over [cos a, 1] =
+// 1 - cos a, sin^2 a / 2, cos a sin^2 a / 2. Sky (axis +Y): (H+Z)/2 + G, H/2 + (Z-H)/3 - G/2, (Z-H)/8.
+std::array<glm::dvec3, 9> closedFormSh(bool with_sky, glm::dvec3 background, const std::vector<CapParams>& caps) {
+    std::array<glm::dvec3, 9> out{};
+    const auto y_up = shBasis({0, 1, 0});
+    for (int i = 0; i < 9; ++i) {
+        const glm::dvec3 sky_k[3] = {(kHorizon + kZenith) / 2.0 + kGround,
+                                     kHorizon / 2.0 + (kZenith - kHorizon) / 3.0 - kGround / 2.0,
+                                     (kZenith - kHorizon) / 8.0};
+        if (with_sky) out[i] += 2 * kPi * y_up[i] * sky_k[kBand[i]];
+        if (i == 0) out[i] += 2 * kPi * y_up[0] * 2.0 * background;  // constant: int_{-1}^{1} P_0 = 2
+        for (const CapParams& cap : caps) {
+            const double c = std::cos(cap.half_angle), s2 = std::sin(cap.half_angle) * std::sin(cap.half_angle);
+            const double k[3] = {1 - c, s2 / 2, c * s2 / 2};
+            out[i] += 2 * kPi * shBasis(cap.centre)[i] * k[kBand[i]] * cap.radiance;
+        }
+    }
+    return out;
+}
+
+// L00 is exact for area-averaged texels up to float32 and the rim quadrature (see kEnergyTol);
+// bands 1-2 lose the lights' position inside the texels their rims cross. Measured relative to
+// the largest coefficient: 1.5e-3 (sky_sun latlong), 1.6e-3 (hcross), 2.8e-4 (studio).
+constexpr double kShL00Tol = kEnergyTol;
+constexpr double kShSunBandsTol = 3e-3;
+constexpr double kShStudioBandsTol = 6e-4;
+
+TEST(DataSamples, ShprojectReproducesTheClosedForms) {
+    const std::string shproject = probe::test::tool("shproject");
+    if (!std::filesystem::exists(shproject)) GTEST_SKIP() << "shproject not built";
+    struct Case {
+        const char* file;
+        std::array<glm::dvec3, 9> want;
+        double bands_tol;
+    };
+    const auto sky = closedFormSh(true, glm::dvec3(0.0), {CapParams{kSunDir, kSunHalfAngle, kSunRadiance}});
+    const auto studio = closedFormSh(false, glm::dvec3(kStudioBackground), {kKey, kFill});
+    const Case cases[] = {{"sky_sun_latlong.exr", sky, kShSunBandsTol}, {"sky_sun_hcross.exr", sky, kShSunBandsTol},
+                          {"studio_latlong.exr", studio, kShStudioBandsTol},
+                          {"studio_vcross.exr", studio, kShStudioBandsTol}};
+    for (const Case& k : cases) {
+        const auto r = probe::test::run(shproject + " -q " + kDir + "/" + k.file);
+        ASSERT_EQ(r.exit_code, 0) << k.file << ": " << r.err;
+        const auto json = nlohmann::json::parse(r.out);
+        const auto& rad = json.at("radiance");
+        ASSERT_EQ(rad.size(), 9u);
+        double largest = 0.0;
+        for (const auto& v : k.want) largest = std::max({largest, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+        for (int i = 0; i < 9; ++i) {
+            for (int c = 0; c < 3; ++c) {
+                const double got = rad[i][c].get<double>(), want = k.want[i][c];
+                if (i == 0) {
+                    EXPECT_NEAR(got / want, 1.0, kShL00Tol) << k.file << " L00 channel " << c;
+                } else {
+                    EXPECT_NEAR(got, want, k.bands_tol * largest) << k.file << " coefficient " << i << " channel " << c;
+                }
+            }
+        }
     }
 }
 
