@@ -14,8 +14,9 @@
 //                offset 0.055; forward = decode), then lin_rec709
 //   ACEScct      BuiltinTransform "ACEScct_to_ACES2065-1" (the compositing_log/color_timing role)
 //   raw          data, never converted
-// Names follow the aliases of the ACES studio/CG configs, so the same names also work when
-// $OCIO points at one of those (OCIO looks names and aliases up case-insensitively).
+// The names (and the aliases added here) follow the ACES CG/studio configs' spellings, so they
+// usually also resolve when $OCIO points at one of those (OCIO matches names and aliases
+// case-insensitively); alias sets differ between config releases (docs/color.md).
 #include <probe/color.h>
 
 #include <algorithm>
@@ -352,8 +353,8 @@ Result<std::unique_ptr<ColorConverter>> makeChromaticitiesConverter(const std::a
         return makeColorConverter(named, to);
     }
     // Other primaries: RGB -> XYZ (file white), Bradford to D65, XYZ -> linear Rec.709, then the
-    // config's lin_rec709 -> `to`. Going through lin_rec709 (not an XYZ space) keeps this working
-    // with any $OCIO config that knows lin_rec709 (the ACES configs have it as an alias).
+    // config's lin_rec709 -> `to`. Going through lin_rec709 (not an XYZ space, which OCIO 2.1
+    // configs often define only as a display-referred space) needs only that one name.
     std::array<double, 8> c{};
     for (size_t i = 0; i < 8; ++i) c[i] = chromaticities[i];
     for (size_t i = 0; i < 8; i += 2) {
