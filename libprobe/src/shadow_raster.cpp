@@ -45,6 +45,24 @@ inline double edgeFn(const glm::dvec2& a, const glm::dvec2& b, double px, double
     return swap ? -v : v;
 }
 
+// edgeFn() split into a per-row and a per-texel part with the same operations (and hence the
+// same rounding): v = dx·(py − s.y) − dy·(px − s.x), negated when the endpoints were swapped.
+struct CanonEdge {
+    double sx, sy, dx, dy, sign;
+    CanonEdge(const glm::dvec2& a, const glm::dvec2& b) {
+        bool swap = (b.x < a.x) || (b.x == a.x && b.y < a.y);
+        const glm::dvec2& s = swap ? b : a;
+        const glm::dvec2& e = swap ? a : b;
+        sx = s.x;
+        sy = s.y;
+        dx = e.x - s.x;
+        dy = e.y - s.y;
+        sign = swap ? -1.0 : 1.0;
+    }
+    double rowTerm(double py) const { return dx * (py - sy); }
+    double at(double row_term, double px) const { return sign * (row_term - dy * (px - sx)); }
+};
+
 inline bool topLeft(const glm::dvec2& a, const glm::dvec2& b) {
     double dx = b.x - a.x, dy = b.y - a.y;
     return (dy == 0.0 && dx > 0.0) || dy < 0.0;
@@ -218,6 +236,8 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
             const double area = edgeFn(a, b, c.x, c.y);
             if (!(area > 0.0)) continue;
             const bool tl0 = topLeft(b, c), tl1 = topLeft(c, a), tl2 = topLeft(a, b);
+            const CanonEdge c0(b, c), c1(c, a), c2(a, b);
+            const double inv_area = 1.0 / area;
             const int ya = std::max(s.y0, row0), yb = std::min(s.y1, row1);
             for (int j = ya; j <= yb; ++j) {
                 const double py = j + 0.5;
@@ -238,11 +258,12 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
                 if (empty) continue;
                 int i0 = std::max(s.x0, int(std::floor(lo))), i1 = std::min(s.x1, int(std::ceil(hi)));
                 float* row = depth.data() + std::size_t(j) * W;
+                const double r0 = c0.rowTerm(py), r1 = c1.rowTerm(py), r2 = c2.rowTerm(py);
                 for (int i = i0; i <= i1; ++i) {
                     const double px = i + 0.5;
-                    const double e0 = edgeFn(b, c, px, py), e1 = edgeFn(c, a, px, py), e2 = edgeFn(a, b, px, py);
+                    const double e0 = c0.at(r0, px), e1 = c1.at(r1, px), e2 = c2.at(r2, px);
                     if (!inside(e0, tl0) || !inside(e1, tl1) || !inside(e2, tl2)) continue;
-                    const double l0 = e0 / area, l1 = e1 / area, l2 = e2 / area;
+                    const double l0 = e0 * inv_area, l1 = e1 * inv_area, l2 = e2 * inv_area;
                     double z, m0 = l0, m1 = l1, m2 = l2;
                     if (perspective) {
                         const double inv_w = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
