@@ -28,6 +28,7 @@ struct SetupTri {
     std::uint32_t tri;
     std::int32_t bary = -1;  // index into the chunk's barycentric table (alpha-masked only)
     int y0, y1, x0, x1;    // inclusive texel bounding box (clamped)
+    float zmin;            // float(lower bound of the stored depth): coarse rejection key
 };
 
 struct ClipVert {
@@ -61,6 +62,13 @@ struct CanonEdge {
     }
     double rowTerm(double py) const { return dx * (py - sy); }
     double at(double row_term, double px) const { return sign * (row_term - dy * (px - sx)); }
+};
+
+// Per-edge data for the span bounds of a row.
+struct SpanEdge {
+    double x0, y0, dx, dy, inv_dy;
+    SpanEdge(const glm::dvec2& a, const glm::dvec2& b)
+        : x0(a.x), y0(a.y), dx(b.x - a.x), dy(b.y - a.y), inv_dy(dy != 0.0 ? 1.0 / (b.y - a.y) : 0.0) {}
 };
 
 inline bool topLeft(const glm::dvec2& a, const glm::dvec2& b) {
@@ -192,6 +200,9 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
                 s.y0 = int(std::max(fy0, 0.0));
                 s.y1 = int(std::min(fy1, double(H - 1)));
                 s.tri = std::uint32_t(t);
+                // every stored value is float(z) with z >= this bound (radial >= view depth)
+                s.zmin = float(perspective ? 1.0 / std::max({s.attr[0], s.attr[1], s.attr[2]})
+                                           : std::min({s.attr[0], s.attr[1], s.attr[2]}));
                 if (needs_alpha) {
                     s.bary = std::int32_t(ch.bary.size());
                     ch.bary.push_back({b[0], b[1], b[2]});
@@ -227,36 +238,76 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
     const double p00 = rv.projection[0][0], p11 = rv.projection[1][1];
     const double p20 = rv.projection[2][0], p21 = rv.projection[2][1];
     const bool radial = rv.depth == DepthKind::Radial;
+    // Coarse depth rejection (exact): the band is cut into kTile-wide tiles whose `tile_max`
+    // bounds every stored value from above (refreshed lazily; a stale value is larger, hence
+    // still safe). A triangle skips a tile when float(zmin) >= tile_max: none of its texels could
+    // pass the depth test there. Triangles are visited front to back (by zmin) so that near
+    // surfaces fill the tiles first. The output is the same as without this step.
+    constexpr int kTile = 16;
+    const int ntiles = (W + kTile - 1) / kTile;
     parallelFor(exec, nbands, [&](long long band) {
         const int row0 = int(band) * kBandRows, row1 = std::min(H - 1, row0 + kBandRows - 1);
-        for (std::uint32_t r = band_start[std::size_t(band)]; r < band_start[std::size_t(band) + 1]; ++r) {
-            const Chunk& ch = chunks[refs[r].first];
-            const SetupTri& s = ch.tris[refs[r].second];
+        auto first = refs.begin() + band_start[std::size_t(band)], last = refs.begin() + band_start[std::size_t(band) + 1];
+        std::sort(first, last, [&](const auto& x, const auto& y) {
+            float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
+            if (zx != zy) return zx < zy;
+            return x < y;
+        });
+        std::vector<float> tile_max(std::size_t(ntiles), std::numeric_limits<float>::infinity());
+        std::vector<int> tile_writes(std::size_t(ntiles), 0);
+        auto refresh = [&](int t) {
+            float m = -std::numeric_limits<float>::infinity();
+            const int c0 = t * kTile, c1 = std::min(W, c0 + kTile);
+            for (int j = row0; j <= row1; ++j) {
+                const float* rw = depth.data() + std::size_t(j) * W;
+                for (int i = c0; i < c1; ++i) m = std::max(m, rw[i]);
+            }
+            tile_max[std::size_t(t)] = m;
+            tile_writes[std::size_t(t)] = 0;
+        };
+        for (auto it = first; it != last; ++it) {
+            const Chunk& ch = chunks[it->first];
+            const SetupTri& s = ch.tris[it->second];
+            int tx0 = s.x0 / kTile, tx1 = s.x1 / kTile;
+            while (tx0 <= tx1) {
+                if (tile_writes[std::size_t(tx0)] >= 32) refresh(tx0);
+                if (!(s.zmin >= tile_max[std::size_t(tx0)])) break;
+                ++tx0;
+            }
+            while (tx1 >= tx0) {
+                if (tile_writes[std::size_t(tx1)] >= 32) refresh(tx1);
+                if (!(s.zmin >= tile_max[std::size_t(tx1)])) break;
+                --tx1;
+            }
+            if (tx0 > tx1) continue;
+            const int cx0 = std::max(s.x0, tx0 * kTile), cx1 = std::min(s.x1, tx1 * kTile + kTile - 1);
             const glm::dvec2 &a = s.v[0], &b = s.v[1], &c = s.v[2];
             const double area = edgeFn(a, b, c.x, c.y);
             if (!(area > 0.0)) continue;
             const bool tl0 = topLeft(b, c), tl1 = topLeft(c, a), tl2 = topLeft(a, b);
             const CanonEdge c0(b, c), c1(c, a), c2(a, b);
+            const SpanEdge span[3] = {SpanEdge(b, c), SpanEdge(c, a), SpanEdge(a, b)};
             const double inv_area = 1.0 / area;
             const int ya = std::max(s.y0, row0), yb = std::min(s.y1, row1);
             for (int j = ya; j <= yb; ++j) {
                 const double py = j + 0.5;
-                // span from the three edges: E(x) = dx·(py − a.y) − dy·(x − a.x)
-                double lo = s.x0, hi = s.x1 + 1.0;
+                // span from the three edges, E(x) = dx·(py − y0) − dy·(x − x0): the centres
+                // i + 0.5 with E >= 0 lie on one side of the root. The bounds are conservative
+                // (±1e-6 texel); the exact test below decides.
+                double lo = cx0, hi = cx1;
                 bool empty = false;
-                const glm::dvec2* ev[3][2] = {{&b, &c}, {&c, &a}, {&a, &b}};
-                for (auto& e : ev) {
-                    double dx = e[1]->x - e[0]->x, dy = e[1]->y - e[0]->y;
-                    if (dy == 0.0) {
-                        if (dx * (py - e[0]->y) < 0.0) empty = true;
+                for (int e = 0; e < 3; ++e) {
+                    const SpanEdge& se = span[e];
+                    if (se.dy == 0.0) {
+                        if (se.dx * (py - se.y0) < 0.0) empty = true;
                         continue;
                     }
-                    double root = e[0]->x + dx * (py - e[0]->y) / dy;  // E = 0
-                    if (dy < 0.0) lo = std::max(lo, root - 1.0);       // inside for x > root
-                    else hi = std::min(hi, root + 1.0);                // inside for x < root
+                    const double root = se.x0 + se.dx * (py - se.y0) * se.inv_dy - 0.5;
+                    if (se.dy < 0.0) lo = std::max(lo, root - 1e-6);  // inside for x > root
+                    else hi = std::min(hi, root + 1e-6);              // inside for x < root
                 }
                 if (empty) continue;
-                int i0 = std::max(s.x0, int(std::floor(lo))), i1 = std::min(s.x1, int(std::ceil(hi)));
+                const int i0 = int(std::ceil(lo)), i1 = int(std::floor(hi));
                 float* row = depth.data() + std::size_t(j) * W;
                 const double r0 = c0.rowTerm(py), r1 = c1.rowTerm(py), r2 = c2.rowTerm(py);
                 for (int i = i0; i <= i1; ++i) {
@@ -288,6 +339,7 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
                         if (!alphaCovers(scene, s.tri, o.x, o.y, o.z)) continue;
                     }
                     row[i] = zf;
+                    ++tile_writes[std::size_t(i / kTile)];
                 }
             }
         }
