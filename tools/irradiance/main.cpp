@@ -19,7 +19,9 @@ using namespace probe;
 using namespace probe::cli;
 using nlohmann::json;
 
-#ifndef PROBE_TOOL_VERSION
+#if defined(PROBE_VERSION)
+#define PROBE_TOOL_VERSION PROBE_VERSION
+#else
 #define PROBE_TOOL_VERSION "0.1.0"
 #endif
 
@@ -316,6 +318,12 @@ int run(const Options& o, const Reporter& rep) {
     xo.prefilter = o.prefilter;
     xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
     auto exact = [&]() -> Result<IrradianceMap> {
+        // full resolution beyond the 1024x512 -> 128x64 budget (4.3e9 texel-normal pairs, ~0.35 s)
+        const double pairs = double(env->image.width) * env->image.height * out->width * out->height *
+                             imageCount(*out) / (double(o.prefilter) * o.prefilter);
+        if (pairs > 4.0 * 1024 * 512 * 128 * 64)
+            rep.note(o.inputs[0], "exact sum over " + std::to_string((long long)(pairs / 1e9)) +
+                                      "e9 texel-normal pairs; --prefilter N is N^2 times faster (docs/irradiance.md)");
         Progress bar("irradiance: exact", o.quiet);
         ExecOptions ex = exec;
         ex.progress = [&](long long done, long long total) { bar.update(done, total); };
