@@ -116,6 +116,7 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
     const bool perspective = rv.projection[3][3] == 0.0;
     const double sy = rv.row_zero_ndc_y;
     const std::size_t ntri = scene.triangles.size();
+    const glm::dvec4 vz(rv.view[0][2], rv.view[1][2], rv.view[2][2], rv.view[3][2]);  // the view's z row
 
     // 1. setup
     const std::size_t nchunks = (ntri + kSetupChunk - 1) / kSetupChunk;
@@ -138,7 +139,8 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
             int np = 0;
             double d[3];
             for (int k = 0; k < 3; ++k) d[k] = in[k].c.z + in[k].c.w;
-            if (d[0] >= 0 && d[1] >= 0 && d[2] >= 0) {
+            const bool unclipped = d[0] >= 0 && d[1] >= 0 && d[2] >= 0;
+            if (unclipped) {
                 poly[0] = in[0];
                 poly[1] = in[1];
                 poly[2] = in[2];
@@ -170,8 +172,9 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
                         s.attr[k] = 1.0 / w;
                     } else {
                         // −z_view from the view matrix (affine in image space)
-                        glm::dvec3 p = st.p[0] * cv[k]->b.x + st.p[1] * cv[k]->b.y + st.p[2] * cv[k]->b.z;
-                        s.attr[k] = -(rv.view * glm::dvec4(p, 1.0)).z;
+                        const glm::dvec3& b3 = cv[k]->b;
+                        glm::dvec3 p = unclipped ? st.p[k] : st.p[0] * b3.x + st.p[1] * b3.y + st.p[2] * b3.z;
+                        s.attr[k] = -(vz.x * p.x + vz.y * p.y + vz.z * p.z + vz.w);
                     }
                 }
                 if (bad) continue;
@@ -248,7 +251,14 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
     parallelFor(exec, nbands, [&](long long band) {
         const int row0 = int(band) * kBandRows, row1 = std::min(H - 1, row0 + kBandRows - 1);
         auto first = refs.begin() + band_start[std::size_t(band)], last = refs.begin() + band_start[std::size_t(band) + 1];
-        std::sort(first, last, [&](const auto& x, const auto& y) {
+        // sorting pays only where triangles overlap: skip it below 2× overdraw of bounding boxes
+        long long boxes = 0;
+        for (auto it = first; it != last; ++it) {
+            const SetupTri& t = chunks[it->first].tris[it->second];
+            boxes += (long long)(t.x1 - t.x0 + 1) * (std::min(t.y1, row1) - std::max(t.y0, row0) + 1);
+        }
+        if (boxes > 2LL * W * (row1 - row0 + 1))
+            std::sort(first, last, [&](const auto& x, const auto& y) {
             float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
             if (zx != zy) return zx < zy;
             return x < y;
