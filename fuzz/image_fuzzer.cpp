@@ -21,7 +21,10 @@ bool ownFormat(const uint8_t* d, size_t n) {
     if (n >= 4 && std::memcmp(d, kExr, 4) == 0) return true;
     if (n >= 6 && std::memcmp(d, "#?RGBE", 6) == 0) return true;
     if (n >= 10 && std::memcmp(d, "#?RADIANCE", 10) == 0) return true;
-    return n >= 3 && d[0] == 'P' && (d[1] == 'F' || d[1] == 'f');
+    // Exactly openImage's PFM test ("PF"/"Pf" then whitespace); anything else would load the
+    // OpenImageIO plugin.
+    return n >= 3 && d[0] == 'P' && (d[1] == 'F' || d[1] == 'f') &&
+           (d[2] == '\n' || d[2] == '\r' || d[2] == ' ' || d[2] == '\t');
 }
 
 }  // namespace
