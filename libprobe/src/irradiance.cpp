@@ -16,6 +16,8 @@
 #include <numbers>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace probe {
 
 namespace {
@@ -238,13 +240,62 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
 }
 
 // ---------------------------------------------------------------------------------------------
+// shproject JSON
+
+Result<ShJson> parseShJson(std::string_view text) {
+    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded()) {
+        bool nan = text.find("NaN") != std::string_view::npos || text.find("Infinity") != std::string_view::npos;
+        return makeError(ErrorCode::InputInvalid,
+                         nan ? "coefficients contain NaN or Infinity (not valid JSON; the producer had non-finite values)"
+                             : "malformed JSON (expected shproject's --format json output)");
+    }
+    if (!j.is_object() || !j.contains("radiance") || !j["radiance"].is_array())
+        return makeError(ErrorCode::InputInvalid, "no \"radiance\" array (expected shproject's --format json output)");
+    const nlohmann::json& r = j["radiance"];
+    const size_t n = r.size();
+    int order = -1;
+    for (int k = 0; k <= kMaxShOrder; ++k)
+        if (size_t(shCoeffCount(k)) == n) order = k;
+    if (order < 0)
+        return makeError(ErrorCode::InputInvalid, "\"radiance\" has " + std::to_string(n) +
+                                                      " coefficients; expected (order+1)^2, e.g. 9 for order 2");
+    if (j.contains("convention") && j["convention"].is_object()) {
+        const nlohmann::json& c = j["convention"];
+        if (c.contains("order") && !(c["order"].is_number_integer() && c["order"].get<int>() == order))
+            return makeError(ErrorCode::InputInvalid, "convention.order does not match the " + std::to_string(n) +
+                                                          " radiance coefficients");
+    }
+    ShJson in;
+    if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("window") &&
+        j["convention"]["window"].is_string())
+        in.window = j["convention"]["window"].get<std::string>();
+    in.radiance = ShCoeffs::zero(order);
+    for (size_t i = 0; i < n; ++i) {
+        if (!r[i].is_array() || r[i].size() != 3)
+            return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "] is not an [r, g, b] triple");
+        for (int c = 0; c < 3; ++c) {
+            const nlohmann::json& v = r[i][c];
+            if (!v.is_number())
+                return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "][" + std::to_string(c) +
+                                                              "] is not a number" + (v.is_null() ? " (null: NaN/Inf in the producer?)" : ""));
+            double d = v.get<double>();
+            if (!std::isfinite(d))
+                return makeError(ErrorCode::NonFinite, "radiance[" + std::to_string(i) + "] is not finite");
+            in.radiance.rgb[i][c] = d;
+        }
+    }
+    return in;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Exact method
 
 Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
     if (Status st = validateLayout(in); !st)
         return makeError(ErrorCode::InvalidArgument, "input layout: " + st.error().message);
     if (opt.prefilter < 1)
-        return makeError(ErrorCode::InvalidArgument, "--prefilter must be >= 1 (1 = full resolution)");
+        return makeError(ErrorCode::InvalidArgument, "prefilter factor must be >= 1 (1 = full resolution)");
     const int images = imageCount(in);
     const size_t per = size_t(in.width) * size_t(in.height);
     const size_t total = per * images;

@@ -448,5 +448,40 @@ TEST(IrradianceErrors, BadCoefficientsAndPixels) {
     EXPECT_FALSE(cosineSamples(in, rgb.data(), bad));
 }
 
+
+TEST(IrradianceJson, ParsesShprojectOutputAndRefusesBadCoefficients) {
+    const std::string nine = "[[1,2,3],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0.5,0,0]]";
+    Result<ShJson> ok = parseShJson("{\"radiance\": " + nine + ", \"convention\": {\"order\": 2, \"window\": \"hann\"}}");
+    ASSERT_TRUE(ok) << ok.error().message;
+    EXPECT_EQ(ok->radiance.order, 2);
+    EXPECT_EQ(ok->radiance.rgb[0], glm::dvec3(1, 2, 3));
+    EXPECT_EQ(ok->radiance.rgb[8].x, 0.5);
+    EXPECT_EQ(ok->window, "hann");
+    EXPECT_EQ(parseShJson("{\"radiance\": [[1,1,1]]}")->radiance.order, 0);
+    struct Bad {
+        std::string text, needle;
+        ErrorCode code;
+    };
+    for (const Bad& b : {Bad{"{\"radiance\": [[1,2,3],", "malformed", ErrorCode::InputInvalid},
+                         Bad{"{\"radiance\": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}",
+                             "has 8 coefficients", ErrorCode::InputInvalid},
+                         Bad{"{\"radiance\": [[NaN,1,1]" + nine.substr(8) + "}", "NaN", ErrorCode::InputInvalid},
+                         Bad{"{\"radiance\": [[null,1,1]" + nine.substr(8) + "}", "radiance[0][0]", ErrorCode::InputInvalid},
+                         Bad{"{\"radiance\": [[1e999,1,1]" + nine.substr(8) + "}", "", ErrorCode::InputInvalid},
+                         Bad{"{\"radiance\": [[1,1]" + nine.substr(8) + "}", "radiance[0]", ErrorCode::InputInvalid},
+                         Bad{"{\"radiance\": " + nine + ", \"convention\": {\"order\": 3}}", "order", ErrorCode::InputInvalid},
+                         Bad{"[1, 2]", "radiance", ErrorCode::InputInvalid}}) {
+        Result<ShJson> r = parseShJson(b.text);
+        ASSERT_FALSE(r) << b.text;
+        // 1e999 overflows: nlohmann refuses it as malformed or yields Inf (NonFinite); both are exit 2
+        if (b.needle.empty()) {
+            EXPECT_TRUE(r.error().code == ErrorCode::InputInvalid || r.error().code == ErrorCode::NonFinite);
+            continue;
+        }
+        EXPECT_EQ(r.error().code, b.code) << b.text;
+        EXPECT_NE(r.error().message.find(b.needle), std::string::npos) << r.error().message;
+    }
+}
+
 }  // namespace
 }  // namespace probe

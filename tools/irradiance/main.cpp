@@ -79,59 +79,6 @@ Result<EnvLayout> outputLayout(const Options& o) {
     return env;
 }
 
-// shproject's JSON: "radiance" (n x [r,g,b], n = (order+1)^2), "convention.order/window/cutoff".
-struct ShInput {
-    ShCoeffs radiance;
-    std::string window = "none";
-};
-
-Result<ShInput> parseShJson(const std::string& text, const std::string& path) {
-    json j = json::parse(text, nullptr, false);
-    if (j.is_discarded()) {
-        bool nan = text.find("NaN") != std::string::npos || text.find("Infinity") != std::string::npos;
-        return makeError(ErrorCode::InputInvalid,
-                         nan ? "coefficients contain NaN or Infinity (not valid JSON; the producer had non-finite values)"
-                             : "malformed JSON (expected shproject's --format json output)",
-                         path);
-    }
-    if (!j.is_object() || !j.contains("radiance") || !j["radiance"].is_array())
-        return makeError(ErrorCode::InputInvalid, "no \"radiance\" array (expected shproject's --format json output)", path);
-    const json& r = j["radiance"];
-    const size_t n = r.size();
-    int order = -1;
-    for (int k = 0; k <= kMaxShOrder; ++k)
-        if (size_t(shCoeffCount(k)) == n) order = k;
-    if (order < 0)
-        return makeError(ErrorCode::InputInvalid, "\"radiance\" has " + std::to_string(n) +
-                                                      " coefficients; expected (order+1)^2, e.g. 9 for order 2", path);
-    if (j.contains("convention") && j["convention"].is_object()) {
-        const json& c = j["convention"];
-        if (c.contains("order") && !(c["order"].is_number_integer() && c["order"].get<int>() == order))
-            return makeError(ErrorCode::InputInvalid, "convention.order does not match the " + std::to_string(n) +
-                                                          " radiance coefficients", path);
-    }
-    ShInput in;
-    if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("window") &&
-        j["convention"]["window"].is_string())
-        in.window = j["convention"]["window"].get<std::string>();
-    in.radiance = ShCoeffs::zero(order);
-    for (size_t i = 0; i < n; ++i) {
-        if (!r[i].is_array() || r[i].size() != 3)
-            return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "] is not an [r, g, b] triple", path);
-        for (int c = 0; c < 3; ++c) {
-            const json& v = r[i][c];
-            if (!v.is_number())
-                return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "][" + std::to_string(c) +
-                                                              "] is not a number" + (v.is_null() ? " (null: NaN/Inf in the producer?)" : ""), path);
-            double d = v.get<double>();
-            if (!std::isfinite(d))
-                return makeError(ErrorCode::NonFinite, "radiance[" + std::to_string(i) + "] is not finite", path);
-            in.radiance.rgb[i][c] = d;
-        }
-    }
-    return in;
-}
-
 // Reads an environment map into the lin_rec709 working space; the layout comes from the file
 // unless --input-layout is given.
 struct EnvInput {
@@ -168,7 +115,7 @@ Result<EnvInput> readEnv(const std::string& path, const Options& o, const Report
 }
 
 // SH radiance of the request: from --sh or projected from the input; then order and window.
-Result<ShCoeffs> shRadiance(const Options& o, const EnvInput* env, const ShInput* sh, const Reporter&) {
+Result<ShCoeffs> shRadiance(const Options& o, const EnvInput* env, const ShJson* sh, const Reporter&) {
     ShCoeffs radiance;
     std::string prior_window = "none";
     if (sh) {
@@ -300,13 +247,13 @@ int run(const Options& o, const Reporter& rep) {
     if (out->layout == Layout::Faces && !o.output.empty() && o.output.find("%s") == std::string::npos)
         return rep.error(kExitUsage, o.output, "--layout faces writes six files: put %s in -o (px nx py ny pz nz)");
 
-    std::optional<ShInput> sh;
+    std::optional<ShJson> sh;
     std::optional<EnvInput> env;
     if (!o.sh_path.empty()) {
         Result<std::string> text = readTextInput(o.sh_path);
         if (!text) return rep.error(text.error());
-        Result<ShInput> p = parseShJson(*text, o.sh_path);
-        if (!p) return rep.error(p.error());
+        Result<ShJson> p = parseShJson(*text);
+        if (!p) return rep.error(exitCodeFor(p.error().code), o.sh_path, p.error().message);
         sh = std::move(*p);
     } else {
         Result<EnvInput> e = readEnv(o.inputs[0], o, rep);

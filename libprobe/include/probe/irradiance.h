@@ -72,6 +72,19 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
                                       IrradianceNormalization norm = IrradianceNormalization::E,
                                       const ExecOptions& exec = {});
 
+/// Coefficients read from `shproject`'s `--format json` output (SPEC 2).
+struct ShJson {
+    ShCoeffs radiance;            ///< the "radiance" array: (order+1)^2 [r, g, b] triples
+    std::string window = "none";  ///< convention.window ("none" when absent): already applied
+};
+
+/// Parses shproject's JSON: the "radiance" array (its length sets the order and must be a square
+/// (order+1)^2 <= 81) and "convention" ("order" must agree when present; "window").
+/// Errors: InputInvalid (malformed JSON, NaN/Infinity tokens, no "radiance" array, a count that is
+/// not (order+1)^2, entries that are not [r, g, b] numbers — null included —, an order mismatch),
+/// NonFinite (numbers that overflow to Inf). Messages name the offending entry; no path is set.
+Result<ShJson> parseShJson(std::string_view text);
+
 // ---------------------------------------------------------------------------------------------
 // Exact method
 
