@@ -249,16 +249,18 @@ Status planDirectional(const Scene& scene, const SceneLight& l, std::size_t li, 
     const SceneCamera& c = **cam;
     glm::dvec3 cpos = glm::dvec3(c.world[3]);
     glm::dvec3 cfwd = glm::normalize(-glm::dvec3(c.world[2]));
-    double zn = c.znear, zf = c.zfar;
-    if (!(zf > zn)) {  // no zfar: the farthest scene-bounds corner
-        zf = 0.0;
-        for (int k = 0; k < 8; ++k) {
-            glm::dvec3 corner((k & 1) ? scene.bounds_max.x : scene.bounds_min.x, (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
-                              (k & 4) ? scene.bounds_max.z : scene.bounds_min.z);
-            zf = std::max(zf, glm::dot(corner - cpos, cfwd));
-        }
-        if (!(zf > zn)) return makeError(ErrorCode::InputInvalid, "the scene lies behind camera '" + o.camera + "'", scene.path);
+    // far: the camera's zfar, clamped to the distance of the farthest scene-bounds corner
+    // (splits beyond the scene would be empty); a camera without zfar uses that distance
+    // (SPEC 4). A distance, not a view depth, so that the splits do not change when the
+    // camera turns.
+    double zn = c.znear, corner_far = 0.0;
+    for (int k = 0; k < 8; ++k) {
+        glm::dvec3 corner((k & 1) ? scene.bounds_max.x : scene.bounds_min.x, (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
+                          (k & 4) ? scene.bounds_max.z : scene.bounds_min.z);
+        corner_far = std::max(corner_far, glm::length(corner - cpos));  // distance: independent of the camera's rotation
     }
+    double zf = c.zfar > zn ? std::min(c.zfar, corner_far) : corner_far;
+    if (!(zf > zn)) return makeError(ErrorCode::InputInvalid, "the scene lies outside the depth range of camera '" + o.camera + "'", scene.path);
     const int n = std::max(1, o.cascades);
     const double aspect = c.aspect > 0 ? c.aspect : o.aspect;
     for (int i = 0; i < n; ++i) {
