@@ -179,7 +179,7 @@ public:
             m_part.readPixels(origin.y, origin.y + count - 1);
         } catch (const std::exception& ex) {
             return makeError(ErrorCode::InputUnreadable,
-                             std::string("truncated or corrupt EXR (") + oneLine(ex.what()) + ")", m_info.path);
+                             std::string("truncated or corrupt EXR (") + oneLine(ex.what(), m_info.path) + ")", m_info.path);
         } catch (...) {
             return makeError(ErrorCode::InputUnreadable, "truncated or corrupt EXR", m_info.path);
         }
@@ -189,9 +189,16 @@ public:
         return {};
     }
 
-    static std::string oneLine(std::string s) {
+    // OpenEXR's message on one line, without its "Cannot read image file "PATH". " prefix
+    // (Error::path carries the file; the message does not repeat it).
+    static std::string oneLine(std::string s, const std::string& path) {
         for (char& c : s)
             if (c == '\n' || c == '\r') c = ' ';
+        for (const char* prefix : {"Cannot read image file \"", "Cannot open image file \""}) {
+            const std::string p = std::string(prefix) + path + "\". ";
+            if (s.rfind(p, 0) == 0) s.erase(0, p.size());
+        }
+        while (!s.empty() && (s.back() == ' ' || s.back() == '.')) s.pop_back();
         return s;
     }
 
@@ -321,7 +328,7 @@ Result<std::unique_ptr<ImageReader>> openExrReader(const std::string& path, cons
         return openExrImpl(path, opt);
     } catch (const std::exception& ex) {
         return makeError(ErrorCode::InputUnreadable,
-                         std::string("truncated or corrupt EXR (") + ExrReader::oneLine(ex.what()) + ")", path);
+                         std::string("truncated or corrupt EXR (") + ExrReader::oneLine(ex.what(), path) + ")", path);
     } catch (...) {
         return makeError(ErrorCode::InputUnreadable, "truncated or corrupt EXR", path);
     }

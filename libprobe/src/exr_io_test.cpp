@@ -518,6 +518,7 @@ TEST(ExrIoRead, BadFilesGiveErrorsNotCrashes) {
             ++failures;
             EXPECT_EQ(rows.error().code, ErrorCode::InputUnreadable) << len << ": " << rows.error().message;
             EXPECT_EQ(rows.error().message.find('\n'), std::string::npos);
+            EXPECT_EQ(rows.error().message.find(p), std::string::npos) << rows.error().message;  // path not repeated
         }
     }
     // Every strict prefix lacks pixel data, so each one is an error.
