@@ -261,6 +261,44 @@ TEST(ShadowRaster, CullingAndDoubleSided) {
     EXPECT_FLOAT_EQ(depthAt(CullMode::Back, 0, 0), 1.5f);
 }
 
+// alphaMode MASK: a quad whose texture is transparent on its left half covers only the texels
+// whose interpolated u is >= 0.5, in the rasteriser and in the BVH alike.
+TEST(ShadowRaster, AlphaMaskTextureCoversPerTexel) {
+    const int N = 16;
+    RasterView rv;
+    rv.view = glm::dmat4(1.0);
+    rv.projection = glm::dmat4(1.0);
+    rv.projection[2][2] = -1.0;
+    rv.projection[3][2] = -2.0;
+    rv.width = rv.height = N;
+    Scene s;
+    s.materials.push_back({});
+    SceneMaterial m;
+    m.alpha_mode = AlphaMode::Mask;
+    m.alpha_cutoff = 0.5;
+    m.texture = 0;
+    s.materials.push_back(m);
+    AlphaTexture tex;
+    tex.width = 4;
+    tex.height = 1;
+    tex.alpha = {0, 0, 1, 1};
+    tex.nearest = true;
+    tex.wrap_s = tex.wrap_t = 33071;
+    s.textures.push_back(tex);
+    // the quad [−1,1]² at z = −2 with u = (x + 1)/2
+    s.uvs.push_back({glm::dvec2(0, 1), glm::dvec2(1, 1), glm::dvec2(1, 0)});
+    s.uvs.push_back({glm::dvec2(0, 1), glm::dvec2(1, 0), glm::dvec2(0, 0)});
+    s.triangles.push_back({{{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}}, 1, 0});
+    s.triangles.push_back({{{-1, -1, -2}, {1, 1, -2}, {-1, 1, -2}}, 1, 1});
+    auto z = rasterizeDepth(s, rv);
+    ASSERT_TRUE(z.ok());
+    for (int j = 0; j < N; ++j)
+        for (int i = 0; i < N; ++i) {
+            bool opaque = (i + 0.5) / N >= 0.5;  // nearest texel of u: columns 2, 3 are opaque
+            EXPECT_EQ(std::isfinite((*z)[std::size_t(j) * N + i]), opaque) << i << "," << j;
+        }
+}
+
 TEST(ShadowRaster, DeterministicForAnyThreadCount) {
     test::GltfBuilder b;
     std::vector<glm::vec3> p;
