@@ -449,6 +449,51 @@ TEST(IrradianceErrors, BadCoefficientsAndPixels) {
 }
 
 
+TEST(IrradianceBothMethods, LinearRadianceInEveryOutputLayout) {
+    // L(w) = a + b.w gives E(n) = a pi + (2 pi / 3) b.n exactly (both methods, bands 0..1 only).
+    // The map samples L at texel centres and both methods treat it as piecewise constant, so each
+    // differs from the closed form by the O(h^2) midpoint error (h = pi/H = 0.025 here): bound
+    // h^2/2 relative to max. A wrong face orientation or frame would be an O(1) error.
+    const int w = 256, h = 128;
+    const double hh = kPi / h;
+    const double kTol = hh * hh / 2;
+    const glm::dvec3 b(0.5, 0.25, -0.3);
+    const EnvLayout in = latlong(w, h);
+    std::vector<float> rgb(size_t(w) * h * 3);
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+            const double l = 1.0 + glm::dot(b, texelGeometry(in, 0, i, j).dir);
+            for (int c = 0; c < 3; ++c) rgb[(size_t(j) * w + i) * 3 + c] = float(l);
+        }
+    ProjectOptions po;
+    Result<ShCoeffs> l = projectSh(in, rgb.data(), po);
+    ASSERT_TRUE(l) << l.error().message;
+    for (const EnvLayout& out : {latlong(32, 16), latlong(32, 16, LatLongConvention::OpenExr),
+                                 EnvLayout{Layout::HCross, LatLongConvention::Gltf, 32, 24},
+                                 EnvLayout{Layout::VCross, LatLongConvention::Gltf, 24, 32},
+                                 EnvLayout{Layout::Cube3x2, LatLongConvention::Gltf, 24, 16},
+                                 EnvLayout{Layout::ExrCube, LatLongConvention::Gltf, 8, 48},
+                                 EnvLayout{Layout::Faces, LatLongConvention::Gltf, 8, 8},
+                                 EnvLayout{Layout::Angular, LatLongConvention::Gltf, 16, 16}}) {
+        Result<IrradianceMap> ms = shIrradianceMap(*l, out);
+        Result<IrradianceMap> mx = exactIrradianceMap(in, rgb.data(), out);
+        ASSERT_TRUE(ms && mx) << layoutName(out.layout);
+        std::vector<glm::dvec3> dirs;
+        std::vector<double> omega;
+        layoutDirections(out, dirs, omega);
+        const double e_max = kPi + 2 * kPi / 3 * glm::length(b);
+        double err_sh = 0.0, err_exact = 0.0;
+        for (size_t k = 0; k < dirs.size(); ++k) {
+            if (omega[k] <= 0.0) continue;
+            const double e = kPi + 2 * kPi / 3 * glm::dot(b, dirs[k]);
+            err_sh = std::max(err_sh, std::abs(ms->rgb[k * 3 + 1] - e));
+            err_exact = std::max(err_exact, std::abs(mx->rgb[k * 3 + 1] - e));
+        }
+        EXPECT_LT(err_sh / e_max, kTol) << layoutName(out.layout);
+        EXPECT_LT(err_exact / e_max, kTol) << layoutName(out.layout);
+    }
+}
+
 TEST(IrradianceJson, ParsesShprojectOutputAndRefusesBadCoefficients) {
     const std::string nine = "[[1,2,3],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0.5,0,0]]";
     Result<ShJson> ok = parseShJson("{\"radiance\": " + nine + ", \"convention\": {\"order\": 2, \"window\": \"hann\"}}");
