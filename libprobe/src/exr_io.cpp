@@ -189,15 +189,16 @@ public:
         return {};
     }
 
-    // OpenEXR's message on one line, without its "Cannot read image file "PATH". " prefix
+    // OpenEXR's message on one line, without the quoted path and the "Cannot read image file."
+    // prefix
     // (Error::path carries the file; the message does not repeat it).
     static std::string oneLine(std::string s, const std::string& path) {
         for (char& c : s)
             if (c == '\n' || c == '\r') c = ' ';
-        for (const char* prefix : {"Cannot read image file \"", "Cannot open image file \""}) {
-            const std::string p = std::string(prefix) + path + "\". ";
-            if (s.rfind(p, 0) == 0) s.erase(0, p.size());
-        }
+        const std::string quoted = " \"" + path + "\"";
+        for (size_t at; !path.empty() && (at = s.find(quoted)) != std::string::npos;) s.erase(at, quoted.size());
+        for (const char* prefix : {"Cannot read image file. ", "Cannot open image file. "})
+            if (s.rfind(prefix, 0) == 0) s.erase(0, std::strlen(prefix));
         while (!s.empty() && (s.back() == ' ' || s.back() == '.')) s.pop_back();
         return s;
     }
