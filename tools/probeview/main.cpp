@@ -29,7 +29,7 @@ struct Options {
     std::vector<double> view_from = {1.0, 0.8, 1.4};
     std::optional<double> ev;
     int panel = 256;
-    bool gl_info = false, quiet = false, json_errors = false;
+    bool gl_info = false, quiet = false, json_errors = false, no_exact = false;
 };
 
 Result<ShLighting> loadSh(const std::string& path) {
@@ -68,13 +68,14 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     SheetOptions so;
     so.panel = o.panel;
     so.ev = o.ev;
+    so.compute_exact = !o.no_exact;
     SheetStats stats;
     auto img = renderSheet(env->first, env->second, *sh, exact ? &exact->first : nullptr, exact ? &exact->second : nullptr,
                            so, stats);
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}});
     if (!st) return rep.error(st.error());
-    if (exact)
+    if (stats.pixels > 0)
         rep.note(o.output, "SH vs exact on " + std::to_string(stats.pixels) + " sphere pixels: mean rel " +
                                std::to_string(stats.mean_rel) + ", max rel " + std::to_string(stats.max_rel));
     return cli::kExitOk;
@@ -176,6 +177,7 @@ int main(int argc, char** argv) {
     app.add_option("--ev", o.ev, "PNG exposure: values are multiplied by 2^EV before the tone map");
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");
     app.add_option("--exact", o.exact, "with --sheet: the exact irradiance map (irradiance --method exact)");
+    app.add_flag("--no-exact", o.no_exact, "with --sheet and no --exact: do not compute the exact irradiance");
     app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")->check(CLI::Range(64, 2048));
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
     app.add_option("-o,--output", o.output, "output .png (tone-mapped) or .exr (linear); a folder for --light-depth");

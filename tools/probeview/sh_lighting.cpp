@@ -40,6 +40,17 @@ Result<ShLighting> parseShLighting(const std::string& text, const std::string& p
             }
         }
     }
+    if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("transform")) {
+        const json& t = j["convention"]["transform"];
+        if (!t.is_array() || t.size() != 3) return bad("\"convention\".\"transform\" is not a 3x3 array");
+        for (int r = 0; r < 3; ++r) {
+            if (!t[size_t(r)].is_array() || t[size_t(r)].size() != 3) return bad("\"convention\".\"transform\" is not a 3x3 array");
+            for (int k = 0; k < 3; ++k) {
+                if (!finiteNumber(t[size_t(r)][size_t(k)])) return bad("\"convention\".\"transform\" has a non-number");
+                sh.transform[k][r] = t[size_t(r)][size_t(k)].get<double>();  // rows in JSON, glm [col][row]
+            }
+        }
+    }
     if (j.contains("irradiance")) {
         const json& e = j["irradiance"];
         if (!e.is_array() || e.size() < 9) return bad("\"irradiance\" has fewer than 9 coefficients");

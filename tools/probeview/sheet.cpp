@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include <probe/irradiance.h>
+
 #include "draw2d.h"
 #include "sphere_render.h"
 
@@ -44,9 +46,22 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
     auto sphere = renderIrradianceSphere(sh, s);
     if (!sphere) return sphere.error();
 
-    // Mean |B| over the exact map (solid-angle weighted) for SPEC 1.5's epsilon.
+    // The exact irradiance B at each covered pixel's normal: sampled from the --exact map, or
+    // computed here by libprobe's exact cosine convolution of the environment (prefiltered to at
+    // most ~64k samples, keeping bright texels, SPEC 3).
+    const size_t n_px = size_t(s) * s;
+    std::vector<size_t> covered_px;
+    std::vector<glm::dvec3> normals;
+    for (size_t i = 0; i < n_px; ++i)
+        if (sphere->normal[i * 4 + 3] == 1.0f) {
+            covered_px.push_back(i);
+            normals.emplace_back(sphere->normal[i * 4], sphere->normal[i * 4 + 1], sphere->normal[i * 4 + 2]);
+        }
+    const bool have_exact = exact != nullptr || opt.compute_exact;
+    std::vector<glm::dvec3> exact_at(normals.size(), glm::dvec3(0.0));
     double eps = 0.0;
     if (exact) {
+        // Mean |B| over the exact map (solid-angle weighted) for SPEC 1.5's epsilon.
         double sum = 0.0, omega = 0.0;
         for (int j = 0; j < exact->height; ++j)
             for (int i = 0; i < exact->width; ++i) {
@@ -57,23 +72,39 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
                 omega += g.solid_angle;
             }
         eps = omega > 0 ? 1e-3 * sum / omega : 0.0;
+        for (size_t k = 0; k < normals.size(); ++k) exact_at[k] = sampleEnv(*exact, *exact_layout, normals[k]);
+    } else if (opt.compute_exact) {
+        ExactOptions eo;
+        eo.transform = sh.transform;
+        long long texels = (long long)env.width * env.height;
+        eo.prefilter = std::max(1, int(std::ceil(std::sqrt(double(texels) / 65536.0))));
+        stats.prefilter = eo.prefilter;
+        auto samples = cosineSamples(env_layout, env.rgb.data(), eo);
+        if (!samples) return samples.error();
+        exact_at = exactIrradiance(*samples, normals);
+        // epsilon from the mean over a 64x32 glTF lat-long of directions (solid-angle weighted)
+        std::vector<glm::dvec3> dirs;
+        std::vector<double> omegas;
+        layoutDirections(EnvLayout{Layout::LatLong, LatLongConvention::Gltf, 64, 32}, dirs, omegas);
+        std::vector<glm::dvec3> e = exactIrradiance(*samples, dirs);
+        double sum = 0.0, omega = 0.0;
+        for (size_t k = 0; k < e.size(); ++k) sum += omegas[k] * std::abs(luminance(e[k])), omega += omegas[k];
+        eps = omega > 0 ? 1e-3 * sum / omega : 0.0;
     }
 
     // Per pixel: SH sphere, exact sphere, relative error.
-    const size_t n_px = size_t(s) * s;
     std::vector<glm::dvec3> sh_rad(n_px, glm::dvec3(0.0)), ex_rad(n_px, glm::dvec3(0.0));
     std::vector<double> rel(n_px, -1.0);
     double sum_rad = 0.0, sum_rel = 0.0, max_rel = 0.0;
     long long covered = 0;
-    for (size_t i = 0; i < n_px; ++i) {
-        if (sphere->normal[i * 4 + 3] != 1.0f) continue;
-        glm::dvec3 n(sphere->normal[i * 4], sphere->normal[i * 4 + 1], sphere->normal[i * 4 + 2]);
+    for (size_t k = 0; k < covered_px.size(); ++k) {
+        size_t i = covered_px[k];
         glm::dvec3 e(sphere->e_matrices[i * 4], sphere->e_matrices[i * 4 + 1], sphere->e_matrices[i * 4 + 2]);
         sh_rad[i] = e / pi;  // white Lambertian: L_out = E / pi
         sum_rad += luminance(sh_rad[i]);
         ++covered;
-        if (exact) {
-            glm::dvec3 b = sampleEnv(*exact, *exact_layout, n);
+        if (have_exact) {
+            glm::dvec3 b = exact_at[k];
             ex_rad[i] = b / pi;
             double r = std::abs(luminance(e) - luminance(b)) / std::max(std::abs(luminance(b)), eps);
             rel[i] = r;
@@ -81,8 +112,8 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
             max_rel = std::max(max_rel, r);
         }
     }
-    stats.pixels = exact ? covered : 0;
-    stats.mean_rel = covered && exact ? sum_rel / covered : 0.0;
+    stats.pixels = have_exact ? covered : 0;
+    stats.mean_rel = covered && have_exact ? sum_rel / covered : 0.0;
     stats.max_rel = max_rel;
     const double mean_rad = covered ? sum_rad / covered : 1.0;
     stats.ev = opt.ev ? *opt.ev : (mean_rad > 0 ? std::log2(0.18 / mean_rad) : 0.0);
@@ -115,20 +146,23 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
     canvas.text(tx, ty + 14, buf, kText, 1);
     std::snprintf(buf, sizeof buf, "PNG exposure EV %+.2f", stats.ev);
     canvas.text(tx, ty + 28, buf, kText, 1);
-    if (exact) {
-        std::snprintf(buf, sizeof buf, "SH vs exact, luminance (SPEC 1.5):");
+    if (have_exact) {
+        if (exact)
+            std::snprintf(buf, sizeof buf, "SH vs exact (--exact map), luminance (SPEC 1.5):");
+        else
+            std::snprintf(buf, sizeof buf, "SH vs exact (computed, prefilter %d), luminance:", stats.prefilter);
         canvas.text(tx, ty + 50, buf, kText, 1);
         std::snprintf(buf, sizeof buf, "  mean rel %.3g   max rel %.3g", stats.mean_rel, stats.max_rel);
         canvas.text(tx, ty + 64, buf, kText, 1);
     } else {
-        canvas.text(tx, ty + 50, "no --exact irradiance given", kText, 1);
+        canvas.text(tx, ty + 50, "no exact irradiance (--no-exact)", kText, 1);
     }
 
     // Spheres.
     const int sy = ey + s + pad + title;
     const int col[3] = {pad, pad + (s + pad), pad + 2 * (s + pad)};
     canvas.text(col[0], sy - title + 4, "SH: n^T M n", kText, 1);
-    canvas.text(col[1], sy - title + 4, exact ? "exact irradiance" : "exact: (none)", kText, 1);
+    canvas.text(col[1], sy - title + 4, have_exact ? "exact irradiance" : "exact: (none)", kText, 1);
     canvas.text(col[2], sy - title + 4, "relative error", kText, 1);
     constexpr double kLogMin = -4.0, kLogMax = 0.0;  // scale bar 1e-4 .. 1
     for (int y = 0; y < s; ++y)
@@ -136,7 +170,7 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
             size_t i = size_t(y) * s + x;
             if (sphere->normal[i * 4 + 3] != 1.0f) continue;
             canvas.hdr(col[0] + x, sy + y, glm::vec3(sh_rad[i]));
-            if (!exact) continue;
+            if (!have_exact) continue;
             canvas.hdr(col[1] + x, sy + y, glm::vec3(ex_rad[i]));
             double t = (std::log10(std::max(rel[i], 1e-12)) - kLogMin) / (kLogMax - kLogMin);
             canvas.set(col[2] + x, sy + y, falseColor(float(std::clamp(t, 0.0, 1.0))));
