@@ -110,6 +110,7 @@ OracleStats compareWithOracle(const Scene& scene, const Bvh& bvh, const MapPlan&
 struct SampleCase {
     const char* file;
     bool scene_lights;  // bake the scene's own KHR_lights_punctual lights
+    CullMode cull = CullMode::None;
 };
 
 const SampleCase kSamples[] = {
@@ -120,9 +121,19 @@ const SampleCase kSamples[] = {
     {"BoxInterleaved/glTF-Binary/BoxInterleaved.glb", false},
     {"SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf", false},
     {"2CylinderEngine/glTF-Binary/2CylinderEngine.glb", false},
-    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_04.gltf", false},
-    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_10.gltf", false},
-    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_12.gltf", false},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_00.gltf", false, CullMode::None},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_01.gltf", false, CullMode::Back},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_02.gltf", false, CullMode::None},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_03.gltf", false, CullMode::Back},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_04.gltf", false, CullMode::None},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_05.gltf", false, CullMode::Back},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_06.gltf", false, CullMode::None},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_07.gltf", false, CullMode::Back},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_08.gltf", false, CullMode::None},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_09.gltf", false, CullMode::Back},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_10.gltf", false, CullMode::None},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_11.gltf", false, CullMode::Back},
+    {"AssetGenerator/Node_NegativeScale/Node_NegativeScale_12.gltf", false, CullMode::None},
     {"Fox/glTF-Binary/Fox.glb", false},
     {"AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb", false},
     {"BevyLights/DepthOfFieldExample.glb", true},
@@ -148,6 +159,7 @@ TEST(ShadowOracle, SamplesMatchRayCastPerTexel) {
         }
         BakeOptions o;
         o.size = 192;
+        o.cull = c.cull;  // odd negative-scale cases with back-face culling (mirrored winding)
         auto plans = planShadowMaps(*scene, lights, o);
         ASSERT_TRUE(plans.ok()) << c.file;
         OracleStats total;
