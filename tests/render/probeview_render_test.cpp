@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <probe/irradiance.h>
+#include <probe/sh.h>
+
 #include "osmesa_context.h"
 #include "sh_lighting.h"
 #include "sphere_render.h"
@@ -27,10 +30,16 @@ OsMesaContext* context() {
 
 // Radiance SH coefficients of a lopsided sky (a bright region toward +X+Y over a dim ground),
 // made up for the test; the matrices are built from them with the exact RH constants.
+const glm::dvec3* testRadiance() {
+    static const glm::dvec3 L[9] = {{2.0, 1.8, 1.5},   {0.9, 0.8, 0.7},    {-0.3, -0.2, -0.1},
+                                    {0.6, 0.5, 0.4},   {0.25, 0.2, 0.15},  {-0.1, 0.05, 0.1},
+                                    {0.12, 0.1, 0.08}, {0.07, -0.04, 0.02}, {-0.2, -0.15, -0.1}};
+    return L;
+}
+
 ShLighting testLighting() {
     const double pi = std::numbers::pi;
-    const glm::dvec3 L[9] = {{2.0, 1.8, 1.5},  {0.9, 0.8, 0.7},   {-0.3, -0.2, -0.1}, {0.6, 0.5, 0.4},  {0.25, 0.2, 0.15},
-                             {-0.1, 0.05, 0.1}, {0.12, 0.1, 0.08}, {0.07, -0.04, 0.02}, {-0.2, -0.15, -0.1}};
+    const glm::dvec3* L = testRadiance();
     // c1..c5 as products of A_l and the basis constants (SPEC 1.3; 6-digit values 0.429043 ...).
     const double c1 = (pi / 4.0) * std::sqrt(15.0 / (16.0 * pi));  // A2 * k22
     const double c2 = (2.0 * pi / 3.0) * std::sqrt(3.0 / (4.0 * pi)) / 2.0;  // halved: M[i][3] and M[3][i]
@@ -58,14 +67,22 @@ ShLighting testLighting() {
     return sh;
 }
 
-// The CPU oracles agree with each other (same radiance, two forms of E): a check of the oracle.
+// The CPU oracles agree with each other (same radiance, two forms of E) and with libprobe's
+// own matrices and SH irradiance (sh.h, irradiance.h): a check of the oracle.
 TEST(ProbeviewRender, CpuMatricesEqualSh9) {
     ShLighting sh = testLighting();
+    ShCoeffs radiance = ShCoeffs::zero(2);
+    for (int i = 0; i < 9; ++i) radiance.rgb[size_t(i)] = testRadiance()[i];
+    IrradianceMatrices lib = irradianceMatrices(radiance);
+    for (int c = 0; c < 3; ++c)
+        for (int col = 0; col < 4; ++col)
+            for (int row = 0; row < 4; ++row) EXPECT_NEAR(lib.m[size_t(c)][col][row], sh.m[size_t(c)][col][row], 1e-12);
     for (int i = 0; i < 100; ++i) {
         double t = std::acos(1.0 - 2.0 * (i + 0.5) / 100.0), p = 2.39996323 * i;
         glm::dvec3 n(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
-        glm::dvec3 a = evalLighting(sh, n), b = evalLightingSh9(sh, n);
+        glm::dvec3 a = evalLighting(sh, n), b = evalLightingSh9(sh, n), d = shIrradiance(radiance, n);
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1e-12);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], d[c], 1e-12);
     }
 }
 
