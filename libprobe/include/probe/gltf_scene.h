@@ -111,7 +111,8 @@ struct GltfLoadOptions {
 /// Errors: InputUnreadable (missing file or buffer, not glTF, truncated), InputInvalid (wrong
 /// JSON types, references or indices out of range, node cycles, NaN/Inf vertices, a scene
 /// without triangles), Unsupported (required KHR_draco_mesh_compression / EXT_meshopt_compression
-/// or any other required extension that changes geometry; the message names it).
+/// or EXT_mesh_gpu_instancing; the message names it), InvalidArgument (`options.scene` does not
+/// exist). Unknown required extensions and skipped primitives are reported in Scene::notes.
 Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& options = {});
 
 /// Whether triangle `tri` covers the point with barycentric coordinates (b0, b1, b2)
