@@ -435,3 +435,45 @@ TEST(ProbeviewRegression, SheetLinearExr) {
 
 }  // namespace
 }  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// glTF cameras: the orthographic camera of the Khronos `Cameras` sample sees the unit square,
+// tilted by 45 degrees about X, as a 1 x cos(45 deg) rectangle; at ymag = 1 and 240 rows that is
+// 120 x 84.85 pixels (x from the image aspect ratio, square pixels).
+
+namespace probe::view {
+namespace {
+
+TEST(ProbeviewRender, OrthographicGltfCameraFraming) {
+    REQUIRE_GL();
+    const std::string path = std::string(PROBE_SHARED_DATA_DIR) + "/gltf/Cameras/glTF/Cameras.gltf";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data (Cameras) absent";
+    auto scene = loadGltfScene(path);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    ViewOptions vo;
+    vo.width = 320;
+    vo.height = 240;
+    auto cam = chooseCamera(*scene, "1", vo.width, vo.height);
+    ASSERT_TRUE(cam.ok()) << cam.error().message;
+    auto img = renderView(*scene, std::vector<glm::dvec3>(scene->materials.size(), glm::dvec3(1.0)), testLighting(), {},
+                          *cam, vo);
+    ASSERT_TRUE(img.ok()) << img.error().message;
+    int x0 = vo.width, x1 = -1, y0 = vo.height, y1 = -1;
+    long long covered = 0;
+    for (int y = 0; y < vo.height; ++y)
+        for (int x = 0; x < vo.width; ++x)
+            if (img->coverage[size_t(y) * vo.width + x] == 1.0f) {
+                ++covered;
+                x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+            }
+    // The square's rotation quaternion (-0.383, 0, 0, 0.92375) is 45.03 deg: cos = 0.7067.
+    const double w = 120.0, h = 120.0 * 0.7067;
+    EXPECT_NEAR(x1 - x0 + 1, w, 1.0);
+    EXPECT_NEAR(y1 - y0 + 1, h, 1.0);
+    EXPECT_NEAR(double(covered), w * h, w + h);  // +-half a pixel on each edge
+    // Camera at (0.5, 0.5, 3): the square's left edge x = 0 is 0.5 left of the centre = 60 px.
+    EXPECT_NEAR(x0, 160 - 60, 1.0);
+}
+
+}  // namespace
+}  // namespace probe::view

@@ -56,7 +56,8 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
                                           : glm::infinitePerspective(cam->yfov, aspect, cam->znear);
         } else {
             double zf = cam->zfar > 0 ? cam->zfar : 1e4;
-            vc.projection = glm::ortho(-cam->xmag, cam->xmag, -cam->ymag, cam->ymag, cam->znear, zf);
+            // ymag kept, xmag from the image's aspect ratio (as for yfov), so pixels stay square.
+            vc.projection = glm::ortho(-cam->ymag * aspect, cam->ymag * aspect, -cam->ymag, cam->ymag, cam->znear, zf);
         }
         vc.description = "glTF camera '" + cam->name + "'";
         return vc;
