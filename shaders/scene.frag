@@ -47,8 +47,17 @@ float filtered(sampler2D map, vec3 coord) {
     return probeShadowHard(map, coord);
 }
 
+// Filter footprint in texels: a tap r texels from the centre sees the receiver's own plane up
+// to r * s * tan(theta) deeper, so filtered lookups extend the slope term by r (hard: exactly
+// the SPEC 4 bias).
+float filterRadius() {
+    return u_filter == 1 ? 1.0 : (u_filter == 2 || u_filter == 3) ? 2.0 : 0.0;
+}
+
 float visibility2d(int k, vec3 p, vec3 n, vec3 l) {
-    vec4 pb = probeShadowBiasedPoint(u_shadow_matrix[k], u_perspective != 0, u_texel_size[k], u_bias[k], p, n, l);
+    ProbeShadowBias b = u_bias[k];
+    b.slope += filterRadius();
+    vec4 pb = probeShadowBiasedPoint(u_shadow_matrix[k], u_perspective != 0, u_texel_size[k], b, p, n, l);
     vec3 coord = probeShadowCoord(u_shadow_matrix[k], pb.xyz);
     coord.z -= pb.w;
     if (k == 0) return filtered(u_shadow0, coord);

@@ -12,6 +12,8 @@
 // s(p) = texelWorldSize (directional, cascade) or texelWorldSizePerMetre * depth (spot, point):
 //   p' = p + n * normal * s(p);  lit when depth(p') - (constant + slope * s(p) * min(tan(theta), 10)) <= Z(p')
 // where theta is the angle between the unit normal n and the unit direction to the light.
+// Filtered lookups (PCF, Poisson) should add their footprint radius in texels to `slope`: a tap
+// r texels away from the centre sees the receiver's own plane up to r * s * tan(theta) deeper.
 //
 // Copy this file into an engine as is (no #version line; GLSL 3.30 core and later).
 

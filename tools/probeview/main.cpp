@@ -29,6 +29,7 @@ struct Options {
     std::vector<double> view_from = {1.0, 0.8, 1.4};
     std::optional<double> ev;
     int panel = 256;
+    double crease = 40.0;
     bool gl_info = false, quiet = false, json_errors = false, no_exact = false;
 };
 
@@ -150,6 +151,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
     vo.width = w;
     vo.height = h;
     vo.filter = f->second;
+    vo.crease_deg = o.crease;
     auto img = renderView(*scene, *base, *sh, lights, *cam, vo);
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, img->radiance, o.ev.value_or(0.0),
@@ -173,6 +175,8 @@ int main(int argc, char** argv) {
     app.add_option("--view-from", o.view_from, "auto-framed camera: direction from the scene centre (default 1,0.8,1.4)")
         ->delimiter(',')
         ->expected(3);
+    app.add_option("--crease", o.crease, "smooth normals across edges below this angle in degrees (0 = flat; default 40)")
+        ->check(CLI::Range(0.0, 180.0));
     app.add_option("--size", o.size, "image size WxH (default 1280x720)");
     app.add_option("--ev", o.ev, "PNG exposure: values are multiplied by 2^EV before the tone map");
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");

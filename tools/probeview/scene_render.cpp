@@ -5,6 +5,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <tuple>
 #include <numeric>
 #include <sstream>
 
@@ -134,18 +136,61 @@ Result<std::vector<glm::dvec3>> readBaseColors(const std::string& gltf_path, siz
 }
 
 // ---------------------------------------------------------------------------------------------
-// Geometry upload: triangles sorted by material, flat normals (the Scene carries no vertex normals).
+// Geometry upload: triangles sorted by material; the Scene carries no vertex normals, so they
+// are rebuilt from the triangles (smoothNormals) or flat.
 
 struct SceneBatches {
     std::unique_ptr<GlMesh> mesh;
     std::vector<std::pair<uint32_t, std::pair<size_t, size_t>>> ranges;  // material -> (first index, count)
 };
 
-static SceneBatches uploadScene(const Scene& scene) {
+// Smooth vertex normals for a triangle soup: corners at the same position (bit-exact) share the
+// area-weighted face normals of the triangles around them whose normal is within
+// `crease_deg` of their own; sharper edges stay hard. Without a crease limit (crease >= 180)
+// this is the usual weighted average.
+static std::vector<glm::dvec3> smoothNormals(const Scene& scene, double crease_deg) {
+    const size_t nt = scene.triangles.size();
+    std::vector<glm::dvec3> face(nt);  // area-weighted (length = 2 * area)
+    for (size_t t = 0; t < nt; ++t) {
+        const auto& p = scene.triangles[t].p;
+        face[t] = glm::cross(p[1] - p[0], p[2] - p[0]);
+    }
+    struct Key {
+        double x, y, z;
+        bool operator<(const Key& o) const { return std::tie(x, y, z) < std::tie(o.x, o.y, o.z); }
+    };
+    std::map<Key, std::vector<uint32_t>> corners;  // position -> triangle*3 + corner
+    for (size_t t = 0; t < nt; ++t)
+        for (int c = 0; c < 3; ++c) {
+            const glm::dvec3& p = scene.triangles[t].p[c];
+            corners[Key{p.x, p.y, p.z}].push_back(uint32_t(t * 3 + size_t(c)));
+        }
+    const double cos_crease = std::cos(glm::radians(crease_deg));
+    std::vector<glm::dvec3> out(nt * 3);
+    for (const auto& [key, list] : corners) {
+        for (uint32_t a : list) {
+            glm::dvec3 na = face[a / 3];
+            double la = glm::length(na);
+            glm::dvec3 sum(0.0);
+            for (uint32_t b : list) {
+                glm::dvec3 nb = face[b / 3];
+                double lb = glm::length(nb);
+                if (la > 0 && lb > 0 && glm::dot(na, nb) >= cos_crease * la * lb) sum += nb;
+            }
+            double ls = glm::length(sum);
+            out[a] = ls > 0 ? sum / ls : (la > 0 ? na / la : glm::dvec3(0, 1, 0));
+        }
+    }
+    return out;
+}
+
+static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
     std::vector<size_t> order(scene.triangles.size());
     std::iota(order.begin(), order.end(), size_t(0));
     std::stable_sort(order.begin(), order.end(),
                      [&](size_t a, size_t b) { return scene.triangles[a].material < scene.triangles[b].material; });
+    std::vector<glm::dvec3> smooth;
+    if (crease_deg > 0) smooth = smoothNormals(scene, crease_deg);
     std::vector<glm::vec3> pos, nrm;
     std::vector<glm::vec2> uv;
     std::vector<unsigned> idx;
@@ -158,7 +203,7 @@ static SceneBatches uploadScene(const Scene& scene) {
         n = len > 0 ? n / len : glm::dvec3(0, 1, 0);
         for (int c = 0; c < 3; ++c) {
             pos.emplace_back(t.p[c]);
-            nrm.emplace_back(n);
+            nrm.emplace_back(smooth.empty() ? n : smooth[order[k] * 3 + size_t(c)]);
             uv.emplace_back(t.uv >= 0 ? glm::vec2(scene.uvs[size_t(t.uv)][size_t(c)]) : glm::vec2(0.0f));
             idx.push_back(unsigned(idx.size()));
         }
@@ -180,7 +225,7 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
     if (!prog) return prog.error();
     GlTarget target(opt.width, opt.height, {GL_RGBA32F, GL_RGBA32F, GL_RGBA32F, GL_RGBA32F});
     if (!target.complete()) return makeError(ErrorCode::InvalidArgument, "scene framebuffer incomplete");
-    SceneBatches batches = uploadScene(scene);
+    SceneBatches batches = uploadScene(scene, opt.crease_deg);
     target.clear({glm::vec4(0.0f), glm::vec4(0.0f), glm::vec4(0.0f), glm::vec4(0.0f)});
     glDisable(GL_CULL_FACE);
     glEnable(GL_DEPTH_TEST);

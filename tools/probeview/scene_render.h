@@ -43,6 +43,9 @@ Result<std::vector<glm::dvec3>> readBaseColors(const std::string& gltf_path, siz
 struct ViewOptions {
     int width = 1280, height = 720;
     ShadowFilter filter = ShadowFilter::Pcf3;
+    /// Vertex normals rebuilt from the triangles: corners at one position average the face
+    /// normals within this angle (degrees) of their own; 0 = flat shading.
+    double crease_deg = 40.0;
 };
 
 /// The linear render and its by-products, row 0 on top.
