@@ -477,3 +477,64 @@ TEST(ProbeviewRender, OrthographicGltfCameraFraming) {
 
 }  // namespace
 }  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// Display transform: Khronos PBR Neutral + sRGB, the C++ used for PNG output against an analytic
+// value, and shaders/tonemap.glsl against the C++.
+
+#include "gl_util.h"
+#include "image_out.h"
+
+namespace probe::view {
+namespace {
+
+TEST(ProbeviewRender, PbrNeutralAnalytic) {
+    // White 1.0: offset 0.04 -> peak 0.96 >= 0.76; new peak = 1 - 0.24^2 / (0.96 + 0.24 - 0.76).
+    const double new_peak = 1.0 - 0.0576 / 0.44;
+    glm::vec3 w = pbrNeutral(glm::vec3(1.0f));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(w[c], new_peak, 1e-6);
+    // Below the compression start only the toe offset x - 6.25 x^2 (x < 0.08) is removed.
+    glm::vec3 d = pbrNeutral(glm::vec3(0.5f, 0.3f, 0.05f));
+    const double off = 0.05 - 6.25 * 0.05 * 0.05;
+    EXPECT_NEAR(d.r, 0.5 - off, 1e-6);
+    EXPECT_NEAR(d.g, 0.3 - off, 1e-6);
+    EXPECT_NEAR(d.b, 0.05 - off, 1e-6);
+    EXPECT_NEAR(srgbOetf(0.5f), 0.7353569830524495, 1e-6);  // 1.055 * 0.5^(1/2.4) - 0.055
+    EXPECT_NEAR(srgbOetf(0.002f), 12.92 * 0.002, 1e-7);
+}
+
+TEST(ProbeviewRender, TonemapGlslMatchesCpu) {
+    REQUIRE_GL();
+    auto prog = GlProgram::build("fullscreen.vert", "tonemap_check.frag");
+    ASSERT_TRUE(prog.ok()) << prog.error().message;
+    constexpr int kW = 512, kH = 2;
+    constexpr float kMax = 16.0f;
+    GlTarget target(kW, kH, {GL_RGBA32F});
+    target.clear({glm::vec4(0.0f)});
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    GLuint vao = 0;
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    prog->use();
+    prog->set("u_max", kMax);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glDeleteVertexArrays(1, &vao);
+    std::vector<float> px = target.read(0, 4, false);  // GL order: row 0 = v_uv.y < 0.5
+    constexpr double kTol = 2e-6;  // float32 pow/exp in the shader vs the C++ float code
+    double worst = 0.0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            float v = (x + 0.5f) / kW * kMax;
+            glm::vec3 c = y == 0 ? glm::vec3(v) : glm::vec3(v, 0.5f * v, 0.1f * v);
+            glm::vec3 t = pbrNeutral(c);
+            for (int k = 0; k < 3; ++k)
+                worst = std::max(worst, std::abs(double(px[(size_t(y) * kW + x) * 4 + size_t(k)]) - srgbOetf(t[k])));
+        }
+    EXPECT_LE(worst, kTol);
+    std::printf("tonemap GLSL vs C++: max |diff| %.3g\n", worst);
+}
+
+}  // namespace
+}  // namespace probe::view
