@@ -29,7 +29,8 @@ std::string temporaryPathFor(const std::string& target) {
                                             (uint64_t(::getpid()) << 32)};
     static const char kHex[] = "0123456789abcdef";
     std::string suffix(12, '0');
-    uint64_t r = rng();
+    // The pid is mixed into every draw: a forked child inherits the generator's state.
+    uint64_t r = rng() ^ (uint64_t(::getpid()) * 0x9E3779B97F4A7C15ull);
     for (char& ch : suffix) {
         ch = kHex[r & 15];
         r >>= 4;
