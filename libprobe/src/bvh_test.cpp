@@ -158,7 +158,7 @@ TEST(ShadowOracle, SamplesMatchRayCastPerTexel) {
             lights.push_back(commandLineLight("point", ctr + glm::dvec3(0.1, 1.3, -0.2) * r, {0, 0, -1}));
         }
         BakeOptions o;
-        o.size = 192;
+        o.size = 128;  // every texel is compared: 128² keeps the Debug+ASan job near a minute
         o.cull = c.cull;  // odd negative-scale cases with back-face culling (mirrored winding)
         auto plans = planShadowMaps(*scene, lights, o);
         ASSERT_TRUE(plans.ok()) << c.file;
