@@ -139,6 +139,12 @@ TEST(ShprojectCli, WindowsAndTransformsAreRecorded) {
     auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["convention"]["window"], "sinc4");
     EXPECT_GE(j["convention"]["cutoff"].get<double>(), 3.0);
+    // cmgen's spelling of the same thing.
+    const RunResult cm = run(shproject() + " " + q(d + "/e.exr") + " --window sinc4 --window-cutoff auto");
+    ASSERT_EQ(cm.exit_code, 0) << cm.err;
+    EXPECT_EQ(cm.out, r.out);
+    EXPECT_EQ(run(shproject() + " " + q(d + "/e.exr") + " --window hann --window-cutoff auto").exit_code, 1);
+    EXPECT_EQ(run(shproject() + " " + q(d + "/e.exr") + " --window hann --window-cutoff -2").exit_code, 1);
     r = run(shproject() + " " + q(d + "/e.exr") + " --window hann --order 3");
     j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["convention"]["cutoff"].get<double>(), 4.0);

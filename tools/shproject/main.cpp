@@ -29,7 +29,7 @@ struct Options {
     std::string faces, output, out_dir, layout = "auto", convention, up = "y", rotate, window = "none", format = "json";
     std::string unity_frame = "gltf-import", colorspace, working_space = "lin_rec709", nonfinite = "error", channels;
     double rotate_y = 0.0, clamp = 0.0;
-    std::optional<double> cutoff;
+    std::string cutoff;
     bool flip_x = false, quiet = false, json_errors = false;
     int order = 2, threads = 0;
     long long max_pixels = 1LL << 30;
@@ -155,8 +155,20 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     auto w = probe::parseWindow(o.window);
     if (!w) return usage("unknown --window '" + o.window + "' (none, hann, lanczos, sinc4, auto)");
     job.window = *w;
-    if (o.cutoff && !(*o.cutoff > 0.0)) return usage("--window-cutoff must be positive");
-    job.cutoff = o.cutoff;
+    if (o.cutoff == "auto") {
+        // cmgen's spelling: sinc4 with the automatic (largest ringing-free) cutoff.
+        if (job.window != probe::Window::Sinc4 && job.window != probe::Window::Auto)
+            return usage("--window-cutoff auto goes with --window sinc4 (or --window auto)");
+        job.window = probe::Window::Auto;
+    } else if (!o.cutoff.empty()) {
+        double c = 0.0;
+        std::istringstream ss(o.cutoff);
+        ss.imbue(std::locale::classic());
+        char tail;
+        if (!(ss >> c) || (ss >> tail) || !(c > 0.0) || !std::isfinite(c))
+            return usage("--window-cutoff takes a positive number or auto");
+        job.cutoff = c;
+    }
     auto f = probe::parseShProfile(o.format);
     if (!f) return usage("unknown --format '" + o.format + "' (json, threejs, gltf, babylon, filament, unity, glsl, hlsl)");
     job.profile = *f;
@@ -228,7 +240,7 @@ int main(int argc, char** argv) {
     app.add_flag("--flip-x", o.flip_x, "mirror x (applied last)");
     app.add_option("--order", o.order, "highest SH band (0..8, default 2)")->check(CLI::Range(0, 8));
     app.add_option("--window", o.window, "none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff)");
-    app.add_option("--window-cutoff", o.cutoff, "window cutoff w (default order + 1; the upper bound for auto)");
+    app.add_option("--window-cutoff", o.cutoff, "window cutoff w, or auto (default order + 1; the upper bound of --window auto)");
     app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl");
     app.add_option("--unity-frame", o.unity_frame, "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
     app.add_option("--colorspace", o.colorspace, "input colour space (OpenColorIO name), overriding the file's");
