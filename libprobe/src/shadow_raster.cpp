@@ -280,12 +280,12 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
             const SetupTri& s = ch.tris[it->second];
             int tx0 = s.x0 / kTile, tx1 = s.x1 / kTile;
             while (tx0 <= tx1) {
-                if (tile_writes[std::size_t(tx0)] >= 32) refresh(tx0);
+                if (tile_writes[std::size_t(tx0)] >= 4) refresh(tx0);
                 if (!(s.zmin >= tile_max[std::size_t(tx0)])) break;
                 ++tx0;
             }
             while (tx1 >= tx0) {
-                if (tile_writes[std::size_t(tx1)] >= 32) refresh(tx1);
+                if (tile_writes[std::size_t(tx1)] >= 4) refresh(tx1);
                 if (!(s.zmin >= tile_max[std::size_t(tx1)])) break;
                 --tx1;
             }
