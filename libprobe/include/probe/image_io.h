@@ -119,6 +119,9 @@ private:
 };
 
 /// Writes an EXR to an explicit path (no rename); used with AtomicFileSet.
+/// Errors: ErrorCode::OutputFailed; ErrorCode::InvalidArgument for an inconsistent ExrImage
+/// (plane sizes that do not match width x height, empty or duplicate channel names) — also for
+/// writeExrAtomic.
 Status writeExr(const std::string& path, const ExrImage& image);
 
 }  // namespace probe
