@@ -589,6 +589,7 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
     // 5. materials (index 0 = default material; glTF material k is k + 1)
     scene.materials.push_back(SceneMaterial{});
     std::map<int, int> texture_slot;
+    std::map<int, int> color_slot;  // glTF texture -> Scene::color_textures (-1: not decoded)
     for (std::size_t mi = 0; mi < model.materials.size(); ++mi) {
         const tinygltf::Material& gm = model.materials[mi];
         const json& jm = j["materials"][mi];
@@ -600,7 +601,65 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
         sm.alpha_cutoff = jm.value("alphaCutoff", 0.5);
         sm.double_sided = jm.value("doubleSided", false);
         if (gm.pbrMetallicRoughness.baseColorFactor.size() == 4) sm.base_alpha = gm.pbrMetallicRoughness.baseColorFactor[3];
+        if (gm.pbrMetallicRoughness.baseColorFactor.size() == 4)
+            sm.base_color = glm::dvec4(gm.pbrMetallicRoughness.baseColorFactor[0], gm.pbrMetallicRoughness.baseColorFactor[1],
+                                       gm.pbrMetallicRoughness.baseColorFactor[2], gm.pbrMetallicRoughness.baseColorFactor[3]);
         int tex = gm.pbrMetallicRoughness.baseColorTexture.index;
+        sm.tex_coord = std::max(0, gm.pbrMetallicRoughness.baseColorTexture.texCoord);
+        if (tex >= 0) {
+            // The base-colour image for renderers (every alpha mode). Bad references and
+            // undecoded images only leave color_texture = -1 here: shadow geometry does not
+            // depend on them (the MASK path below reports them as errors, as before).
+            auto found = color_slot.find(tex);
+            if (found != color_slot.end()) {
+                sm.color_texture = found->second;
+            } else if (std::size_t(tex) < model.textures.size()) {
+                const tinygltf::Texture& gt = model.textures[tex];
+                const bool refs_ok = gt.source >= 0 && std::size_t(gt.source) < model.images.size() &&
+                                     (gt.sampler < 0 || std::size_t(gt.sampler) < model.samplers.size());
+                const tinygltf::Image empty_image;
+                const tinygltf::Image& img = refs_ok ? model.images[gt.source] : empty_image;
+                const int bpc = img.bits == 16 ? 2 : 1;
+                const bool decoded = refs_ok && !img.image.empty() && img.width > 0 && img.height > 0 && img.component >= 1 &&
+                                     img.component <= 4 &&
+                                     img.image.size() >= std::size_t(img.width) * img.height * img.component * bpc;
+                int slot = -1;
+                if (decoded) {
+                    ColorTexture ct;
+                    ct.width = img.width;
+                    ct.height = img.height;
+                    const std::size_t count = std::size_t(img.width) * img.height;
+                    ct.rgba.resize(count * 4);
+                    const int nc = img.component;
+                    for (std::size_t p = 0; p < count; ++p) {
+                        auto ch = [&](int c) {  // high byte of 16-bit samples (little-endian)
+                            return img.image[(p * nc + std::size_t(c)) * bpc + std::size_t(bpc - 1)];
+                        };
+                        std::uint8_t* o = &ct.rgba[p * 4];
+                        if (nc <= 2) {
+                            o[0] = o[1] = o[2] = ch(0);
+                            o[3] = nc == 2 ? ch(1) : 255;
+                        } else {
+                            o[0] = ch(0);
+                            o[1] = ch(1);
+                            o[2] = ch(2);
+                            o[3] = nc == 4 ? ch(3) : 255;
+                        }
+                    }
+                    if (gt.sampler >= 0) {
+                        const tinygltf::Sampler& s = model.samplers[gt.sampler];
+                        ct.wrap_s = s.wrapS;
+                        ct.wrap_t = s.wrapT;
+                        ct.mag_filter = s.magFilter;
+                        ct.min_filter = s.minFilter;
+                    }
+                    slot = int(scene.color_textures.size());
+                    scene.color_textures.push_back(std::move(ct));
+                }
+                color_slot[tex] = slot;
+                sm.color_texture = slot;
+            }
+        }
         if (sm.alpha_mode == AlphaMode::Mask && tex >= 0) {
             if (std::size_t(tex) >= model.textures.size())
                 return L.invalid("materials[" + std::to_string(mi) + "]: texture " + std::to_string(tex) + " does not exist");
@@ -837,7 +896,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
             if (sm.alpha_mode == AlphaMode::Blend && options.skip_blend) continue;
             if (sm.alpha_mode == AlphaMode::Mask && sm.texture < 0 && sm.base_alpha < sm.alpha_cutoff) continue;  // never covers
             std::vector<double> uv;
-            if (sm.alpha_mode == AlphaMode::Mask && sm.texture >= 0) {
+            const bool mask_uv = sm.alpha_mode == AlphaMode::Mask && sm.texture >= 0;
+            if (prim.material >= 0 && model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.index >= 0) {
                 int tc = model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.texCoord;
                 auto ui = prim.attributes.find("TEXCOORD_" + std::to_string(tc));
                 if (ui != prim.attributes.end()) {
@@ -845,9 +905,54 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_COMPONENT_TYPE_BYTE,
                                                             TINYGLTF_COMPONENT_TYPE_SHORT},
                                             pw + " TEXCOORD_" + std::to_string(tc));
-                    if (!U) return U.error();
-                    if (U->size() != vcount * 2) return L.invalid(pw + ": TEXCOORD count differs from POSITION");
-                    uv = std::move(*U);
+                    // MASK coordinates decide coverage: errors as before. For other materials they
+                    // only colour a render, and a bad accessor must not change the shadow geometry:
+                    // it is dropped.
+                    if (!U) {
+                        if (mask_uv) return U.error();
+                    } else if (U->size() != vcount * 2) {
+                        if (mask_uv) return L.invalid(pw + ": TEXCOORD count differs from POSITION");
+                    } else {
+                        uv = std::move(*U);
+                    }
+                }
+            }
+            // vertex normals (world space, inverse transpose of the vertex's world matrix); like
+            // non-MASK texture coordinates, an unreadable NORMAL is dropped, never an error.
+            std::vector<glm::dvec3> wn;
+            if (auto ni_ = prim.attributes.find("NORMAL"); ni_ != prim.attributes.end()) {
+                const std::initializer_list<int> kNormalTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                                                 TINYGLTF_COMPONENT_TYPE_SHORT};
+                auto N = L.readAccessor(ni_->second, 3, kNormalTypes, pw + " NORMAL");
+                if (N && N->size() == vcount * 3) {
+                    std::vector<double>& NV = *N;
+                    bool ok_targets = true;
+                    if (!prim.targets.empty()) {
+                        const std::vector<double>& src = !node.weights.empty() ? node.weights : mesh.weights;
+                        for (std::size_t t = 0; t < prim.targets.size() && t < src.size(); ++t) {
+                            if (src[t] == 0.0) continue;
+                            auto ti = prim.targets[t].find("NORMAL");
+                            if (ti == prim.targets[t].end()) continue;
+                            auto d = L.readAccessor(ti->second, 3, kNormalTypes, pw + " morph target NORMAL");
+                            if (!d || d->size() != NV.size()) {
+                                ok_targets = false;
+                                break;
+                            }
+                            for (std::size_t k = 0; k < NV.size(); ++k) NV[k] += src[t] * (*d)[k];
+                        }
+                    }
+                    if (ok_targets) {
+                        wn.resize(vcount);
+                        const glm::dmat3 node_it = glm::transpose(glm::inverse(glm::dmat3(world[n])));
+                        for (std::size_t v = 0; v < vcount; ++v) {
+                            glm::dvec3 nv(NV[3 * v], NV[3 * v + 1], NV[3 * v + 2]);
+                            glm::dmat3 it = use_skin ? glm::transpose(glm::inverse(glm::dmat3(vmat[v]))) : node_it;
+                            glm::dvec3 q = it * nv;
+                            double len = glm::length(q);
+                            // zero / non-finite: replaced by the face normal at emit time
+                            wn[v] = (std::isfinite(len) && len > 0.0) ? q / len : glm::dvec3(0.0);
+                        }
+                    }
                 }
             }
             // assemble triangles (glTF 2.0 §3.7.2.1 orders for strips and fans)
@@ -860,13 +965,25 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 double det = glm::determinant(glm::dmat3(use_skin ? vmat[a] : world[n]));
                 std::array<glm::dvec2, 3> tuv{};
                 if (!uv.empty()) tuv = {glm::dvec2(uv[2 * a], uv[2 * a + 1]), glm::dvec2(uv[2 * b], uv[2 * b + 1]), glm::dvec2(uv[2 * c], uv[2 * c + 1])};
+                std::array<glm::dvec3, 3> tn{};
+                if (!wn.empty()) tn = {wn[a], wn[b], wn[c]};
                 if (det < 0) {
                     std::swap(t.p[1], t.p[2]);
                     std::swap(tuv[1], tuv[2]);
+                    std::swap(tn[1], tn[2]);
                 }
                 if (!uv.empty()) {
                     t.uv = std::int32_t(scene.uvs.size());
                     scene.uvs.push_back(tuv);
+                }
+                if (!wn.empty()) {
+                    glm::dvec3 fn = glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
+                    double fl = glm::length(fn);
+                    fn = fl > 0.0 ? fn / fl : glm::dvec3(0.0, 1.0, 0.0);
+                    for (glm::dvec3& v : tn)
+                        if (v == glm::dvec3(0.0)) v = fn;
+                    t.n = std::int32_t(scene.normals.size());
+                    scene.normals.push_back(tn);
                 }
                 scene.triangles.push_back(t);
             };

@@ -538,3 +538,239 @@ TEST(ProbeviewRender, TonemapGlslMatchesCpu) {
 
 }  // namespace
 }  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// Base-colour textures and glTF normals (SPEC 5: baseColor = baseColorFactor × the sRGB-decoded
+// baseColorTexture at TEXCOORD_n; n = the glTF's NORMAL). Scenes are written by the test: a
+// quad in the z = 0 plane seen by an orthographic camera down −Z, image rows top = +Y.
+
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+namespace probe::view {
+namespace {
+
+// A PNG built by hand (no encoder under test): 8-bit RGBA, one stored (uncompressed) deflate
+// block, CRC-32 (PNG) and Adler-32 (zlib) computed here.
+std::string tinyPng(int w, int h, const std::vector<std::uint8_t>& rgba) {
+    auto crc32 = [](const std::string& s) {
+        std::uint32_t c = 0xFFFFFFFFu;
+        for (unsigned char b : s) {
+            c ^= b;
+            for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+        }
+        return c ^ 0xFFFFFFFFu;
+    };
+    auto be32 = [](std::uint32_t v) {
+        return std::string{char(v >> 24), char((v >> 16) & 255), char((v >> 8) & 255), char(v & 255)};
+    };
+    auto chunk = [&](const std::string& type, const std::string& data) {
+        return be32(std::uint32_t(data.size())) + type + data + be32(crc32(type + data));
+    };
+    std::string raw;
+    for (int y = 0; y < h; ++y) {
+        raw += char(0);  // filter: none
+        for (int x = 0; x < w * 4; ++x) raw += char(rgba[size_t(y * w * 4 + x)]);
+    }
+    std::uint32_t a = 1, b = 0;
+    for (unsigned char c : raw) a = (a + c) % 65521u, b = (b + a) % 65521u;
+    const std::uint16_t len = std::uint16_t(raw.size()), nlen = std::uint16_t(~len);
+    std::string z = std::string{char(0x78), char(0x01), char(0x01), char(len & 255), char(len >> 8), char(nlen & 255),
+                                char(nlen >> 8)} +
+                    raw + be32((b << 16) | a);
+    std::string ihdr = be32(std::uint32_t(w)) + be32(std::uint32_t(h)) + std::string{char(8), char(6), char(0), char(0), char(0)};
+    return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", z) + chunk("IEND", "");
+}
+
+std::string base64(const std::string& s) {
+    static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < s.size(); i += 3) {
+        std::uint32_t v = std::uint32_t(std::uint8_t(s[i])) << 16;
+        if (i + 1 < s.size()) v |= std::uint32_t(std::uint8_t(s[i + 1])) << 8;
+        if (i + 2 < s.size()) v |= std::uint32_t(std::uint8_t(s[i + 2]));
+        out += k[(v >> 18) & 63];
+        out += k[(v >> 12) & 63];
+        out += i + 1 < s.size() ? k[(v >> 6) & 63] : '=';
+        out += i + 2 < s.size() ? k[v & 63] : '=';
+    }
+    return out;
+}
+
+double srgbEncode(double v) {
+    v = std::clamp(v, 0.0, 1.0);
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
+
+std::string dataUri(const std::string& mime, const std::string& bytes) { return "data:" + mime + ";base64," + base64(bytes); }
+
+// IEC 61966-2-1 sRGB EOTF of an 8-bit code (the oracle for GL_SRGB8_ALPHA8 decoding).
+double srgbDecode(int code) {
+    double c = code / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// A quad (-1..1)² in z = 0, counter-clockwise seen from +Z, TEXCOORD_0 with v = 0 at the top
+// (y = +1), optionally a constant NORMAL; one node with `scale`.
+nlohmann::json quadGltf(const glm::dvec3& scale, const glm::dvec3* normal) {
+    std::string buf;
+    auto putf = [&](float f) { buf.append(reinterpret_cast<const char*>(&f), 4); };
+    const float pos[4][3] = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+    const float uv[4][2] = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
+    for (auto& p : pos)
+        for (float f : p) putf(f);
+    for (auto& t : uv)
+        for (float f : t) putf(f);
+    if (normal)
+        for (int v = 0; v < 4; ++v)
+            for (int c = 0; c < 3; ++c) putf(float((*normal)[c]));
+    const std::uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
+    buf.append(reinterpret_cast<const char*>(idx), sizeof(idx));
+    const size_t idx_off = buf.size() - sizeof(idx);
+    nlohmann::json j;
+    j["asset"] = {{"version", "2.0"}};
+    j["scene"] = 0;
+    j["scenes"] = {{{"nodes", {0}}}};
+    j["nodes"] = {{{"mesh", 0}, {"scale", {scale.x, scale.y, scale.z}}}};
+    nlohmann::json attrs = {{"POSITION", 0}, {"TEXCOORD_0", 1}};
+    if (normal) attrs["NORMAL"] = 3;
+    j["meshes"] = {{{"primitives", {{{"attributes", attrs}, {"indices", 2}, {"material", 0}}}}}};
+    j["buffers"] = {{{"byteLength", buf.size()}, {"uri", dataUri("application/octet-stream", buf)}}};
+    j["bufferViews"] = {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+                        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 32}},
+                        {{"buffer", 0}, {"byteOffset", idx_off}, {"byteLength", 12}}};
+    if (normal) j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 80}, {"byteLength", 48}});
+    j["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
+                       {"min", {-1, -1, 0}}, {"max", {1, 1, 0}}},
+                      {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
+                      {{"bufferView", 2}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}};
+    if (normal) j["accessors"].push_back({{"bufferView", 3}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}});
+    j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}}}}};
+    return j;
+}
+
+std::string writeJson(const std::string& name, const nlohmann::json& j) {
+    const std::string path = probe::test::scratchDir("texture_normals") + "/" + name;
+    std::ofstream(path) << j.dump();
+    return path;
+}
+
+ViewCamera topCamera(double half) {
+    ViewCamera c;
+    c.view = glm::lookAt(glm::dvec3(0, 0, 2), glm::dvec3(0.0), glm::dvec3(0, 1, 0));
+    c.projection = glm::ortho(-half, half, -half, half, 0.5, 4.0);
+    return c;
+}
+
+std::vector<glm::dvec3> factors(const Scene& s) {
+    std::vector<glm::dvec3> f;
+    for (const SceneMaterial& m : s.materials) f.push_back(glm::dvec3(m.base_color));
+    return f;
+}
+
+// Quadrants of a 2×2 sRGB texture × a baseColorFactor, white furnace (nᵀMn = π for every n,
+// so L_out = baseColor). NEAREST magnification and CLAMP_TO_EDGE from the glTF sampler, so each
+// quadrant is one texel; pixels within 2 of the centre lines are skipped (rasterisation).
+TEST(ProbeviewRender, BaseColorTextureTimesFactorWhiteFurnace) {
+    REQUIRE_GL();
+    // texel row 0 = image top = v = 0 = the quad's top (y = +1)
+    const std::vector<std::uint8_t> texels = {200, 30, 90, 255,  10, 128, 250, 255,   // top-left, top-right
+                                              255, 255, 255, 255, 64, 0, 180, 255};   // bottom-left, bottom-right
+    const glm::dvec3 factor(0.5, 0.8, 1.0);
+    nlohmann::json j = quadGltf(glm::dvec3(1.0), nullptr);
+    j["materials"][0]["pbrMetallicRoughness"] = {{"baseColorFactor", {factor.x, factor.y, factor.z, 1.0}},
+                                                 {"baseColorTexture", {{"index", 0}, {"texCoord", 0}}}};
+    j["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    j["samplers"] = {{{"magFilter", 9728}, {"minFilter", 9987}, {"wrapS", 33071}, {"wrapT", 33071}}};
+    j["images"] = {{{"uri", dataUri("image/png", tinyPng(2, 2, texels))}}};
+    auto scene = loadGltfScene(writeJson("texture_quad.gltf", j));
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    // The loader: an OPAQUE material keeps its texture, texture coordinates and RGBA8 bytes.
+    ASSERT_EQ(scene->materials.size(), 2u);
+    ASSERT_EQ(scene->materials[1].color_texture, 0);
+    ASSERT_EQ(scene->color_textures.size(), 1u);
+    EXPECT_EQ(scene->color_textures[0].rgba, texels);
+    EXPECT_EQ(scene->color_textures[0].mag_filter, 9728);
+    EXPECT_EQ(scene->materials[1].texture, -1);  // not MASK: no alpha texture for coverage
+    for (const SceneTriangle& t : scene->triangles) EXPECT_GE(t.uv, 0);
+
+    ShLighting furnace;
+    for (int c = 0; c < 3; ++c) furnace.m[size_t(c)] = glm::dmat4(0.0), furnace.m[size_t(c)][3][3] = std::numbers::pi;
+    ViewOptions vo;
+    vo.width = vo.height = 64;
+    auto img = renderView(*scene, factors(*scene), furnace, {}, topCamera(1.0), vo);
+    ASSERT_TRUE(img.ok()) << img.error().message;
+    // llvmpipe decodes GL_SRGB8_ALPHA8 with a polynomial approximation of the IEC curve (measured
+    // up to 2.5% relative on dark codes, 7.5e-4 absolute), so the comparison is made where the
+    // input is quantised: L/factor re-encoded to sRGB must lie within half an 8-bit code of the
+    // texel. An undecoded (linear RGBA8) upload misses by > 20 codes, a wrong texel by > 40.
+    constexpr double kHalfCode = 0.5;
+    double max_code_err = 0.0, max_abs_err = 0.0;
+    int checked = 0;
+    for (int y = 0; y < vo.height; ++y)
+        for (int x = 0; x < vo.width; ++x) {
+            if (std::abs(x - 31.5) < 2.5 || std::abs(y - 31.5) < 2.5) continue;
+            const int texel = (y < 32 ? 0 : 2) + (x < 32 ? 0 : 1);
+            const size_t i = size_t(y) * vo.width + size_t(x);
+            ASSERT_EQ(img->coverage[i], 1.0f);
+            for (int c = 0; c < 3; ++c) {
+                const int code = texels[size_t(texel * 4 + c)];
+                const double got = img->radiance.rgb[i * 3 + size_t(c)];
+                const double code_got = 255.0 * srgbEncode(got / factor[c]);
+                max_code_err = std::max(max_code_err, std::abs(code_got - code));
+                max_abs_err = std::max(max_abs_err, std::abs(got - factor[c] * srgbDecode(code)));
+                EXPECT_NEAR(code_got, code, kHalfCode) << "pixel " << x << "," << y << " channel " << c << " L " << got;
+            }
+            ++checked;
+        }
+    EXPECT_EQ(checked, 60 * 60);  // 64² minus the 4 rows and 4 columns around each centre line
+    std::printf("[ texture furnace ] %d pixels, max |L - factor*srgb(texel)| = %.3g, max sRGB code error %.3f\n", checked,
+                max_abs_err, max_code_err);
+}
+
+// Normals: the quad's NORMAL attribute (1, 0, 1)/√2 differs from its face normal +Z. Lit by
+// E(n) = 1 + 0.5·n_x (SH matrices with M[3][3] = 1, M[0][3] = M[3][0] = 0.25), a white quad
+// shows L = E(n)/π at the attribute normal after the node's scale (sx, 1, 1): the inverse
+// transpose gives n ∝ (1/sx, 0, 1); sx = −2 also mirrors (winding reversed, det < 0).
+TEST(ProbeviewRender, GltfNormalsAreUsed) {
+    REQUIRE_GL();
+    ShLighting sh;
+    for (int c = 0; c < 3; ++c) {
+        sh.m[size_t(c)] = glm::dmat4(0.0);
+        sh.m[size_t(c)][3][3] = 1.0;
+        sh.m[size_t(c)][0][3] = sh.m[size_t(c)][3][0] = 0.25;
+    }
+    const glm::dvec3 attr = glm::normalize(glm::dvec3(1, 0, 1));
+    for (double sx : {1.0, 2.0, -2.0}) {
+        auto scene = loadGltfScene(writeJson("normal_quad.gltf", quadGltf(glm::dvec3(sx, 1, 1), &attr)));
+        ASSERT_TRUE(scene.ok()) << scene.error().message;
+        const glm::dvec3 n_world = glm::normalize(glm::dvec3(1.0 / sx, 0, 1));
+        for (const SceneTriangle& t : scene->triangles) {
+            ASSERT_GE(t.n, 0);
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(glm::length(scene->normals[size_t(t.n)][size_t(c)] - n_world), 0.0, 1e-7);
+            // stored winding faces +Z (the camera) for every sx
+            EXPECT_GT(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]).z, 0.0);
+        }
+        ViewOptions vo;
+        vo.width = vo.height = 32;
+        auto img = renderView(*scene, std::vector<glm::dvec3>(scene->materials.size(), glm::dvec3(1.0)), sh, {},
+                              topCamera(0.9), vo);
+        ASSERT_TRUE(img.ok()) << img.error().message;
+        const double want = (1.0 + 0.5 * n_world.x) / std::numbers::pi;
+        const double face = 1.0 / std::numbers::pi;  // what the face normal would give
+        ASSERT_GT(std::abs(want - face), 0.05);
+        // float normals interpolated and renormalised: relative 1e-5 is ≈ 100 float ulps.
+        constexpr double kTol = 1e-5;
+        for (size_t i = 0; i < size_t(vo.width * vo.height); ++i) {
+            ASSERT_EQ(img->coverage[i], 1.0f);
+            EXPECT_NEAR(img->radiance.rgb[i * 3], want, kTol * want) << "sx " << sx << " pixel " << i;
+        }
+    }
+}
+
+}  // namespace
+}  // namespace probe::view

@@ -224,6 +224,31 @@ void GlTexture::bind(int unit) const {
     glBindTexture(m_target, m_id);
 }
 
+static GLint glWrap(int w) {
+    return w == GL_CLAMP_TO_EDGE ? GL_CLAMP_TO_EDGE : w == GL_MIRRORED_REPEAT ? GL_MIRRORED_REPEAT : GL_REPEAT;
+}
+
+GlSrgbTexture::GlSrgbTexture(int width, int height, const unsigned char* rgba, int wrap_s, int wrap_t, bool mag_nearest) {
+    glGenTextures(1, &m_id);
+    glBindTexture(GL_TEXTURE_2D, m_id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag_nearest ? GL_NEAREST : GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, glWrap(wrap_s));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, glWrap(wrap_t));
+}
+
+GlSrgbTexture::~GlSrgbTexture() {
+    if (m_id) glDeleteTextures(1, &m_id);
+}
+
+void GlSrgbTexture::bind(int unit) const {
+    glActiveTexture(GLenum(GL_TEXTURE0 + unit));
+    glBindTexture(GL_TEXTURE_2D, m_id);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 void makeUvSphere(int rings, int segments, std::vector<glm::vec3>& positions, std::vector<unsigned>& indices) {

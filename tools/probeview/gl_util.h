@@ -106,6 +106,23 @@ private:
     GLenum m_target = GL_TEXTURE_2D;
 };
 
+/// A base-colour texture: RGBA8 sRGB-encoded bytes uploaded as GL_SRGB8_ALPHA8 (GL decodes
+/// to linear on sampling, before filtering), rows in the given order (first row = t = 0, which
+/// is glTF's v = 0), mipmaps generated, LINEAR_MIPMAP_LINEAR / LINEAR filtering (NEAREST
+/// magnification when `mag_nearest`), wrap modes as GL enums (REPEAT, CLAMP_TO_EDGE,
+/// MIRRORED_REPEAT; anything else → REPEAT).
+class GlSrgbTexture {
+public:
+    GlSrgbTexture(int width, int height, const unsigned char* rgba, int wrap_s, int wrap_t, bool mag_nearest);
+    ~GlSrgbTexture();
+    GlSrgbTexture(const GlSrgbTexture&) = delete;
+    GlSrgbTexture& operator=(const GlSrgbTexture&) = delete;
+    void bind(int unit) const;
+
+private:
+    GLuint m_id = 0;
+};
+
 /// A unit UV sphere (positions = normals) with `rings` x `segments` quads.
 void makeUvSphere(int rings, int segments, std::vector<glm::vec3>& positions, std::vector<unsigned>& indices);
 

@@ -136,8 +136,8 @@ Result<std::vector<glm::dvec3>> readBaseColors(const std::string& gltf_path, siz
 }
 
 // ---------------------------------------------------------------------------------------------
-// Geometry upload: triangles sorted by material; the Scene carries no vertex normals, so they
-// are rebuilt from the triangles (smoothNormals) or flat.
+// Geometry upload: triangles sorted by material; vertex normals from the glTF (Scene::normals)
+// where the primitive has NORMAL, else rebuilt from the triangles (smoothNormals) or flat.
 
 struct SceneBatches {
     std::unique_ptr<GlMesh> mesh;
@@ -189,8 +189,11 @@ static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
     std::iota(order.begin(), order.end(), size_t(0));
     std::stable_sort(order.begin(), order.end(),
                      [&](size_t a, size_t b) { return scene.triangles[a].material < scene.triangles[b].material; });
+    // The glTF's NORMAL attribute where the primitive has one; rebuilt (or flat) elsewhere.
+    const bool any_missing = std::any_of(scene.triangles.begin(), scene.triangles.end(),
+                                         [](const SceneTriangle& t) { return t.n < 0; });
     std::vector<glm::dvec3> smooth;
-    if (crease_deg > 0) smooth = smoothNormals(scene, crease_deg);
+    if (crease_deg > 0 && any_missing) smooth = smoothNormals(scene, crease_deg);
     std::vector<glm::vec3> pos, nrm;
     std::vector<glm::vec2> uv;
     std::vector<unsigned> idx;
@@ -203,7 +206,8 @@ static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
         n = len > 0 ? n / len : glm::dvec3(0, 1, 0);
         for (int c = 0; c < 3; ++c) {
             pos.emplace_back(t.p[c]);
-            nrm.emplace_back(smooth.empty() ? n : smooth[order[k] * 3 + size_t(c)]);
+            if (t.n >= 0) nrm.emplace_back(scene.normals[size_t(t.n)][size_t(c)]);
+            else nrm.emplace_back(smooth.empty() ? n : smooth[order[k] * 3 + size_t(c)]);
             uv.emplace_back(t.uv >= 0 ? glm::vec2(scene.uvs[size_t(t.uv)][size_t(c)]) : glm::vec2(0.0f));
             idx.push_back(unsigned(idx.size()));
         }
@@ -242,10 +246,22 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
     prog->set("u_shadow3", 4);
     prog->set("u_shadow_cube", 5);
     prog->set("u_filter", int(opt.filter));
+    // Base-colour textures (sRGB8_ALPHA8, mipmapped), one per Scene::color_textures entry.
+    std::vector<std::unique_ptr<GlSrgbTexture>> color_textures;
+    for (const ColorTexture& ct : scene.color_textures)
+        color_textures.push_back(std::make_unique<GlSrgbTexture>(ct.width, ct.height, ct.rgba.data(), ct.wrap_s, ct.wrap_t,
+                                                                 ct.mag_filter == GL_NEAREST));
     auto drawAll = [&]() {
         for (const auto& [mat, range] : batches.ranges) {
             glm::vec3 base = mat < base_colors.size() ? glm::vec3(base_colors[mat]) : glm::vec3(1.0f);
             prog->set("u_base_color", glm::vec4(base, 1.0f));
+            int tex = mat < scene.materials.size() ? scene.materials[mat].color_texture : -1;
+            if (tex >= 0 && size_t(tex) < color_textures.size()) {
+                color_textures[size_t(tex)]->bind(0);
+                prog->set("u_has_texture", 1);
+            } else {
+                prog->set("u_has_texture", 0);
+            }
             batches.mesh->drawRange(range.first, range.second);
         }
     };

@@ -40,21 +40,47 @@ struct AlphaTexture {
     bool nearest = false;       ///< magFilter NEAREST (9728)
 };
 
-/// What the depth passes need from a glTF material.
+/// A decoded base-colour image for renderers: RGBA8 as tinygltf decodes it (16-bit images
+/// reduced to their high byte, 1..3-channel images expanded: grey → RGB, missing alpha = 255),
+/// values as stored in the file (glTF base colour textures are sRGB-encoded; decoding to
+/// linear is the renderer's job). Row 0 = the image's top row (glTF v = 0). Sampler fields are
+/// the glTF sampler's GL enums (defaults when the texture has no sampler: REPEAT, filters -1 =
+/// unspecified).
+struct ColorTexture {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgba;  ///< width*height*4 bytes
+    int wrap_s = 10497;              ///< 10497 REPEAT, 33071 CLAMP_TO_EDGE, 33648 MIRRORED_REPEAT
+    int wrap_t = 10497;
+    int mag_filter = -1;             ///< 9728 NEAREST, 9729 LINEAR, -1 unspecified
+    int min_filter = -1;             ///< 9728..9987 (NEAREST..LINEAR_MIPMAP_LINEAR), -1 unspecified
+};
+
+/// What the depth passes and renderers need from a glTF material.
 struct SceneMaterial {
     AlphaMode alpha_mode = AlphaMode::Opaque;
     double alpha_cutoff = 0.5;
     double base_alpha = 1.0;    ///< baseColorFactor.a
-    int texture = -1;           ///< index into Scene::textures (baseColorTexture), or -1
+    int texture = -1;           ///< MASK materials only: index into Scene::textures (baseColorTexture's alpha), or -1
     bool double_sided = false;
+    glm::dvec4 base_color{1.0}; ///< baseColorFactor (linear RGBA)
+    /// Every material with a decodable baseColorTexture: index into Scene::color_textures, else
+    /// -1 (also -1 when tinygltf left the image undecoded).
+    int color_texture = -1;
+    int tex_coord = 0;          ///< baseColorTexture.texCoord (the TEXCOORD_n set of SceneTriangle::uv)
 };
 
 /// One world-space triangle. `material` indexes Scene::materials; `uv` indexes Scene::uvs
-/// (the baseColorTexture coordinates of the three corners) or is -1.
+/// (the baseColorTexture coordinates — set baseColorTexture.texCoord — of the three corners,
+/// for every material with a baseColorTexture whose primitive has that TEXCOORD set) or is -1;
+/// `n` indexes Scene::normals (the glTF NORMAL attribute of the three corners, world space)
+/// or is -1 when the primitive has no NORMAL. Corner order is the stored winding (p, uv and n
+/// are permuted together where det < 0).
 struct SceneTriangle {
     glm::dvec3 p[3];
     std::uint32_t material = 0;
     std::int32_t uv = -1;
+    std::int32_t n = -1;
 };
 
 /// A KHR_lights_punctual light instanced by a node (or given on the command line, node = -1).
@@ -90,8 +116,16 @@ struct Scene {
     std::string path;
     std::vector<SceneTriangle> triangles;
     std::vector<std::array<glm::dvec2, 3>> uvs;
+    /// Per-corner unit normals: the NORMAL attribute (morphed like POSITION when targets carry
+    /// NORMAL) transformed by the inverse transpose of the vertex's world matrix (node or
+    /// blended skin matrix) and normalised. That matrix keeps the surface orientation of the
+    /// mirrored geometry, so with the winding reversal for det < 0 the normals stay on the
+    /// counter-clockwise front side exactly like the reversed face normal. A zero or non-finite
+    /// normal is replaced by the triangle's face normal.
+    std::vector<std::array<glm::dvec3, 3>> normals;
     std::vector<SceneMaterial> materials;   ///< index 0 is the glTF default material
-    std::vector<AlphaTexture> textures;
+    std::vector<AlphaTexture> textures;     ///< MASK alpha textures (for coverage)
+    std::vector<ColorTexture> color_textures;  ///< base-colour images (for renderers)
     std::vector<SceneLight> lights;
     std::vector<SceneCamera> cameras;
     glm::dvec3 bounds_min{0.0}, bounds_max{0.0};  ///< over every triangle corner
