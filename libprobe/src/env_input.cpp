@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <probe/env_input.h>
 
+#include <cstdlib>
 #include <future>
 #include <memory>
 
@@ -66,7 +67,14 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
 
     // Colour: --colorspace wins; else EXR chromaticities; else the reader's colour space.
     Result<std::unique_ptr<ColorConverter>> conv = makeError(ErrorCode::InvalidArgument, "");
-    if (!opt.colorspace.empty()) {
+    const std::string& named = !opt.colorspace.empty() ? opt.colorspace : info.colorspace;
+    const bool builtin_same = !info.chromaticities && named == opt.working_space && std::getenv("OCIO") == nullptr &&
+                              (named == "lin_rec709" || named == "ACEScg");
+    if (builtin_same && opt.colorspace.empty()) {
+        // The common case (a linear Rec.709 file in the default working space): the identity,
+        // without building an OpenColorIO config and processor at start-up.
+        env.colorspace = named;
+    } else if (!opt.colorspace.empty()) {
         env.colorspace = opt.colorspace;
         conv = makeColorConverter(opt.colorspace, opt.working_space);
     } else if (info.chromaticities) {
@@ -77,8 +85,11 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
         env.colorspace = info.colorspace;
         conv = makeColorConverter(info.colorspace, opt.working_space);
     }
-    if (!conv) return withPath(conv.error(), info.path);
-    env.converter = std::move(*conv);
+    if (!builtin_same || !opt.colorspace.empty()) {
+        if (!conv) return withPath(conv.error(), info.path);
+        env.converter = std::move(*conv);
+        if (env.converter->isIdentity()) env.converter.reset();  // nothing to apply per chunk
+    }
     if (info.ldr)
         env.warnings.push_back("8/16-bit " + info.format + " input is display-referred and clips bright sources (the sun): "
                                "use an HDR file (EXR, .hdr) for lighting");
@@ -147,7 +158,7 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
         if (k + 1 < chunks.size()) pending = std::async(std::launch::async, readChunk, k + 1);
         const Chunk& c = chunks[k];
         float* buf = bufs[k % 2].data();
-        if (!env.converter->isIdentity()) env.converter->apply(buf, (long long)w * c.count);
+        if (env.converter) env.converter->apply(buf, (long long)w * c.count);
         proj.addRows(c.image, c.y, c.count, buf);
         done += c.count;
         if (opt.project.exec.progress) opt.project.exec.progress(done, total);
@@ -180,7 +191,7 @@ Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt) {
         float* dst = out.rgb.data() + size_t(im) * w * h * 3;
         Status st = env.readers[im]->readRows(0, h, dst);
         if (!st) return withPath(st.error(), env.readers[im]->info().path);
-        if (!env.converter->isIdentity()) env.converter->apply(dst, (long long)w * h);
+        if (env.converter) env.converter->apply(dst, (long long)w * h);
     }
     return out;
 }
