@@ -15,6 +15,7 @@
 
 #include "osmesa_context.h"
 #include "scene_render.h"
+#include "shadow_set.h"
 #include "sphere_render.h"
 
 namespace {
@@ -54,22 +55,6 @@ Fixture load(const std::string& gltf, const std::string& path_scene, int size, s
     return f;
 }
 
-ShadowMapInfo info(const MapPlan& p) {
-    ShadowMapInfo m;
-    m.width = p.raster.width;
-    m.height = p.raster.height;
-    m.row_zero_ndc_y = p.raster.row_zero_ndc_y;
-    m.view = p.raster.view;
-    m.projection = p.raster.projection;
-    m.radial = p.radial;
-    if (!p.radial) m.shadow_matrix = shadowMatrix(p);
-    m.texel_world_size = p.texel_world_size;
-    m.texel_world_size_per_metre = p.texel_world_size_per_metre;
-    m.bias_constant = p.bias_constant;
-    m.bias_slope = p.bias_slope;
-    m.bias_normal = p.bias_normal;
-    return m;
-}
 
 void BM_ViewSampleScene1280x720(benchmark::State& state) {
     if (!context()) return state.SkipWithError("no OSMesa context");
@@ -77,7 +62,7 @@ void BM_ViewSampleScene1280x720(benchmark::State& state) {
     Scene light_only;
     light_only.lights = f.lights;
     ShadeLight l = sceneLights(light_only)[0];
-    ShadowMapInfo m = info(f.plans[0]);
+    ShadowMapInfo m = shadowMapInfoFromPlan(f.plans[0]);
     m.z = *rasterizeDepth(f.scene, f.plans[0].raster);
     l.maps.push_back(m);
     ViewOptions vo;
@@ -109,7 +94,7 @@ Fixture& engine(int size) {
 void BM_LightDepthGl(benchmark::State& state) {
     if (!context()) return state.SkipWithError("no OSMesa context");
     Fixture& f = engine(int(state.range(0)));
-    ShadowMapInfo m = info(f.plans[0]);
+    ShadowMapInfo m = shadowMapInfoFromPlan(f.plans[0]);
     (void)renderLightDepth(f.scene, m);
     for (auto _ : state) benchmark::DoNotOptimize(renderLightDepth(f.scene, m));
     state.SetLabel(std::to_string(f.scene.triangles.size()) + " triangles");

@@ -76,6 +76,7 @@ endif()
 # are skipped, not failed, without node or node_modules).
 add_executable(probe_profile_fixtures profiles/profile_fixtures.cpp)
 target_link_libraries(probe_profile_fixtures PRIVATE probe::probe probe_warnings nlohmann_json::nlohmann_json)
+target_include_directories(probe_profile_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 set(probe_profile_gen ${CMAKE_CURRENT_BINARY_DIR}/profiles)
 add_custom_command(
   OUTPUT ${probe_profile_gen}/probe_irradiance.glsl ${probe_profile_gen}/probe_irradiance.hlsl
@@ -84,7 +85,8 @@ add_custom_command(
   DEPENDS probe_profile_fixtures VERBATIM)
 add_executable(probe_profile_snippet_tests profiles/shader_snippet_test.cpp
                ${probe_profile_gen}/probe_irradiance.glsl ${probe_profile_gen}/probe_irradiance.hlsl)
-target_include_directories(probe_profile_snippet_tests PRIVATE ${probe_profile_gen} ${CMAKE_CURRENT_SOURCE_DIR}/profiles)
+target_include_directories(probe_profile_snippet_tests PRIVATE ${probe_profile_gen} ${CMAKE_CURRENT_SOURCE_DIR}/profiles
+                           ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(probe_profile_snippet_tests PRIVATE probe::probe GTest::gtest_main probe_warnings)
 probe_add_sanitizers(probe_profile_snippet_tests)
 gtest_discover_tests(probe_profile_snippet_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -24,6 +24,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "test_rng.h"
 #include <nlohmann/json.hpp>
 
 namespace probe {
@@ -36,17 +38,7 @@ constexpr int kNormals = 100;
 // sign, constant or index while never tripping on rounding.
 constexpr double kRoundTripTol = 1e-12;
 
-// SplitMix64: a fixed, platform-independent stream (std:: distributions are not portable).
-struct Rng {
-    uint64_t s;
-    double uniform() {  // [-1, 1)
-        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        z ^= z >> 31;
-        return 2.0 * static_cast<double>(z >> 11) * 0x1.0p-53 - 1.0;
-    }
-};
+using Rng = probe::test::SplitMix64;
 
 // Random radiance with a dominant L00 (6 +- 1 against |L_i| < 1), so E > 0 everywhere and the
 // shaders' max(., 0) never clips; every coefficient differs so a swapped index shows.

@@ -11,20 +11,13 @@
 
 #include <probe/sh.h>
 
+#include "test_rng.h"
+
 namespace probe::profile_fixture {
 
 constexpr int kNormalCount = 100;
 
-struct Rng {
-    uint64_t s;
-    double uniform() {  // [-1, 1)
-        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        z ^= z >> 31;
-        return 2.0 * static_cast<double>(z >> 11) * 0x1.0p-53 - 1.0;
-    }
-};
+using Rng = probe::test::SplitMix64;
 
 /// Order-2 radiance with L00 = 3 +- 1 against |L_i| < 1 (i > 0): E stays positive for most but
 /// not necessarily all normals, and every coefficient differs, so a swapped index or sign shows.

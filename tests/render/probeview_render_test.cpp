@@ -161,29 +161,6 @@ TEST(ProbeviewRender, SphereIrradianceMatchesCpu) {
 namespace probe::view {
 namespace {
 
-// The sidecar fields of a planned map, as probeview reads them from the JSON.
-ShadowMapInfo mapInfo(const MapPlan& p) {
-    ShadowMapInfo m;
-    m.width = p.raster.width;
-    m.height = p.raster.height;
-    m.row_zero_ndc_y = p.raster.row_zero_ndc_y;
-    m.view = p.raster.view;
-    m.projection = p.raster.projection;
-    m.radial = p.radial;
-    if (!p.radial) m.shadow_matrix = shadowMatrix(p);
-    m.near_plane = p.near_plane;
-    m.far_plane = p.far_plane;
-    m.texel_world_size = p.texel_world_size;
-    m.texel_world_size_per_metre = p.texel_world_size_per_metre;
-    m.bias_constant = p.bias_constant;
-    m.bias_slope = p.bias_slope;
-    m.bias_normal = p.bias_normal;
-    m.face = p.face;
-    m.cascade = p.cascade;
-    m.split_near = p.split_near;
-    m.split_far = p.split_far;
-    return m;
-}
 
 bool sameDepth(float a, float b, double rel) {
     if (std::isinf(a) || std::isinf(b)) return a == b;
@@ -219,7 +196,7 @@ void checkLightDepth(const DepthCase& c, int size) {
     for (const MapPlan& p : *plans) {
         auto cpu = rasterizeDepth(*scene, p.raster);
         ASSERT_TRUE(cpu.ok()) << cpu.error().message;
-        auto gl = renderLightDepth(*scene, mapInfo(p));
+        auto gl = renderLightDepth(*scene, shadowMapInfoFromPlan(p));
         ASSERT_TRUE(gl.ok()) << gl.error().message;
         const int w = p.raster.width, h = p.raster.height;
         long long agree = 0, edge = 0, bad = 0, finite = 0, ulp_floor = 0;
@@ -323,7 +300,7 @@ void checkShadowMask(const std::string& gltf, int map_size) {
     light_only.lights = *lights;
     ShadeLight l = sceneLights(light_only)[0];
     for (const MapPlan& p : *plans) {
-        ShadowMapInfo m = mapInfo(p);
+        ShadowMapInfo m = shadowMapInfoFromPlan(p);
         auto z = rasterizeDepth(*scene, p.raster);
         ASSERT_TRUE(z.ok());
         m.z = std::move(*z);

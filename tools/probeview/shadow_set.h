@@ -10,6 +10,7 @@
 
 #include <probe/error.h>
 #include <probe/gltf_scene.h>
+#include <probe/shadow_bake.h>
 
 namespace probe::view {
 
@@ -49,6 +50,10 @@ Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const s
 /// Reads every map's Z channel (float EXR, channel "Z").
 /// Errors: InputUnreadable/InputInvalid (missing file, no Z channel, size differs from the JSON).
 Status loadShadowMaps(std::vector<ShadeLight>& lights);
+
+/// The sidecar fields of a map planned in-process (what parseShadowJson would read from the
+/// JSON shadowbake writes for it); `file`, `file_name` and `z` are left empty.
+ShadowMapInfo shadowMapInfoFromPlan(const MapPlan& plan);
 
 /// The scene's lights, unshadowed.
 std::vector<ShadeLight> sceneLights(const Scene& scene);
