@@ -6,6 +6,7 @@ set(PROBE_LIB_SOURCES
   src/envmap_layout.cpp
   src/sh.cpp
   src/sh_projection.cpp
+  src/sh_row_kernel.cpp
   src/env_input.cpp
   src/parallel.cpp
   # image I/O (EXR via OpenEXR; .hdr/.pfm own reader; OIIO plugin loader)

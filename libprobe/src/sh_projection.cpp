@@ -19,12 +19,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <vector>
 
 #include "quadrature_impl.h"
+#include "sh_row_kernel.h"
 
 namespace probe {
 
@@ -32,7 +33,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr int kBlockRows = 16;
-constexpr float kDefaultInfClamp = 65504.0f;  // largest half float: what an HDR file can hold
 
 struct RowStats {
     glm::dvec3 min{std::numeric_limits<double>::infinity()};
@@ -52,8 +52,8 @@ struct ShProjector::Impl {
     bool exact_latlong = false;
     // exact lat-long tables
     std::vector<double> col_tab;  // per column: [c0, c1, s1, c2, s2, ...] (2 order + 1 values)
-    std::vector<double> col_planar;  // the same for k >= 1, planar: [k-1][column], padded to 4
-    int padded_w = 0;
+    std::unique_ptr<detail::RowTables> row_tables;  // the same for k >= 1, as the row loop reads them
+    detail::RowPolicy policy;
     std::vector<double> row_tab;  // per row: R_lm for all lm (n values)
     // block accumulators: (image, block) -> n RGB sums
     int blocks_per_image = 0;
@@ -75,10 +75,7 @@ struct ShProjector::Impl {
                 t[2 * m] = (std::cos(m * p0) - std::cos(m * p1)) / m;      // ∫ sin(m p)
             }
         }
-        padded_w = (w + 3) / 4 * 4;
-        col_planar.assign(size_t(stride() - 1) * padded_w, 0.0);
-        for (int k = 1; k < stride(); ++k)
-            for (int i = 0; i < w; ++i) col_planar[size_t(k - 1) * padded_w + i] = col_tab[size_t(i) * stride() + k];
+        row_tables = std::make_unique<detail::RowTables>(col_tab, w, stride() - 1);
         // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
         // factor is 1 at phi = 0), which also carries sqrt(2) K_lm.
         row_tab.assign(size_t(h) * n, 0.0);
@@ -105,87 +102,29 @@ struct ShProjector::Impl {
         }
     }
 
-    // Applies the non-finite / clamp policy to one value; returns the value to use.
-    float sanitize(float v, bool& nonfinite) const {
-        if (!std::isfinite(v)) {
-            nonfinite = true;
-            switch (opt.nonfinite) {
-                case NonfinitePolicy::Error:
-                case NonfinitePolicy::Zero: return 0.0f;
-                case NonfinitePolicy::Clamp: {
-                    if (std::isnan(v)) return 0.0f;
-                    const float lim = opt.clamp_max > 0 ? float(opt.clamp_max) : kDefaultInfClamp;
-                    return v > 0 ? lim : -lim;
-                }
-            }
-        }
-        if (opt.clamp_max > 0 && v > opt.clamp_max) return float(opt.clamp_max);
-        return v;
-    }
-
     void rowContribution(int image, int j, const float* row, glm::dvec3* out, RowStats& st) const {
         const int w = env.width;
         for (int k = 0; k < n; ++k) out[k] = glm::dvec3(0.0);
         if (exact_latlong) {
-            // The hot loop: per pixel, sums of L times the column tables cos/sin(m phi) for
-            // m >= 1 (t[0] = dphi is the same for every column, so it multiplies the row sum).
-            const int s = stride();
-            double acc[2 * kMaxShOrder + 1][3] = {};
-            double sum[3] = {0.0, 0.0, 0.0};
-            float mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
-            const bool clamping = opt.clamp_max > 0;
-            // Pass 1 (scalar): policy, statistics, row sums, and the row deinterleaved to double.
-            std::vector<double> planes(size_t(3) * padded_w, 0.0);
-            double* pr = planes.data();
-            double* pg = pr + padded_w;
-            double* pb = pg + padded_w;
-            for (int i = 0; i < w; ++i) {
-                float v[3] = {row[3 * i], row[3 * i + 1], row[3 * i + 2]};
-                if (clamping || !(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) {
-                    bool nf = false;
-                    for (float& c : v) c = sanitize(c, nf);
-                    if (nf) {
-                        if (st.nonfinite == 0) st.first_nonfinite_x = i;
-                        ++st.nonfinite;
-                    }
-                }
-                for (int c = 0; c < 3; ++c) {
-                    mn[c] = std::min(mn[c], v[c]);
-                    mx[c] = std::max(mx[c], v[c]);
-                }
-                st.negative += (v[0] < 0.0f) | (v[1] < 0.0f) | (v[2] < 0.0f);
-                pr[i] = v[0], pg[i] = v[1], pb[i] = v[2];
-                sum[0] += pr[i], sum[1] += pg[i], sum[2] += pb[i];
+            // The hot loop (sh_row_kernel.cpp): policy, statistics and the sums of L times the
+            // column tables cos/sin(m phi) for m >= 1; t[0] = dphi is the same for every column,
+            // so it multiplies the plain row sum.
+            detail::RowSums rs;
+            detail::latlongRowSums(row, *row_tables, policy, rs);
+            if (rs.nonfinite > 0) {
+                st.nonfinite = rs.nonfinite;
+                st.first_nonfinite_x = rs.first_nonfinite_x;
             }
-            // Pass 2: dot products of the row with each column table, 4 lanes at a time
-            // (a fixed lane split and a fixed final lane order: deterministic).
-            typedef double V4 __attribute__((vector_size(32)));
-            for (int k = 1; k < s; ++k) {
-                const double* t = &col_planar[size_t(k - 1) * padded_w];
-                V4 ar = {0, 0, 0, 0}, ag = ar, ab = ar;
-                for (int i = 0; i < padded_w; i += 4) {
-                    V4 tv, vr, vg, vb;
-                    std::memcpy(&tv, t + i, sizeof tv);
-                    std::memcpy(&vr, pr + i, sizeof vr);
-                    std::memcpy(&vg, pg + i, sizeof vg);
-                    std::memcpy(&vb, pb + i, sizeof vb);
-                    ar += vr * tv;
-                    ag += vg * tv;
-                    ab += vb * tv;
-                }
-                acc[k][0] = (ar[0] + ar[1]) + (ar[2] + ar[3]);
-                acc[k][1] = (ag[0] + ag[1]) + (ag[2] + ag[3]);
-                acc[k][2] = (ab[0] + ab[1]) + (ab[2] + ab[3]);
-            }
+            st.negative = rs.negative;
             const double omega = (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
             for (int c = 0; c < 3; ++c) {
-                acc[0][c] = sum[c] * col_tab[0];
-                st.min[c] = std::min(st.min[c], double(mn[c]));
-                st.max[c] = std::max(st.max[c], double(mx[c]));
-                st.weighted[c] += sum[c] * omega;
+                st.weighted[c] += rs.s[0][c] * omega;
+                rs.s[0][c] *= col_tab[0];
+                st.min[c] = std::min(st.min[c], double(rs.min[c]));
+                st.max[c] = std::max(st.max[c], double(rs.max[c]));
             }
             st.solid_angle += omega * w;
-            auto A = [&](int k) { return glm::dvec3(acc[k][0], acc[k][1], acc[k][2]); };
+            auto A = [&](int k) { return glm::dvec3(rs.s[k][0], rs.s[k][1], rs.s[k][2]); };
             const double* r = &row_tab[size_t(j) * n];
             for (int l = 0; l <= opt.order; ++l) {
                 out[shIndex(l, 0)] = r[shIndex(l, 0)] * A(0);
@@ -201,7 +140,8 @@ struct ShProjector::Impl {
             const TexelGeometry g = texelGeometry(env, image, i, j);
             if (g.solid_angle <= 0.0) continue;
             bool nf = false;
-            const glm::dvec3 L(sanitize(row[3 * i], nf), sanitize(row[3 * i + 1], nf), sanitize(row[3 * i + 2], nf));
+            const glm::dvec3 L(detail::sanitizeRadiance(row[3 * i], policy, nf), detail::sanitizeRadiance(row[3 * i + 1], policy, nf),
+                               detail::sanitizeRadiance(row[3 * i + 2], policy, nf));
             accountTexel(st, L, g.solid_angle, nf, i);
             if (opt.order == 2) shBasisOrder2(g.dir, y);
             else shBasis(opt.order, g.dir, y);
@@ -228,6 +168,7 @@ ShProjector::ShProjector(const EnvLayout& env, const ProjectOptions& opt) : m_im
     m_impl->env = env;
     m_impl->opt = opt;
     m_impl->n = shCoeffCount(opt.order);
+    m_impl->policy = detail::RowPolicy{opt.nonfinite, opt.clamp_max};
     m_impl->exact_latlong = env.layout == Layout::LatLong && env.convention == LatLongConvention::Gltf;
     if (m_impl->exact_latlong) m_impl->buildLatLongTables();
     m_impl->blocks_per_image = (env.height + kBlockRows - 1) / kBlockRows;

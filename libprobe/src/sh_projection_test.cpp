@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sh_row_kernel.h"
+
 namespace probe {
 namespace {
 
@@ -263,6 +265,125 @@ TEST(ShProjection, NonFinitePolicies) {
     ASSERT_TRUE(projectSh(env, img.data(), opt, glm::dmat3(1.0), &st).ok());
     EXPECT_EQ(st.max.x, 50.0);
     EXPECT_NEAR(st.solid_angle, 4 * kPi, 1e-12);
+}
+
+// --- the exact lat-long row loop (sh_row_kernel.cpp) -----------------------------------------
+
+// A row of w pixels: values in [-0.2, 4), with NaN, +-Inf and and 1e30 sprinkled in.
+std::vector<float> kernelRow(int w, unsigned seed, bool specials) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-0.2f, 4.0f);
+    std::vector<float> row(size_t(w) * 3);
+    for (float& v : row) v = u(rng);
+    if (specials)
+        for (int i = 0; i < w; i += 7) {
+            const float s[4] = {NAN, INFINITY, -INFINITY, 1e30f};
+            row[size_t(3 * i + (i % 3))] = s[(i / 7) % 4];
+        }
+    return row;
+}
+
+// Column tables of a lat-long row as sh_projection.cpp builds them: [dphi, t_1..t_K].
+std::vector<double> kernelTables(int w, int order) {
+    const int s = 2 * order + 1;
+    std::vector<double> t(size_t(w) * s);
+    for (int i = 0; i < w; ++i) {
+        const double p0 = 2 * kPi * (double(i) / w - 0.5), p1 = 2 * kPi * (double(i + 1) / w - 0.5);
+        t[size_t(i) * s] = p1 - p0;
+        for (int m = 1; m <= order; ++m) {
+            t[size_t(i) * s + 2 * m - 1] = (std::sin(m * p1) - std::sin(m * p0)) / m;
+            t[size_t(i) * s + 2 * m] = (std::cos(m * p0) - std::cos(m * p1)) / m;
+        }
+    }
+    return t;
+}
+
+// The row loop against a plain column-order double loop (the oracle), for every order, widths
+// that leave every tail length, with and without specials, under each policy; and its AVX2 and
+// baseline builds against each other, which must agree bit for bit.
+TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
+    // The kernel sums in 4 lanes, the oracle in one: they differ by rounding only. |terms| <= 4 x
+    // 2 pi / w and w <= 1029 terms, so 1e-13 of the absolute-sum scale is well above rounding.
+    constexpr double kSumTol = 1e-13;
+    const detail::RowPolicy policies[] = {{NonfinitePolicy::Zero, 0.0}, {NonfinitePolicy::Clamp, 0.0},
+                                          {NonfinitePolicy::Clamp, 3.5}, {NonfinitePolicy::Error, 2.0}};
+    for (int order = 0; order <= kMaxShOrder; ++order)
+        for (int w : {1, 2, 3, 4, 5, 6, 7, 8, 13, 64, 1029}) {
+            const int k = 2 * order;
+            const std::vector<double> tab = kernelTables(w, order);
+            const detail::RowTables tables(tab, w, k);
+            for (bool specials : {false, true})
+                for (const detail::RowPolicy& pol : policies) {
+                    const std::vector<float> row = kernelRow(w, unsigned(w * 31 + order), specials);
+                    // oracle
+                    double s[2 * kMaxShOrder + 1][3] = {}, abs_s[2 * kMaxShOrder + 1][3] = {};
+                    float mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
+                    long long neg = 0, nonfinite = 0;
+                    int first = -1;
+                    for (int i = 0; i < w; ++i) {
+                        bool nf = false;
+                        float v[3];
+                        for (int c = 0; c < 3; ++c) v[c] = detail::sanitizeRadiance(row[3 * i + c], pol, nf);
+                        if (nf && first < 0) first = i;
+                        nonfinite += nf;
+                        neg += (v[0] < 0) || (v[1] < 0) || (v[2] < 0);
+                        for (int c = 0; c < 3; ++c) {
+                            mn[c] = std::min(mn[c], v[c]);
+                            mx[c] = std::max(mx[c], v[c]);
+                            s[0][c] += v[c];
+                            abs_s[0][c] += std::abs(v[c]);
+                            for (int q = 1; q <= k; ++q) {
+                                s[q][c] += double(v[c]) * tab[size_t(i) * (k + 1) + q];
+                                abs_s[q][c] += std::abs(double(v[c]) * tab[size_t(i) * (k + 1) + q]);
+                            }
+                        }
+                    }
+                    detail::RowSums base, fast;
+                    detail::allowAvx2RowKernel(false);
+                    detail::latlongRowSums(row.data(), tables, pol, base);
+                    detail::allowAvx2RowKernel(true);
+                    detail::latlongRowSums(row.data(), tables, pol, fast);
+                    SCOPED_TRACE("order " + std::to_string(order) + " w " + std::to_string(w) + " specials " +
+                                 std::to_string(specials) + " clamp " + std::to_string(pol.clamp_max));
+                    for (int q = 0; q <= k; ++q)
+                        for (int c = 0; c < 3; ++c) {
+                            EXPECT_NEAR(base.s[q][c], s[q][c], kSumTol * std::max(1.0, abs_s[q][c]));
+                            EXPECT_EQ(std::memcmp(&base.s[q][c], &fast.s[q][c], sizeof(double)), 0) << q << " " << c;
+                        }
+                    for (int c = 0; c < 3; ++c) {
+                        EXPECT_EQ(base.min[c], mn[c]);
+                        EXPECT_EQ(base.max[c], mx[c]);
+                        EXPECT_EQ(fast.min[c], mn[c]);
+                        EXPECT_EQ(fast.max[c], mx[c]);
+                    }
+                    EXPECT_EQ(base.negative, neg);
+                    EXPECT_EQ(base.nonfinite, nonfinite);
+                    EXPECT_EQ(base.first_nonfinite_x, first);
+                    EXPECT_EQ(fast.negative, neg);
+                    EXPECT_EQ(fast.nonfinite, nonfinite);
+                    EXPECT_EQ(fast.first_nonfinite_x, first);
+                }
+        }
+    if (!detail::avx2RowKernelActive()) std::printf("note: no AVX2 on this CPU; only the baseline build was checked\n");
+}
+
+// Whole projections are bit-identical whichever build of the row loop runs.
+TEST(ShRowKernel, ProjectionIdenticalWithAndWithoutAvx2) {
+    const EnvLayout env = make(Layout::LatLong, 206, 103);  // 2:1, with a 2-column tail
+    std::vector<float> img = render(env, [](const glm::dvec3& d) {
+        return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, std::exp(3.0 * d.z));
+    });
+    for (int order : {2, 5}) {
+        ProjectOptions opt;
+        opt.order = order;
+        detail::allowAvx2RowKernel(false);
+        auto a = projectSh(env, img.data(), opt);
+        detail::allowAvx2RowKernel(true);
+        auto b = projectSh(env, img.data(), opt);
+        ASSERT_TRUE(a.ok() && b.ok());
+        ASSERT_EQ(a->rgb.size(), b->rgb.size());
+        EXPECT_EQ(std::memcmp(a->rgb.data(), b->rgb.data(), a->rgb.size() * sizeof(a->rgb[0])), 0);
+    }
 }
 
 }  // namespace
