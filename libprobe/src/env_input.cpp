@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <probe/env_input.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <future>
 #include <memory>
@@ -151,14 +153,20 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     };
     const long long total = (long long)imageCount(env.layout) * h;
     long long done = 0;
+    // Threads: while the decoder is the slower stage (the projection had to wait for its chunk),
+    // the projection leaves it one core; while the projection is the slower one it takes all.
+    const int threads = resolvedThreads(opt.project.exec);
     std::future<Status> pending = std::async(std::launch::deferred, readChunk, size_t(0));
     for (size_t k = 0; k < chunks.size(); ++k) {
+        const bool waited = k == 0 || pending.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
         Status st = pending.get();
         if (!st) return withPath(st.error(), env.readers[chunks[k].image]->info().path);
-        if (k + 1 < chunks.size()) pending = std::async(std::launch::async, readChunk, k + 1);
+        const bool more = k + 1 < chunks.size();
+        if (more) pending = std::async(std::launch::async, readChunk, k + 1);
         const Chunk& c = chunks[k];
         float* buf = bufs[k % 2].data();
         if (env.converter) env.converter->apply(buf, (long long)w * c.count);
+        proj.setThreads(more && waited ? std::max(1, threads - 1) : threads);
         proj.addRows(c.image, c.y, c.count, buf);
         done += c.count;
         if (opt.project.exec.progress) opt.project.exec.progress(done, total);

@@ -232,6 +232,8 @@ Result<ShCoeffs> ShProjector::finish(const glm::dmat3& transform) {
     return rotateSh(c, r);
 }
 
+void ShProjector::setThreads(int threads) { m_impl->opt.exec.threads = threads; }
+
 const ProjectionStats& ShProjector::stats() const { return m_impl->stats; }
 
 Result<ShCoeffs> projectSh(const EnvLayout& env, const float* rgb, const ProjectOptions& opt, const glm::dmat3& transform,

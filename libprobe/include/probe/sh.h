@@ -152,6 +152,11 @@ public:
     /// error is returned by finish()).
     void addRows(int image, int y0, int count, const float* rgb);
 
+    /// Worker threads for the following addRows calls (0 = all hardware threads); the result
+    /// does not depend on it. A streaming caller lowers it while its decoder thread is the
+    /// bottleneck, so that the projection does not take CPU time from the decoder.
+    void setThreads(int threads);
+
     /// The radiance coefficients in the world frame d_world = transform * d_layout.
     /// Errors: ErrorCode::NonFinite (policy Error and non-finite texels were seen).
     Result<ShCoeffs> finish(const glm::dmat3& transform = glm::dmat3(1.0));
