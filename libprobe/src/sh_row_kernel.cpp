@@ -20,6 +20,13 @@ typedef float F4 __attribute__((vector_size(16)));
 typedef int I4 __attribute__((vector_size(16)));
 typedef double D4 __attribute__((vector_size(32)));
 
+// Two-vector shuffle with constant indices (0..3 from a, 4..7 from b).
+#if defined(__clang__)
+#define PROBE_SHUFFLE(a, b, i0, i1, i2, i3) __builtin_shufflevector(a, b, i0, i1, i2, i3)
+#else
+#define PROBE_SHUFFLE(a, b, i0, i1, i2, i3) __builtin_shuffle(a, b, I4{i0, i1, i2, i3})
+#endif
+
 constexpr float kDefaultInfClamp = 65504.0f;  // largest half float: what an HDR file can hold
 
 std::atomic<bool> g_allow_avx2{true};
@@ -89,11 +96,11 @@ __attribute__((always_inline)) inline void rowBody(const float* row, const RowTa
             std::memcpy(&x2, tmp + 8, sizeof x2);
         }
         // x0 = r0 g0 b0 r1 | x1 = g1 b1 r2 g2 | x2 = b2 r3 g3 b3  ->  planar r, g, b
-        const F4 rt = __builtin_shuffle(x0, x1, I4{0, 3, 6, 0});
-        const F4 gt = __builtin_shuffle(x0, x1, I4{1, 4, 7, 0});
-        const F4 bt = __builtin_shuffle(x0, x1, I4{2, 5, 0, 0});
-        const F4 v[3] = {__builtin_shuffle(rt, x2, I4{0, 1, 2, 5}), __builtin_shuffle(gt, x2, I4{0, 1, 2, 6}),
-                         __builtin_shuffle(bt, x2, I4{0, 1, 4, 7})};
+        const F4 rt = PROBE_SHUFFLE(x0, x1, 0, 3, 6, 0);
+        const F4 gt = PROBE_SHUFFLE(x0, x1, 1, 4, 7, 0);
+        const F4 bt = PROBE_SHUFFLE(x0, x1, 2, 5, 0, 0);
+        const F4 v[3] = {PROBE_SHUFFLE(rt, x2, 0, 1, 2, 5), PROBE_SHUFFLE(gt, x2, 0, 1, 2, 6),
+                         PROBE_SHUFFLE(bt, x2, 0, 1, 4, 7)};
         neg += (v[0] < zero) | (v[1] < zero) | (v[2] < zero);  // -1 per negative pixel
         D4 d[3];
         for (int c = 0; c < 3; ++c) {
