@@ -14,7 +14,8 @@ set(PROBE_LIB_SOURCES
   src/exr_io.cpp
   src/hdr_reader.cpp
   src/oiio_loader.cpp
-  # colour
+  src/plugin_loader.cpp
+  # colour (OpenColorIO itself only in the probe_ocio plugin below)
   src/color.cpp
   # engine profiles
   src/sh_profiles.cpp
@@ -33,7 +34,7 @@ target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(probe
   PUBLIC glm::glm
-  PRIVATE probe_warnings OpenEXR::OpenEXR OpenColorIO::OpenColorIO TBB::tbb
+  PRIVATE probe_warnings OpenEXR::OpenEXR TBB::tbb
           nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(probe PRIVATE
   PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
@@ -55,6 +56,15 @@ if(TARGET OpenImageIO::OpenImageIO)
   # (the library itself never links it: it is dlopen()ed on demand).
   add_dependencies(probe probe_oiio)
 endif()
+
+# colour: the OpenColorIO side of color.h, a module loaded on demand (ocio_api.h, docs/color.md).
+add_library(probe_ocio MODULE src/ocio_plugin.cpp)
+target_include_directories(probe_ocio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(probe_ocio PRIVATE probe_warnings OpenColorIO::OpenColorIO glm::glm)
+set_target_properties(probe_ocio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+probe_add_sanitizers(probe_ocio)
+add_dependencies(probe probe_ocio)
 
 # Unit tests next to the code they test: one GoogleTest binary (see tests/CMakeLists.txt).
 set(PROBE_UNIT_TEST_SOURCES

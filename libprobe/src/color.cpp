@@ -1,62 +1,27 @@
 // SPDX-License-Identifier: Apache-2.0
-// Colour spaces through OpenColorIO (the only file that includes it). See docs/color.md.
-//
-// The built-in config (OpenColorIO 2.1.2 has no `ocio://` configs) is made in code from the
-// library's BuiltinTransforms, so its matrices are OCIO's own ACES ones:
-//   reference    ACES2065-1 (AP0, ACES white)
-//   ACEScg       BuiltinTransform "ACEScg_to_ACES2065-1"
-//   lin_rec709   inverse "UTILITY - ACES-AP1_to_LINEAR-REC709_BFD", then ACEScg -> ACES2065-1
-//   lin_p3d65    P3-D65 -> CIE XYZ (D65) matrix computed from the primaries (SMPTE EG 432-1:
-//                R 0.680 0.320, G 0.265 0.690, B 0.150 0.060, W 0.3127 0.3290), then inverse
-//                "UTILITY - ACES-AP0_to_CIE-XYZ-D65_BFD"
-//   CIE-XYZ-D65  inverse "UTILITY - ACES-AP0_to_CIE-XYZ-D65_BFD"
-//   srgb_texture the IEC 61966-2-1 piecewise curve as ExponentWithLinearTransform (gamma 2.4,
-//                offset 0.055; forward = decode), then lin_rec709
-//   ACEScct      BuiltinTransform "ACEScct_to_ACES2065-1" (the compositing_log/color_timing role)
-//   raw          data, never converted
-// The names (and the aliases added here) follow the ACES CG/studio configs' spellings, so they
-// usually also resolve when $OCIO points at one of those (OCIO matches names and aliases
-// case-insensitively); alias sets differ between config releases (docs/color.md).
+// color.h in libprobe: the pure colour maths (named chromaticities, the RGB -> Rec.709 matrix of
+// other primaries) and the loader of the OpenColorIO plugin `probe_ocio` (ocio_plugin.cpp),
+// dlopen()ed the first time a conversion needs OpenColorIO. libprobe itself never links
+// OpenColorIO. See docs/color.md.
 #include <probe/color.h>
 
-#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
-#include <map>
 #include <mutex>
-#include <sstream>
-#include <utility>
+#include <string>
 
-#include <glm/glm.hpp>
+#include <dlfcn.h>
 
-#include <OpenColorIO/OpenColorIO.h>
-
-namespace OCIO = OCIO_NAMESPACE;
+#include "ocio_api.h"
+#include "plugin_loader.h"
 
 namespace probe {
+namespace detail {
 namespace {
 
-// Chromaticities (rx ry gx gy bx by wx wy) of the three primaries sets recognised by name.
-constexpr std::array<double, 8> kRec709Chromaticities{0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290};
-constexpr std::array<double, 8> kAp0Chromaticities{0.7347, 0.2653, 0.0, 1.0, 0.0001, -0.0770, 0.32168, 0.33767};
-constexpr std::array<double, 8> kAp1Chromaticities{0.713, 0.293, 0.165, 0.830, 0.128, 0.044, 0.32168, 0.33767};
-constexpr std::array<double, 8> kP3D65Chromaticities{0.680, 0.320, 0.265, 0.690, 0.150, 0.060, 0.3127, 0.3290};
 // Chromaticities closer than this (in xy) to a named set denote that set (color.h).
 constexpr double kChromaticityMatchTolerance = 1e-4;
-// OCIO processes packed images with a `long` width: convert in bounded chunks.
-constexpr long long kApplyChunk = 1 << 20;
-
-constexpr const char* kXyzSpace = "CIE-XYZ-D65";
-
-// --- small colour maths in double (glm matrices are column-major: m[col][row]) -------------
-
-// RGB -> XYZ for the given chromaticities (XYZ relative to the file's own white, Y_white = 1).
-glm::dmat3 rgbToXyz(const std::array<double, 8>& c) {
-    auto xyz = [](double x, double y) { return glm::dvec3(x / y, 1.0, (1.0 - x - y) / y); };
-    const glm::dmat3 primaries(xyz(c[0], c[1]), xyz(c[2], c[3]), xyz(c[4], c[5]));
-    const glm::dvec3 scale = glm::inverse(primaries) * xyz(c[6], c[7]);
-    return glm::dmat3(primaries[0] * scale.x, primaries[1] * scale.y, primaries[2] * scale.z);
-}
 
 // Bradford chromatic adaptation from white point (x, y) `from` to `to`.
 glm::dmat3 bradford(double from_x, double from_y, double to_x, double to_y) {
@@ -72,227 +37,6 @@ glm::dmat3 bradford(double from_x, double from_y, double to_x, double to_y) {
     return glm::inverse(m) * gain * m;
 }
 
-// An OCIO MatrixTransform (row-major 4x4) from a glm 3x3 matrix.
-OCIO::MatrixTransformRcPtr matrixTransform(const glm::dmat3& m) {
-    double v[16] = {};
-    for (int r = 0; r < 3; ++r) {
-        // Entries that are zero in exact arithmetic come out as ~1e-17: store them as 0 so the
-        // serialised config stays readable and platform-independent.
-        for (int c = 0; c < 3; ++c) v[r * 4 + c] = std::abs(m[c][r]) < 1e-15 ? 0.0 : m[c][r];
-    }
-    v[15] = 1.0;
-    auto t = OCIO::MatrixTransform::Create();
-    t->setMatrix(v);
-    return t;
-}
-
-OCIO::BuiltinTransformRcPtr builtin(const char* style, OCIO::TransformDirection dir) {
-    auto t = OCIO::BuiltinTransform::Create();
-    t->setStyle(style);
-    t->setDirection(dir);
-    return t;
-}
-
-OCIO::ColorSpaceRcPtr makeSpace(const char* name, const char* family, const char* encoding,
-                                const char* description, std::initializer_list<const char*> aliases) {
-    auto cs = OCIO::ColorSpace::Create(OCIO::REFERENCE_SPACE_SCENE);
-    cs->setName(name);
-    cs->setFamily(family);
-    cs->setEncoding(encoding);
-    cs->setDescription(description);
-    cs->setBitDepth(OCIO::BIT_DEPTH_F32);
-    for (const char* a : aliases) cs->addAlias(a);
-    return cs;
-}
-
-// The built-in config, made once. Throws OCIO::Exception on an internal inconsistency (caught by
-// the callers; validate() guards it in the unit tests and ociocheck in ctest).
-OCIO::ConstConfigRcPtr createBuiltinConfig() {
-    auto config = OCIO::Config::Create();
-    config->setName("probe-builtin");
-    config->setDescription(
-        "probe built-in config: scene-linear spaces from OpenColorIO BuiltinTransforms, reference "
-        "ACES2065-1 (docs/color.md)");
-    config->setMajorVersion(2);
-    config->setMinorVersion(1);
-
-    const auto fwd = OCIO::TRANSFORM_DIR_FORWARD;
-    const auto inv = OCIO::TRANSFORM_DIR_INVERSE;
-
-    auto aces = makeSpace("ACES2065-1", "ACES", "scene-linear",
-                          "ACES2065-1: linear AP0 primaries, ACES white (the reference space)",
-                          {"aces2065_1", "ACES - ACES2065-1", "lin_ap0"});
-    config->addColorSpace(aces);
-
-    auto acescg = makeSpace("ACEScg", "ACES", "scene-linear", "ACEScg: linear AP1 primaries, ACES white",
-                            {"ACES - ACEScg", "lin_ap1"});
-    acescg->setTransform(builtin("ACEScg_to_ACES2065-1", fwd), OCIO::COLORSPACE_DIR_TO_REFERENCE);
-    config->addColorSpace(acescg);
-
-    auto rec709 = makeSpace("lin_rec709", "Utility", "scene-linear",
-                            "Linear Rec.709 (sRGB) primaries, D65 white; the default working space",
-                            {"Linear Rec.709 (sRGB)", "lin_srgb", "lin_rec709_srgb"});
-    {
-        auto g = OCIO::GroupTransform::Create();
-        g->appendTransform(builtin("UTILITY - ACES-AP1_to_LINEAR-REC709_BFD", inv));
-        g->appendTransform(builtin("ACEScg_to_ACES2065-1", fwd));
-        rec709->setTransform(g, OCIO::COLORSPACE_DIR_TO_REFERENCE);
-    }
-    config->addColorSpace(rec709);
-
-    auto p3 = makeSpace("lin_p3d65", "Utility", "scene-linear", "Linear P3-D65 primaries, D65 white",
-                        {"Linear P3-D65"});
-    {
-        auto g = OCIO::GroupTransform::Create();
-        g->appendTransform(matrixTransform(rgbToXyz(kP3D65Chromaticities)));
-        g->appendTransform(builtin("UTILITY - ACES-AP0_to_CIE-XYZ-D65_BFD", inv));
-        p3->setTransform(g, OCIO::COLORSPACE_DIR_TO_REFERENCE);
-    }
-    config->addColorSpace(p3);
-
-    auto xyz = makeSpace(kXyzSpace, "Utility", "scene-linear", "CIE XYZ, D65 white (Bradford from ACES white)",
-                         {"cie_xyz_d65"});
-    xyz->setTransform(builtin("UTILITY - ACES-AP0_to_CIE-XYZ-D65_BFD", inv), OCIO::COLORSPACE_DIR_TO_REFERENCE);
-    config->addColorSpace(xyz);
-
-    auto srgb = makeSpace("srgb_texture", "Utility", "sdr-video",
-                          "sRGB-encoded texture (IEC 61966-2-1 piecewise curve), Rec.709 primaries, D65",
-                          {"sRGB - Texture", "srgb_tx", "srgb"});
-    {
-        auto curve = OCIO::ExponentWithLinearTransform::Create();
-        const double gamma[4] = {2.4, 2.4, 2.4, 1.0};
-        const double offset[4] = {0.055, 0.055, 0.055, 0.0};
-        curve->setGamma(gamma);
-        curve->setOffset(offset);
-        curve->setDirection(fwd);  // forward: encoded -> linear
-        auto g = OCIO::GroupTransform::Create();
-        g->appendTransform(curve);
-        g->appendTransform(builtin("UTILITY - ACES-AP1_to_LINEAR-REC709_BFD", inv));
-        g->appendTransform(builtin("ACEScg_to_ACES2065-1", fwd));
-        srgb->setTransform(g, OCIO::COLORSPACE_DIR_TO_REFERENCE);
-    }
-    config->addColorSpace(srgb);
-
-    auto cct = makeSpace("ACEScct", "ACES", "log", "ACEScct: AP1 primaries, ACEScct log encoding (S-2016-001)",
-                         {"ACES - ACEScct"});
-    cct->setTransform(builtin("ACEScct_to_ACES2065-1", fwd), OCIO::COLORSPACE_DIR_TO_REFERENCE);
-    config->addColorSpace(cct);
-
-    auto raw = makeSpace("raw", "Utility", "data", "Data: never colour-converted", {"Raw", "Utility - Raw"});
-    raw->setIsData(true);
-    config->addColorSpace(raw);
-
-    // Roles (OCIO v2 names).
-    config->setRole(OCIO::ROLE_DEFAULT, "raw");
-    config->setRole(OCIO::ROLE_DATA, "raw");
-    config->setRole(OCIO::ROLE_REFERENCE, "ACES2065-1");
-    config->setRole(OCIO::ROLE_INTERCHANGE_SCENE, "ACES2065-1");
-    config->setRole(OCIO::ROLE_SCENE_LINEAR, "lin_rec709");
-    config->setRole(OCIO::ROLE_RENDERING, "lin_rec709");
-    config->setRole(OCIO::ROLE_COMPOSITING_LOG, "ACEScct");
-    config->setRole(OCIO::ROLE_COLOR_TIMING, "ACEScct");
-    config->setRole(OCIO::ROLE_INTERCHANGE_DISPLAY, kXyzSpace);
-    config->setRole(OCIO::ROLE_COLOR_PICKING, "srgb_texture");
-    config->setRole(OCIO::ROLE_TEXTURE_PAINT, "srgb_texture");
-    config->setRole(OCIO::ROLE_MATTE_PAINT, "srgb_texture");
-
-    // A minimal display so that viewers (and ociocheck) have one.
-    config->addDisplayView("sRGB", "Un-tone-mapped", "srgb_texture", "");
-    config->addDisplayView("sRGB", "Raw", "raw", "");
-    config->setActiveDisplays("sRGB");
-    config->setActiveViews("Un-tone-mapped, Raw");
-
-    config->validate();
-    return config;
-}
-
-// --- config and processor caches ---------------------------------------------------------
-
-struct ConfigEntry {
-    OCIO::ConstConfigRcPtr config;
-    std::string source;  // "" for the built-in config, else the $OCIO path
-    std::optional<Error> error;
-    std::map<std::pair<std::string, std::string>, OCIO::ConstCPUProcessorRcPtr> processors;
-};
-
-std::mutex g_mutex;                         // guards the two maps below
-std::map<std::string, ConfigEntry> g_configs;  // keyed by the value of $OCIO ("" = unset)
-
-const OCIO::ConstConfigRcPtr& builtinConfigLocked() {
-    ConfigEntry& e = g_configs[""];
-    if (!e.config && !e.error) {
-        try {
-            e.config = createBuiltinConfig();
-        } catch (const OCIO::Exception& ex) {
-            e.error = makeError(ErrorCode::InputInvalid, std::string("built-in OpenColorIO config: ") + ex.what());
-        }
-    }
-    return e.config;
-}
-
-// The active config entry: $OCIO when set and non-empty, else the built-in one. Caller holds g_mutex.
-ConfigEntry& activeEntryLocked() {
-    const char* env = std::getenv("OCIO");
-    const std::string source = env ? env : "";
-    if (source.empty()) {
-        builtinConfigLocked();
-        return g_configs[""];
-    }
-    ConfigEntry& e = g_configs[source];
-    if (!e.config && !e.error) {
-        e.source = source;
-        try {
-            e.config = OCIO::Config::CreateFromFile(source.c_str());
-        } catch (const OCIO::Exception& ex) {
-            e.error = makeError(ErrorCode::InputInvalid,
-                                std::string("the OpenColorIO config named by $OCIO cannot be used: ") + ex.what() +
-                                    " (fix it or unset OCIO to use the built-in config)",
-                                source);
-        }
-    }
-    return e;
-}
-
-std::string knownNames(const OCIO::ConstConfigRcPtr& config) {
-    std::string out;
-    for (int i = 0; i < config->getNumColorSpaces(); ++i) {
-        if (!out.empty()) out += ", ";
-        out += config->getColorSpaceNameByIndex(i);
-    }
-    return out;
-}
-
-Status checkName(const ConfigEntry& e, const std::string& name) {
-    if (e.config->getColorSpace(name.c_str())) return {};
-    return makeError(ErrorCode::InvalidArgument,
-                     "unknown colour space '" + name + "' (known in the " +
-                         (e.source.empty() ? std::string("built-in config") : "config $OCIO=" + e.source) +
-                         ": " + knownNames(e.config) + ")");
-}
-
-class OcioConverter final : public ColorConverter {
-public:
-    explicit OcioConverter(OCIO::ConstCPUProcessorRcPtr cpu) : m_cpu(std::move(cpu)) {}
-    void apply(float* rgb, long long count) const override {
-        if (m_cpu->isNoOp()) return;
-        for (long long start = 0; start < count; start += kApplyChunk) {
-            const long n = static_cast<long>(std::min(kApplyChunk, count - start));
-            OCIO::PackedImageDesc desc(rgb + start * 3, n, 1, 3);
-            m_cpu->apply(desc);
-        }
-    }
-    bool isIdentity() const override { return m_cpu->isNoOp() || m_cpu->isIdentity(); }
-
-private:
-    OCIO::ConstCPUProcessorRcPtr m_cpu;
-};
-
-// CPU processor for a transform in the given config. Lossless optimisation only: the default
-// (VERY_GOOD) uses fast approximations of pow() that break 1e-6 round trips.
-OCIO::ConstCPUProcessorRcPtr cpuProcessor(const OCIO::ConstProcessorRcPtr& p) {
-    return p->getOptimizedCPUProcessor(OCIO::BIT_DEPTH_F32, OCIO::BIT_DEPTH_F32, OCIO::OPTIMIZATION_LOSSLESS);
-}
-
 bool matches(const std::array<float, 8>& c, const std::array<double, 8>& ref) {
     for (size_t i = 0; i < 8; ++i) {
         if (!(std::abs(static_cast<double>(c[i]) - ref[i]) <= kChromaticityMatchTolerance)) return false;
@@ -300,50 +44,99 @@ bool matches(const std::array<float, 8>& c, const std::array<double, 8>& ref) {
     return true;
 }
 
+// --- the plugin ---------------------------------------------------------------------------
+
+struct OcioPlugin {
+    const OcioApi* api = nullptr;  // nullptr when not loadable
+    std::string failure;           // why (when api == nullptr)
+};
+
+std::mutex g_plugin_mutex;
+OcioPlugin* g_plugin = nullptr;  // loaded once, never unloaded (converters point into it)
+
+const OcioPlugin& ocioPlugin() {
+    std::lock_guard<std::mutex> lock(g_plugin_mutex);
+    if (g_plugin) return *g_plugin;
+    auto* pl = new OcioPlugin;
+    const PluginLoad load = loadPlugin(kOcioPluginName, [pl](void* lib) -> std::string {
+        if (std::string why = checkPluginAbi(lib, "probe_ocio_abi_version", PROBE_OCIO_ABI_VERSION, "probe_ocio");
+            !why.empty())
+            return why;
+        auto entry = reinterpret_cast<ProbeOcioApiFn>(::dlsym(lib, "probe_ocio_api"));
+        const OcioApi* api = entry ? entry() : nullptr;
+        if (!api || api->abi_version != PROBE_OCIO_ABI_VERSION) return "not a probe_ocio plugin";
+        if (std::string why = checkPluginBuildId(api->build_id); !why.empty()) return why;
+        pl->api = api;
+        return {};
+    });
+    if (!load.lib) {
+        pl->api = nullptr;
+        pl->failure = load.failure;
+    }
+    g_plugin = pl;
+    return *pl;
+}
+
+Error notBuilt(const OcioPlugin& pl) {
+    return makeError(ErrorCode::NotBuilt,
+                     "colour conversion needs the probe_ocio plugin (OpenColorIO), which was not found (" + pl.failure +
+                         "; set PROBE_PLUGIN_PATH)");
+}
+
+// --- identities that need no OpenColorIO --------------------------------------------------
+
+class IdentityConverter final : public ColorConverter {
+public:
+    void apply(float*, long long) const override {}
+    bool isIdentity() const override { return true; }
+};
+
+// True when `from` -> `to` is known to be the identity without asking OpenColorIO: the same
+// name, $OCIO unset (or empty), and a canonical name of the built-in config (a unit test checks
+// each is one). Anything else (aliases, other configs, unknown names) goes to the plugin.
+bool builtinIdentity(const std::string& from, const std::string& to) {
+    if (from != to) return false;
+    if (const char* env = std::getenv("OCIO"); env && *env) return false;
+    for (const char* name : kBuiltinIdentitySpaces)
+        if (from == name) return true;
+    return false;
+}
+
 }  // namespace
 
+const OcioApi* ocioApi() { return ocioPlugin().api; }
+
+bool ocioPluginLoaded() {
+    std::lock_guard<std::mutex> lock(g_plugin_mutex);
+    return g_plugin && g_plugin->api;
+}
+
+}  // namespace detail
+
 std::vector<std::string> builtinColorSpaces() {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    std::vector<std::string> names;
-    const auto& config = builtinConfigLocked();
-    if (!config) return names;
-    for (int i = 0; i < config->getNumColorSpaces(); ++i) names.emplace_back(config->getColorSpaceNameByIndex(i));
-    return names;
+    const detail::OcioPlugin& pl = detail::ocioPlugin();
+    if (!pl.api) return {};
+    return pl.api->builtin_color_spaces();
 }
 
 std::string builtinConfigText() {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    const auto& config = builtinConfigLocked();
-    if (!config) return {};
-    std::ostringstream os;
-    config->serialize(os);
-    return os.str();
+    const detail::OcioPlugin& pl = detail::ocioPlugin();
+    if (!pl.api) return {};
+    return pl.api->builtin_config_text();
 }
 
 Result<std::unique_ptr<ColorConverter>> makeColorConverter(const std::string& from, const std::string& to) {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    ConfigEntry& e = activeEntryLocked();
-    if (e.error) return *e.error;
-    for (const std::string* name : {&from, &to}) {
-        if (Status s = checkName(e, *name); !s) return s.error();
-    }
-    const auto key = std::make_pair(from, to);
-    auto it = e.processors.find(key);
-    if (it == e.processors.end()) {
-        try {
-            it = e.processors.emplace(key, cpuProcessor(e.config->getProcessor(from.c_str(), to.c_str()))).first;
-        } catch (const OCIO::Exception& ex) {
-            return makeError(ErrorCode::InvalidArgument,
-                             "cannot convert colour space '" + from + "' to '" + to + "': " + ex.what(), e.source);
-        }
-    }
-    return std::unique_ptr<ColorConverter>(std::make_unique<OcioConverter>(it->second));
+    if (detail::builtinIdentity(from, to))
+        return std::unique_ptr<ColorConverter>(std::make_unique<detail::IdentityConverter>());
+    const detail::OcioPlugin& pl = detail::ocioPlugin();
+    if (!pl.api) return detail::notBuilt(pl);
+    return pl.api->make_color_converter(from, to);
 }
 
 std::string colorspaceForChromaticities(const std::array<float, 8>& chromaticities) {
-    if (matches(chromaticities, kRec709Chromaticities)) return "lin_rec709";
-    if (matches(chromaticities, kAp0Chromaticities)) return "ACES2065-1";
-    if (matches(chromaticities, kAp1Chromaticities)) return "ACEScg";
+    if (detail::matches(chromaticities, detail::kRec709Chromaticities)) return "lin_rec709";
+    if (detail::matches(chromaticities, detail::kAp0Chromaticities)) return "ACES2065-1";
+    if (detail::matches(chromaticities, detail::kAp1Chromaticities)) return "ACEScg";
     return {};
 }
 
@@ -353,8 +146,7 @@ Result<std::unique_ptr<ColorConverter>> makeChromaticitiesConverter(const std::a
         return makeColorConverter(named, to);
     }
     // Other primaries: RGB -> XYZ (file white), Bradford to D65, XYZ -> linear Rec.709, then the
-    // config's lin_rec709 -> `to`. Going through lin_rec709 (not an XYZ space, which OCIO 2.1
-    // configs often define only as a display-referred space) needs only that one name.
+    // config's lin_rec709 -> `to` (in the plugin).
     std::array<double, 8> c{};
     for (size_t i = 0; i < 8; ++i) c[i] = chromaticities[i];
     for (size_t i = 0; i < 8; i += 2) {
@@ -368,8 +160,9 @@ Result<std::unique_ptr<ColorConverter>> makeChromaticitiesConverter(const std::a
     if (!(std::abs(area2) > 1e-6)) {
         return makeError(ErrorCode::InputInvalid, "EXR chromaticities are degenerate (the primaries are collinear)");
     }
-    const glm::dmat3 m = glm::inverse(rgbToXyz(kRec709Chromaticities)) *
-                         bradford(c[6], c[7], kRec709Chromaticities[6], kRec709Chromaticities[7]) * rgbToXyz(c);
+    const auto& rec709 = detail::kRec709Chromaticities;
+    const glm::dmat3 m = glm::inverse(detail::rgbToXyz(rec709)) * detail::bradford(c[6], c[7], rec709[6], rec709[7]) *
+                         detail::rgbToXyz(c);
     for (int col = 0; col < 3; ++col) {
         for (int row = 0; row < 3; ++row) {
             if (!std::isfinite(m[col][row])) {
@@ -378,25 +171,9 @@ Result<std::unique_ptr<ColorConverter>> makeChromaticitiesConverter(const std::a
             }
         }
     }
-
-    std::lock_guard<std::mutex> lock(g_mutex);
-    ConfigEntry& e = activeEntryLocked();
-    if (e.error) return *e.error;
-    if (Status s = checkName(e, "lin_rec709"); !s) return s.error();
-    if (Status s = checkName(e, to); !s) return s.error();
-    try {
-        auto group = OCIO::GroupTransform::Create();
-        group->appendTransform(matrixTransform(m));
-        auto cst = OCIO::ColorSpaceTransform::Create();
-        cst->setSrc("lin_rec709");
-        cst->setDst(to.c_str());
-        group->appendTransform(cst);
-        return std::unique_ptr<ColorConverter>(
-            std::make_unique<OcioConverter>(cpuProcessor(e.config->getProcessor(group))));
-    } catch (const OCIO::Exception& ex) {
-        return makeError(ErrorCode::InvalidArgument, std::string("cannot convert EXR chromaticities: ") + ex.what(),
-                         e.source);
-    }
+    const detail::OcioPlugin& pl = detail::ocioPlugin();
+    if (!pl.api) return detail::notBuilt(pl);
+    return pl.api->make_matrix_converter(m, to);
 }
 
 }  // namespace probe

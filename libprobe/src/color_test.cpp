@@ -2,6 +2,10 @@
 // Tests of color.h against published matrices and the closed-form sRGB curve.
 #include <probe/color.h>
 
+#include "ocio_api.h"
+#include "plugin_loader.h"
+#include "plugin_loader_test_util.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,6 +19,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include <probe/env_input.h>
+#include <probe/image_io.h>
 
 namespace probe {
 namespace {
@@ -353,6 +360,114 @@ TEST(ColorOcioEnv, UnreadableConfigIsInputInvalid) {
     ASSERT_FALSE(conv.ok());
     EXPECT_EQ(conv.error().code, ErrorCode::InputInvalid);
     EXPECT_EQ(conv.error().path, path);
+}
+
+
+// --- the probe_ocio plugin (loaded on demand) ---------------------------------------------
+
+// Linear Rec.709 -> ACES AP1 as published with the ACES reference configs (the matrix of
+// Rec709ToAcesCgMatchesPublishedMatrix above).
+constexpr double kRec709ToAp1[3][3] = {{0.613097, 0.339523, 0.047379},
+                                       {0.070194, 0.916354, 0.013452},
+                                       {0.020616, 0.109570, 0.869815}};
+
+TEST(ColorPlugin, DefaultWorkingSpaceNeverMapsOpenColorIo) {
+    if (detail::ocioPluginLoaded() || test::mapsLibrary("libOpenColorIO")) {
+        // Another test of this process loaded the plugin (or dlopen()ed it): use a fresh process.
+        EXPECT_EQ(test::runSelf("ColorPlugin.DefaultWorkingSpaceNeverMapsOpenColorIo"), 0);
+        return;
+    }
+    ScopedOcioEnv env(nullptr);
+    ASSERT_FALSE(test::mapsLibrary("libOpenColorIO")) << "the unit-test binary links OpenColorIO";
+    const std::string dir = std::string(PROBE_BUILD_DIR) + "/test_scratch/color_plugin";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    // A 4x2 lat-long EXR (no chromaticities: lin_rec709) and a 2x1 .hdr of constant radiance.
+    ExrImage exr;
+    exr.width = 4;
+    exr.height = 2;
+    exr.channel_names = {"R", "G", "B"};
+    exr.data.assign(3, std::vector<float>(8, 0.5f));
+    ASSERT_TRUE(writeExr(dir + "/a.exr", exr));
+    std::ofstream(dir + "/b.hdr", std::ios::binary) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 2\n"
+                                                    << std::string("\x80\x80\x80\x81\x80\x80\x80\x81", 8);
+    for (const char* file : {"/a.exr", "/b.hdr"}) {
+        EnvInputOptions opt;
+        opt.paths = {dir + file};
+        opt.layout = Layout::LatLong;
+        auto p = projectEnvironmentFile(opt);
+        ASSERT_TRUE(p) << file << ": " << p.error().message;
+        EXPECT_EQ(p->colorspace, "lin_rec709") << file;
+    }
+    // Identities of the built-in config need no plugin either.
+    auto same = makeColorConverter("lin_rec709", "lin_rec709");
+    ASSERT_TRUE(same.ok());
+    EXPECT_TRUE((*same)->isIdentity());
+    auto rec709 = makeChromaticitiesConverter(kRec709, "lin_rec709");
+    ASSERT_TRUE(rec709.ok());
+    EXPECT_TRUE((*rec709)->isIdentity());
+    EXPECT_FALSE(detail::ocioPluginLoaded());
+    EXPECT_FALSE(test::mapsLibrary("libOpenColorIO"));
+    EXPECT_FALSE(test::mapsLibrary(detail::kOcioPluginName));
+
+    // A real conversion loads the plugin (and OpenColorIO) and gives the published numbers.
+    expectMatrix("lin_rec709", "ACEScg", kRec709ToAp1, kPublishedMatrixTol);
+    EXPECT_TRUE(detail::ocioPluginLoaded());
+    EXPECT_TRUE(test::mapsLibrary("libOpenColorIO"));
+}
+
+TEST(ColorPlugin, IdentitySpacesAreNoOpsOfTheBuiltinConfig) {
+    // makeColorConverter(n, n) answers these without the plugin: each must be a canonical name of
+    // the built-in config whose OpenColorIO processor is a no-op.
+    ScopedOcioEnv env(nullptr);
+    const detail::OcioApi* api = detail::ocioApi();
+    ASSERT_NE(api, nullptr);
+    const auto names = api->builtin_color_spaces();
+    const std::array<float, 3> v{0.25f, 0.5f, 2.0f};
+    for (const char* n : detail::kBuiltinIdentitySpaces) {
+        EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+        auto conv = api->make_color_converter(n, n);
+        ASSERT_TRUE(conv.ok()) << n << ": " << conv.error().message;
+        EXPECT_TRUE((*conv)->isIdentity()) << n;
+        std::array<float, 3> w = v;
+        (*conv)->apply(w.data(), 1);
+        EXPECT_EQ(w, v) << n;
+    }
+    // With $OCIO set, even an identity goes to the config (which may not know the name).
+    const std::string path = std::string(PROBE_BUILD_DIR) + "/no/such/config.ocio";
+    ScopedOcioEnv missing(path.c_str());
+    auto conv = makeColorConverter("lin_rec709", "lin_rec709");
+    ASSERT_FALSE(conv.ok());
+    EXPECT_EQ(conv.error().code, ErrorCode::InputInvalid);
+}
+
+TEST(ColorPlugin, TheLoaderRefusesOtherPlugins) {
+    // A .so file entry of $PROBE_PLUGIN_PATH is tried for every plugin: another plugin (here
+    // probe_ocio.so itself, offered for a made-up plugin whose ABI symbol it lacks) is refused
+    // with a reason, and a name found nowhere lists every place searched.
+    const std::string ocio = std::string(PROBE_BUILD_DIR) + "/lib/" + detail::kOcioPluginName;
+    ASSERT_TRUE(std::filesystem::exists(ocio)) << ocio;
+    ::setenv("PROBE_PLUGIN_PATH", (ocio + ":/nonexistent-dir").c_str(), 1);
+    const detail::PluginLoad load = detail::loadPlugin("probe_nothing.so", [](void* lib) {
+        return detail::checkPluginAbi(lib, "probe_nothing_abi_version", 1, "probe_nothing");
+    });
+    const std::vector<std::string> candidates = detail::pluginCandidates("probe_nothing.so");
+    ::unsetenv("PROBE_PLUGIN_PATH");
+    EXPECT_EQ(load.lib, nullptr);
+    EXPECT_EQ(load.failure.rfind("searched " + ocio + ", /nonexistent-dir/probe_nothing.so, ", 0), 0u) << load.failure;
+    for (const auto& c : candidates) EXPECT_NE(load.failure.find(c), std::string::npos) << c;
+    EXPECT_NE(load.failure.find(ocio + ": not a probe_nothing plugin"), std::string::npos) << load.failure;
+    // An ABI version mismatch is named as such.
+    ::setenv("PROBE_PLUGIN_PATH", ocio.c_str(), 1);
+    const detail::PluginLoad old = detail::loadPlugin("probe_ocio.so", [](void* lib) {
+        return detail::checkPluginAbi(lib, "probe_ocio_abi_version", PROBE_OCIO_ABI_VERSION + 1, "probe_ocio");
+    });
+    ::unsetenv("PROBE_PLUGIN_PATH");
+    EXPECT_EQ(old.lib, nullptr);
+    EXPECT_NE(old.failure.find(ocio + ": plugin ABI version " + std::to_string(PROBE_OCIO_ABI_VERSION) + ", expected " +
+                               std::to_string(PROBE_OCIO_ABI_VERSION + 1)),
+              std::string::npos)
+        << old.failure;
 }
 
 }  // namespace

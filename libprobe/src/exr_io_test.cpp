@@ -3,6 +3,7 @@
 // OpenEXR directly (an independent oracle for the writer).
 #include "exr_io.h"
 #include "oiio_loader.h"
+#include "plugin_loader_test_util.h"
 
 #include <cmath>
 #include <cstdio>
@@ -15,8 +16,6 @@
 #include <cstdlib>
 
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <ImfChannelList.h>
@@ -555,30 +554,12 @@ TEST(ExrIoRead, SharedDataGraceLatlongMatchesInventory) {
 // ---------------------------------------------------------------------------------------------
 // The OpenImageIO plugin
 
-bool mapsOpenImageIo() {
-    std::ifstream maps("/proc/self/maps");
-    std::string line;
-    while (std::getline(maps, line))
-        if (line.find("libOpenImageIO") != std::string::npos) return true;
-    return false;
-}
-
-// Runs this test binary again with one test selected; returns its exit status.
-int runSelf(const std::string& filter) {
-    const std::string exe = fs::read_symlink("/proc/self/exe").string();
-    std::string arg = "--gtest_filter=" + filter;
-    char* argv[] = {const_cast<char*>(exe.c_str()), arg.data(), nullptr};
-    pid_t pid = 0;
-    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, environ) != 0) return -1;
-    int status = 0;
-    if (waitpid(pid, &status, 0) != pid) return -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+bool mapsOpenImageIo() { return test::mapsLibrary("libOpenImageIO"); }
 
 TEST(ImageIoPlugin, ExrAndHdrReadingNeverMapsOpenImageIo) {
     if (detail::oiioPluginLoaded()) {
         // Another test of this process loaded the plugin already: check in a fresh process.
-        EXPECT_EQ(runSelf("ImageIoPlugin.ExrAndHdrReadingNeverMapsOpenImageIo"), 0);
+        EXPECT_EQ(test::runSelf("ImageIoPlugin.ExrAndHdrReadingNeverMapsOpenImageIo"), 0);
         return;
     }
     // This binary must not link OpenImageIO itself (≈0.45 s per test process, NOTES-deps.md).

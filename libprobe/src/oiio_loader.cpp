@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// Loads the probe_oiio plugin on first use (dlopen) and wraps its C ABI in an ImageReader.
+// Loads the probe_oiio plugin on first use (plugin_loader.h) and wraps its C ABI in an ImageReader.
 #include "oiio_loader.h"
+
+#include "plugin_loader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,7 +13,6 @@
 #include <vector>
 
 #include <dlfcn.h>
-#include <unistd.h>
 
 namespace probe::detail {
 
@@ -28,53 +29,22 @@ struct Plugin {
 std::mutex g_plugin_mutex;
 Plugin* g_plugin = nullptr;  // loaded once, never unloaded (OIIO keeps threads and statics)
 
-std::string directoryOf(const std::string& p) {
-    const size_t slash = p.rfind('/');
-    return slash == std::string::npos ? std::string(".") : p.substr(0, slash);
-}
-
-// Tries one candidate; on failure appends the reason to `why`.
-bool tryLoad(const std::string& file, Plugin& pl, std::string& why) {
-    if (::access(file.c_str(), F_OK) != 0) return false;
-    void* lib = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        const char* e = ::dlerror();
-        why += "; " + file + ": " + (e ? e : "dlopen failed");
-        return false;
-    }
-    auto version = reinterpret_cast<ProbeOiioAbiVersionFn>(::dlsym(lib, "probe_oiio_abi_version"));
-    auto open = reinterpret_cast<ProbeOiioOpenFn>(::dlsym(lib, "probe_oiio_open"));
-    auto read_rows = reinterpret_cast<ProbeOiioReadRowsFn>(::dlsym(lib, "probe_oiio_read_rows"));
-    auto close = reinterpret_cast<ProbeOiioCloseFn>(::dlsym(lib, "probe_oiio_close"));
-    if (!version || !open || !read_rows || !close) {
-        why += "; " + file + ": not a probe_oiio plugin";
-        ::dlclose(lib);
-        return false;
-    }
-    if (version() != PROBE_OIIO_ABI_VERSION) {
-        why += "; " + file + ": plugin ABI version " + std::to_string(version()) + ", expected " +
-               std::to_string(PROBE_OIIO_ABI_VERSION);
-        ::dlclose(lib);
-        return false;
-    }
-    pl.lib = lib;
-    pl.open = open;
-    pl.read_rows = read_rows;
-    pl.close = close;
-    return true;
-}
-
 const Plugin& plugin() {
     std::lock_guard<std::mutex> lock(g_plugin_mutex);
     if (g_plugin) return *g_plugin;
     auto* pl = new Plugin;
-    std::string why;
-    std::string searched;
-    for (const std::string& c : oiioPluginCandidates()) {
-        searched += (searched.empty() ? "" : ", ") + c;
-        if (tryLoad(c, *pl, why)) break;
-    }
-    if (!pl->lib) pl->failure = "searched " + searched + why;
+    const PluginLoad load = loadPlugin(kOiioPluginName, [pl](void* lib) -> std::string {
+        if (std::string why = checkPluginAbi(lib, "probe_oiio_abi_version", PROBE_OIIO_ABI_VERSION, "probe_oiio");
+            !why.empty())
+            return why;
+        pl->open = reinterpret_cast<ProbeOiioOpenFn>(::dlsym(lib, "probe_oiio_open"));
+        pl->read_rows = reinterpret_cast<ProbeOiioReadRowsFn>(::dlsym(lib, "probe_oiio_read_rows"));
+        pl->close = reinterpret_cast<ProbeOiioCloseFn>(::dlsym(lib, "probe_oiio_close"));
+        if (!pl->open || !pl->read_rows || !pl->close) return "not a probe_oiio plugin";
+        return {};
+    });
+    pl->lib = load.lib;
+    pl->failure = load.failure;
     g_plugin = pl;
     return *pl;
 }
@@ -133,33 +103,7 @@ private:
 
 }  // namespace
 
-std::vector<std::string> oiioPluginCandidates() {
-    std::vector<std::string> out;
-    if (const char* env = std::getenv("PROBE_PLUGIN_PATH"); env && *env) {
-        std::string s(env);
-        size_t start = 0;
-        while (start <= s.size()) {
-            size_t end = s.find(':', start);
-            if (end == std::string::npos) end = s.size();
-            std::string entry = s.substr(start, end - start);
-            if (!entry.empty()) {
-                const bool is_file = entry.size() > 3 && entry.compare(entry.size() - 3, 3, ".so") == 0;
-                out.push_back(is_file ? entry : entry + "/" + kOiioPluginName);
-            }
-            start = end + 1;
-        }
-    }
-    char exe[4096];
-    const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
-    if (n > 0) {
-        exe[n] = '\0';
-        const std::string dir = directoryOf(exe);
-        out.push_back(dir + "/" + kOiioPluginName);
-        out.push_back(dir + "/../lib/" + kOiioPluginName);
-    }
-    out.push_back(std::string(PROBE_PLUGIN_BUILD_DIR) + "/" + kOiioPluginName);
-    return out;
-}
+std::vector<std::string> oiioPluginCandidates() { return pluginCandidates(kOiioPluginName); }
 
 bool oiioPluginLoaded() {
     std::lock_guard<std::mutex> lock(g_plugin_mutex);
