@@ -135,7 +135,6 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     out.warnings = env.warnings;
     out.transform = frameTransform(opt.frame);
 
-    ShProjector proj(env.layout, opt.project);
     const int w = env.layout.width, h = env.layout.height;
     const int chunk = std::max(16, opt.chunk_rows / 16 * 16);
     // The chunks in reading order; chunk k+1 is decoded on another thread while chunk k is
@@ -146,7 +145,8 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     std::vector<Chunk> chunks;
     for (int im = 0; im < imageCount(env.layout); ++im)
         for (int y = 0; y < h; y += chunk) chunks.push_back({im, y, std::min(chunk, h - y)});
-    std::vector<float> bufs[2] = {std::vector<float>(size_t(w) * chunk * 3), std::vector<float>(size_t(w) * chunk * 3)};
+    std::vector<float> bufs[2];  // [1] is allocated while chunk 0 decodes into [0]
+    bufs[0].resize(size_t(w) * chunk * 3);
     auto readChunk = [&](size_t k) {
         const Chunk& c = chunks[k];
         return env.readers[c.image]->readRows(c.y, c.count, bufs[k % 2].data());
@@ -156,7 +156,10 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     // Threads: while the decoder is the slower stage (the projection had to wait for its chunk),
     // the projection leaves it one core; while the projection is the slower one it takes all.
     const int threads = resolvedThreads(opt.project.exec);
-    std::future<Status> pending = std::async(std::launch::deferred, readChunk, size_t(0));
+    // The first chunk is decoded while the projector builds its tables.
+    std::future<Status> pending = std::async(std::launch::async, readChunk, size_t(0));
+    ShProjector proj(env.layout, opt.project);
+    bufs[1].resize(bufs[0].size());
     for (size_t k = 0; k < chunks.size(); ++k) {
         const bool waited = k == 0 || pending.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
         Status st = pending.get();
