@@ -65,23 +65,38 @@ struct ShProjector::Impl {
 
     void buildLatLongTables() {
         const int w = env.width, h = env.height, order = opt.order;
+        // Column tables from the w + 1 cell edges (each edge's sin/cos(m phi) serves two cells).
+        std::vector<double> edge_sin(size_t(w + 1) * (order + 1)), edge_cos(edge_sin.size());
+        for (int e = 0; e <= w; ++e) {
+            const double p = 2.0 * kPi * (double(e) / w - 0.5);
+            for (int m = 1; m <= order; ++m) {
+                edge_sin[size_t(e) * (order + 1) + m] = std::sin(m * p);
+                edge_cos[size_t(e) * (order + 1) + m] = std::cos(m * p);
+            }
+        }
         col_tab.assign(size_t(w) * stride(), 0.0);
         for (int i = 0; i < w; ++i) {
             const double p0 = 2.0 * kPi * (double(i) / w - 0.5), p1 = 2.0 * kPi * (double(i + 1) / w - 0.5);
+            const double* s0 = &edge_sin[size_t(i) * (order + 1)];
+            const double* s1 = s0 + (order + 1);
+            const double* c0 = &edge_cos[size_t(i) * (order + 1)];
+            const double* c1 = c0 + (order + 1);
             double* t = &col_tab[size_t(i) * stride()];
             t[0] = p1 - p0;
             for (int m = 1; m <= order; ++m) {
-                t[2 * m - 1] = (std::sin(m * p1) - std::sin(m * p0)) / m;  // ∫ cos(m p)
-                t[2 * m] = (std::cos(m * p0) - std::cos(m * p1)) / m;      // ∫ sin(m p)
+                t[2 * m - 1] = (s1[m] - s0[m]) / m;  // ∫ cos(m p)
+                t[2 * m] = (c0[m] - c1[m]) / m;      // ∫ sin(m p)
             }
         }
         row_tables = std::make_unique<detail::RowTables>(col_tab, w, stride() - 1);
         // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
-        // factor is 1 at phi = 0), which also carries sqrt(2) K_lm.
+        // factor is 1 at phi = 0), which also carries sqrt(2) K_lm. Rows j and h-1-j are mirror
+        // cells under t -> pi - t, where P_l^m(-x) = (-1)^(l+m) P_l^m(x): the upper half is
+        // integrated, the lower half is its exact mirror.
         row_tab.assign(size_t(h) * n, 0.0);
         const auto& gl = gaussLegendre(12);
         std::vector<double> y(n);
-        for (int j = 0; j < h; ++j) {
+        for (int j = 0; j < (h + 1) / 2; ++j) {
             const double t0 = kPi * j / h, t1 = kPi * (j + 1) / h;
             const int pieces = std::max(1, int(std::ceil((t1 - t0) / (kPi / 32.0))));
             double* r = &row_tab[size_t(j) * n];
@@ -90,8 +105,9 @@ struct ShProjector::Impl {
                 const double c = 0.5 * (a + b), half = 0.5 * (b - a);
                 for (size_t q = 0; q < gl.x.size(); ++q) {
                     const double t = c + half * gl.x[q];
-                    const double wq = half * gl.w[q] * std::sin(t);
-                    shBasis(order, glm::dvec3(std::sin(t), 0.0, std::cos(t)), y.data());
+                    const double st = std::sin(t), ct = std::cos(t);
+                    const double wq = half * gl.w[q] * st;
+                    shBasis(order, glm::dvec3(st, 0.0, ct), y.data());
                     for (int l = 0; l <= order; ++l)
                         for (int m = 0; m <= l; ++m) r[shIndex(l, m)] += wq * y[shIndex(l, m)];
                 }
@@ -99,6 +115,12 @@ struct ShProjector::Impl {
             // m < 0 entries share the m > 0 row integral (sin(|m| phi) in place of cos).
             for (int l = 0; l <= order; ++l)
                 for (int m = 1; m <= l; ++m) r[shIndex(l, -m)] = r[shIndex(l, m)];
+            if (h - 1 - j != j) {
+                double* mirror = &row_tab[size_t(h - 1 - j) * n];
+                for (int l = 0; l <= order; ++l)
+                    for (int m = -l; m <= l; ++m)
+                        mirror[shIndex(l, m)] = ((l + std::abs(m)) % 2 ? -1.0 : 1.0) * r[shIndex(l, m)];
+            }
         }
     }
 
