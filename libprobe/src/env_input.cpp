@@ -155,6 +155,7 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     long long done = 0;
     // Threads: while the decoder is the slower stage (the projection had to wait for its chunk),
     // the projection leaves it one core; while the projection is the slower one it takes all.
+    // Either way the result is the same (ShProjector is deterministic for any thread count).
     const int threads = resolvedThreads(opt.project.exec);
     // The first chunk is decoded while the projector builds its tables.
     std::future<Status> pending = std::async(std::launch::async, readChunk, size_t(0));
@@ -169,7 +170,9 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
         const Chunk& c = chunks[k];
         float* buf = bufs[k % 2].data();
         if (env.converter) env.converter->apply(buf, (long long)w * c.count);
-        proj.setThreads(more && waited ? std::max(1, threads - 1) : threads);
+        // (The last chunk keeps the choice: a thread pool started for one chunk costs more
+        // than it saves.)
+        proj.setThreads(waited ? std::max(1, threads - 1) : threads);
         proj.addRows(c.image, c.y, c.count, buf);
         done += c.count;
         if (opt.project.exec.progress) opt.project.exec.progress(done, total);
