@@ -23,3 +23,10 @@ endif()
 # shadowbake (issue 4): one depth pass, wall time / triangles per second / peak RSS
 add_executable(shadow_bench shadow_bench.cpp)
 target_link_libraries(shadow_bench PRIVATE probe::probe probe_warnings)
+
+# The decode floors of bench/shproject_time.sh: processes that only decode (docs/performance.md).
+add_executable(decode_floor_exr decode_floor_exr.cpp)
+target_link_libraries(decode_floor_exr PRIVATE OpenEXR::OpenEXR probe_warnings)
+add_executable(decode_floor_hdr decode_floor_hdr.cpp ${CMAKE_SOURCE_DIR}/libprobe/src/hdr_reader.cpp)
+target_include_directories(decode_floor_hdr PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src ${CMAKE_SOURCE_DIR}/libprobe/include)
+target_link_libraries(decode_floor_hdr PRIVATE glm::glm probe_warnings)
