@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
-#include <future>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <thread>
 #include <memory>
 
 #include <probe/color.h>
@@ -19,6 +22,83 @@ struct OpenedEnv {
     std::unique_ptr<ColorConverter> converter;
     std::string colorspace;
     std::vector<std::string> warnings;
+};
+
+// Decodes chunks 0..count-1 in order on a thread of its own, into two buffers, at most one
+// chunk ahead of the consumer. The consumer takes chunk k with take(k) and hands its buffer
+// back with release(); the second buffer is allocated by the consumer (second()) while the
+// first chunk decodes.
+class ChunkDecoder {
+public:
+    using ReadFn = std::function<Status(size_t k, float* out)>;
+
+    ChunkDecoder(size_t count, size_t floats, ReadFn read) : m_count(count), m_floats(floats), m_read(std::move(read)) {
+        m_bufs[0].resize(floats);
+        m_thread = std::thread([this] { run(); });
+    }
+    ~ChunkDecoder() {
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_stop = true;
+        }
+        m_cv.notify_all();
+        m_thread.join();
+    }
+    ChunkDecoder(const ChunkDecoder&) = delete;
+    ChunkDecoder& operator=(const ChunkDecoder&) = delete;
+
+    /// Allocates the second buffer and lets the decoder use it.
+    void second() {
+        m_bufs[1].resize(m_floats);
+        release();
+    }
+    /// Waits for chunk k (taken in order); `waited` tells whether it was not decoded yet.
+    Status take(size_t k, float*& data, bool& waited) {
+        std::unique_lock<std::mutex> lock(m_mutex);
+        waited = m_decoded <= k;
+        m_cv.wait(lock, [&] { return m_decoded > k || m_failed; });
+        if (m_decoded <= k) return m_error;
+        data = m_bufs[k % 2].data();
+        return Status();
+    }
+    /// The consumer is done with the buffer of its last chunk.
+    void release() {
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            ++m_released;
+        }
+        m_cv.notify_all();
+    }
+
+private:
+    void run() {
+        for (size_t k = 0; k < m_count; ++k) {
+            {
+                std::unique_lock<std::mutex> lock(m_mutex);
+                m_cv.wait(lock, [&] { return m_stop || k <= m_released; });
+                if (m_stop) return;
+            }
+            Status st = m_read(k, m_bufs[k % 2].data());
+            {
+                std::lock_guard<std::mutex> lock(m_mutex);
+                if (st) m_decoded = k + 1;
+                else m_failed = true, m_error = st;
+            }
+            m_cv.notify_all();
+            if (!st) return;
+        }
+    }
+
+    size_t m_count, m_floats;
+    ReadFn m_read;
+    std::vector<float> m_bufs[2];
+    std::mutex m_mutex;
+    std::condition_variable m_cv;
+    size_t m_decoded = 0;   // chunks [0, m_decoded) are ready
+    size_t m_released = 0;  // the decoder may decode chunk k while k <= m_released
+    bool m_failed = false, m_stop = false;
+    Status m_error;
+    std::thread m_thread;  // last: started once everything above exists
 };
 
 Error withPath(Error e, const std::string& path) {
@@ -145,35 +225,32 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     std::vector<Chunk> chunks;
     for (int im = 0; im < imageCount(env.layout); ++im)
         for (int y = 0; y < h; y += chunk) chunks.push_back({im, y, std::min(chunk, h - y)});
-    std::vector<float> bufs[2];  // [1] is allocated while chunk 0 decodes into [0]
-    bufs[0].resize(size_t(w) * chunk * 3);
-    auto readChunk = [&](size_t k) {
-        const Chunk& c = chunks[k];
-        return env.readers[c.image]->readRows(c.y, c.count, bufs[k % 2].data());
-    };
     const long long total = (long long)imageCount(env.layout) * h;
     long long done = 0;
     // Threads: while the decoder is the slower stage (the projection had to wait for its chunk),
     // the projection leaves it one core; while the projection is the slower one it takes all.
     // Either way the result is the same (ShProjector is deterministic for any thread count).
     const int threads = resolvedThreads(opt.project.exec);
-    // The first chunk is decoded while the projector builds its tables.
-    std::future<Status> pending = std::async(std::launch::async, readChunk, size_t(0));
-    ShProjector proj(env.layout, opt.project);
-    bufs[1].resize(bufs[0].size());
-    for (size_t k = 0; k < chunks.size(); ++k) {
-        const bool waited = k == 0 || pending.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
-        Status st = pending.get();
-        if (!st) return withPath(st.error(), env.readers[chunks[k].image]->info().path);
-        const bool more = k + 1 < chunks.size();
-        if (more) pending = std::async(std::launch::async, readChunk, k + 1);
+    ChunkDecoder decoder(chunks.size(), size_t(w) * chunk * 3, [&](size_t k, float* dst) {
         const Chunk& c = chunks[k];
-        float* buf = bufs[k % 2].data();
+        return env.readers[c.image]->readRows(c.y, c.count, dst);
+    });
+    // While the first chunk decodes: the projector's tables and the second buffer.
+    ShProjector proj(env.layout, opt.project);
+    decoder.second();
+    for (size_t k = 0; k < chunks.size(); ++k) {
+        float* buf = nullptr;
+        bool waited = false;
+        Status st = decoder.take(k, buf, waited);
+        if (!st) return withPath(st.error(), env.readers[chunks[k].image]->info().path);
+        waited = waited || k == 0;
+        const Chunk& c = chunks[k];
         if (env.converter) env.converter->apply(buf, (long long)w * c.count);
         // (The last chunk keeps the choice: a thread pool started for one chunk costs more
         // than it saves.)
         proj.setThreads(waited ? std::max(1, threads - 1) : threads);
         proj.addRows(c.image, c.y, c.count, buf);
+        decoder.release();
         done += c.count;
         if (opt.project.exec.progress) opt.project.exec.progress(done, total);
     }
