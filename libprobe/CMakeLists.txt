@@ -9,7 +9,7 @@ set(PROBE_LIB_SOURCES
   src/sh_row_kernel.cpp
   src/env_input.cpp
   src/parallel.cpp
-  # image I/O (EXR via OpenEXR; .hdr/.pfm own reader; OIIO plugin loader)
+  # image I/O (EXR via the probe_exr plugin; .hdr/.pfm own reader; OIIO plugin loader)
   src/image_io.cpp
   src/exr_io.cpp
   src/hdr_reader.cpp
@@ -34,7 +34,7 @@ target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(probe
   PUBLIC glm::glm
-  PRIVATE probe_warnings OpenEXR::OpenEXR TBB::tbb
+  PRIVATE probe_warnings TBB::tbb
           nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(probe PRIVATE
   PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
@@ -56,6 +56,15 @@ if(TARGET OpenImageIO::OpenImageIO)
   # (the library itself never links it: it is dlopen()ed on demand).
   add_dependencies(probe probe_oiio)
 endif()
+
+# image I/O: the OpenEXR reader/writer, a module loaded on first EXR use (exr_plugin.h).
+add_library(probe_exr MODULE src/exr_plugin.cpp)
+target_include_directories(probe_exr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(probe_exr PRIVATE probe_warnings OpenEXR::OpenEXR glm::glm)
+set_target_properties(probe_exr PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+probe_add_sanitizers(probe_exr)
+add_dependencies(probe probe_exr)
 
 # colour: the OpenColorIO side of color.h, a module loaded on demand (ocio_api.h, docs/color.md).
 add_library(probe_ocio MODULE src/ocio_plugin.cpp)

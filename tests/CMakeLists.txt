@@ -23,6 +23,19 @@ target_compile_definitions(probe_unit_tests PRIVATE
 probe_add_sanitizers(probe_unit_tests)
 gtest_discover_tests(probe_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# plugins (probe_exr, probe_ocio): a test process that links libprobe but neither OpenEXR nor
+# OpenColorIO, so that /proc/self/maps shows what the plugins load (probe_unit_tests links OpenEXR).
+add_executable(probe_plugin_maps_tests ${CMAKE_SOURCE_DIR}/libprobe/src/exr_plugin_maps_test.cpp)
+target_include_directories(probe_plugin_maps_tests PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src)
+target_link_libraries(probe_plugin_maps_tests PRIVATE probe::probe GTest::gtest_main probe_warnings)
+target_compile_definitions(probe_plugin_maps_tests PRIVATE PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
+  PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}" PROBE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+probe_add_sanitizers(probe_plugin_maps_tests)
+if(PROBE_BUILD_TOOLS)
+  add_dependencies(probe_plugin_maps_tests shproject)
+endif()
+gtest_discover_tests(probe_plugin_maps_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
 # CLI tests: run the real tools (exit codes, messages, outputs). Label `cli`.
 if(PROBE_BUILD_TOOLS)
   set(cli_sources "")

@@ -20,8 +20,6 @@
 #include <numbers>
 #include <vector>
 
-#include <OpenEXR/ImfEnvmap.h>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "quadrature_impl.h"
@@ -89,26 +87,44 @@ bool glCubeTexel(const EnvLayout& env, int image, int i, int j, int& face, int& 
     return false;
 }
 
-Imath::Box2i exrWindow(const EnvLayout& env) {
-    return Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(env.width - 1, env.height - 1));
+// OpenEXR's cube-map faces (Imf::CubeMapFace, same order and values).
+enum ExrCubeFace { kExrPosX = 0, kExrNegX, kExrPosY, kExrNegY, kExrPosZ, kExrNegZ };
+
+// Imf::CubeMap::sizeOfFace for a data window at (0, 0): min(width, height / 6).
+int exrCubeFaceSize(const EnvLayout& env) { return std::min(env.width, env.height / 6); }
+
+// Imf::CubeMap::pixelPosition's formula (OpenEXR ImfEnvmap.cpp), evaluated in double: face
+// position `pif` -> pixel of the strip. Face f occupies rows [f n, f n + n - 1], columns
+// [0, n - 1]; each face is mirrored/transposed as the library stores it (docs/conventions.md;
+// envmap_layout_test checks every face against the library).
+glm::dvec2 exrCubePixelPosition(int face, int n, glm::dvec2 pif) {
+    const double min_x = 0.0, max_x = n - 1.0, min_y = double(face) * n, max_y = min_y + n - 1.0;
+    switch (face) {
+        case kExrPosX: return {min_x + pif.y, max_y - pif.x};
+        case kExrNegX: return {max_x - pif.y, max_y - pif.x};
+        case kExrPosY: return {min_x + pif.x, max_y - pif.y};
+        case kExrNegY: return {min_x + pif.x, min_y + pif.y};
+        case kExrPosZ: return {max_x - pif.x, max_y - pif.y};
+        default: return {min_x + pif.x, max_y - pif.y};  // kExrNegZ
+    }
 }
 
-// OpenEXR cube strip: pixel (i, j) -> face and position in face, by inverting the library's own
-// (affine, axis-aligned) CubeMap::pixelPosition.
-void exrCubeTexel(const EnvLayout& env, int i, int j, Imf::CubeMapFace& face, Imath::V2f& pif) {
-    const Imath::Box2i dw = exrWindow(env);
+// OpenEXR cube strip: pixel (i, j) -> face and position in face, by inverting the (affine,
+// axis-aligned) pixel position above.
+void exrCubeTexel(const EnvLayout& env, int i, int j, int& face, glm::dvec2& pif) {
     const int n = env.width;
-    face = Imf::CubeMapFace(std::clamp(j / n, 0, 5));
-    const Imath::V2f p00 = Imf::CubeMap::pixelPosition(face, dw, Imath::V2f(0, 0));
-    const Imath::V2f p10 = Imf::CubeMap::pixelPosition(face, dw, Imath::V2f(1, 0));
-    const Imath::V2f p01 = Imf::CubeMap::pixelPosition(face, dw, Imath::V2f(0, 1));
+    face = std::clamp(j / n, 0, 5);
+    const int sof = exrCubeFaceSize(env);
+    const glm::dvec2 p00 = exrCubePixelPosition(face, sof, {0, 0});
+    const glm::dvec2 p10 = exrCubePixelPosition(face, sof, {1, 0});
+    const glm::dvec2 p01 = exrCubePixelPosition(face, sof, {0, 1});
     // pixel = p00 + px (p10 - p00) + py (p01 - p00); the 2x2 matrix has entries in {-1, 0, 1}.
     const double ax = p10.x - p00.x, bx = p01.x - p00.x;
     const double ay = p10.y - p00.y, by = p01.y - p00.y;
     const double det = ax * by - bx * ay;
     const double dx = i - p00.x, dy = j - p00.y;
-    pif.x = float((dx * by - bx * dy) / det);
-    pif.y = float((ax * dy - dx * ay) / det);
+    pif.x = (dx * by - bx * dy) / det;
+    pif.y = (ax * dy - dx * ay) / det;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -387,19 +403,19 @@ TexelGeometry texelGeometry(const EnvLayout& env, int image, int i, int j) {
         return g;
     }
     if (env.layout == Layout::ExrCube) {
-        Imf::CubeMapFace face;
-        Imath::V2f pif;
+        int face;
+        glm::dvec2 pif;
         exrCubeTexel(env, i, j, face, pif);
         // Imf::CubeMap::direction's formula in double (checked against the library in tests).
         const int n = env.width;
         const double px = n > 1 ? 2.0 * pif.x / (n - 1) - 1.0 : 0.0, py = n > 1 ? 2.0 * pif.y / (n - 1) - 1.0 : 0.0;
         glm::dvec3 v;
         switch (face) {
-            case Imf::CUBEFACE_POS_X: v = {1.0, px, py}; break;
-            case Imf::CUBEFACE_NEG_X: v = {-1.0, px, py}; break;
-            case Imf::CUBEFACE_POS_Y: v = {px, 1.0, py}; break;
-            case Imf::CUBEFACE_NEG_Y: v = {px, -1.0, py}; break;
-            case Imf::CUBEFACE_POS_Z: v = {px, py, 1.0}; break;
+            case kExrPosX: v = {1.0, px, py}; break;
+            case kExrNegX: v = {-1.0, px, py}; break;
+            case kExrPosY: v = {px, 1.0, py}; break;
+            case kExrNegY: v = {px, -1.0, py}; break;
+            case kExrPosZ: v = {px, py, 1.0}; break;
             default: v = {px, py, -1.0}; break;
         }
         g.dir = glm::normalize(v);
@@ -427,9 +443,16 @@ bool directionToPixel(const EnvLayout& env, const glm::dvec3& dir, int& image, d
             x = (phi / (2.0 * kPi) + 0.5) * env.width;
             y = theta / kPi * env.height;
         } else {
-            const Imath::V2f p = Imf::LatLongMap::pixelPosition(exrWindow(env), Imath::V3f(float(d.x), float(d.y), float(d.z)));
-            x = p.x + 0.5;
-            y = p.y + 0.5;
+            // Imf::LatLongMap::pixelPosition's formula (ImfEnvmap.cpp) in double: latitude from
+            // acos of the horizontal length near the poles (better conditioned), else asin;
+            // longitude atan2(x, z), 0 on the axis; then x = W-1 at longitude -pi, y = H-1 at
+            // latitude -pi/2 (|d| = 1 here).
+            const double r = std::hypot(d.z, d.x);
+            const double lat = r < std::abs(d.y) ? std::acos(std::min(r, 1.0)) * (d.y > 0 ? 1.0 : -1.0)
+                                                  : std::asin(std::clamp(d.y, -1.0, 1.0));
+            const double lon = (d.z == 0 && d.x == 0) ? 0.0 : std::atan2(d.x, d.z);
+            x = (lon / (-2.0 * kPi) + 0.5) * (env.width - 1.0) + 0.5;
+            y = (lat / -kPi + 0.5) * (env.height - 1.0) + 0.5;
         }
         return true;
     }
@@ -456,10 +479,28 @@ bool directionToPixel(const EnvLayout& env, const glm::dvec3& dir, int& image, d
         return true;
     }
     if (env.layout == Layout::ExrCube) {
-        Imf::CubeMapFace face;
-        Imath::V2f pif;
-        Imf::CubeMap::faceAndPixelPosition(Imath::V3f(float(d.x), float(d.y), float(d.z)), exrWindow(env), face, pif);
-        const Imath::V2f p = Imf::CubeMap::pixelPosition(face, exrWindow(env), pif);
+        // Imf::CubeMap::faceAndPixelPosition's formula (ImfEnvmap.cpp) in double: the major axis
+        // picks the face (ties: x before y before z), the other two coordinates over it map
+        // [-1, 1] to [0, n - 1]; then the pixel position above.
+        const int sof = exrCubeFaceSize(env);
+        const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+        int face;
+        glm::dvec2 pif;
+        auto scale = [&](double a, double b, double major) {
+            return glm::dvec2((a / major + 1.0) / 2.0 * (sof - 1), (b / major + 1.0) / 2.0 * (sof - 1));
+        };
+        if (ax >= ay && ax >= az) {
+            // (0, 0, 0) (not reachable for a normalised d) is +X at (0, 0), as in the library.
+            face = d.x > 0 || ax == 0 ? kExrPosX : kExrNegX;
+            pif = ax == 0 ? glm::dvec2(0.0) : scale(d.y, d.z, ax);
+        } else if (ay >= az) {
+            face = d.y > 0 ? kExrPosY : kExrNegY;
+            pif = scale(d.x, d.z, ay);
+        } else {
+            face = d.z > 0 ? kExrPosZ : kExrNegZ;
+            pif = scale(d.x, d.y, az);
+        }
+        const glm::dvec2 p = exrCubePixelPosition(face, sof, pif);
         x = p.x + 0.5;
         y = p.y + 0.5;
         return true;

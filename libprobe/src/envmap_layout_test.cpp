@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <probe/envmap_layout.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -193,6 +195,84 @@ TEST(EnvLayout, DirectionToPixelInvertsTexelGeometry) {
                     EXPECT_EQ(int(std::floor(x)), i) << layoutName(e.layout) << conventionName(e.convention) << " " << i << "," << j;
                     EXPECT_EQ(int(std::floor(y)), j) << layoutName(e.layout) << " " << i << "," << j;
                 }
+}
+
+// directionToPixel evaluates OpenEXR's LatLongMap::pixelPosition and CubeMap::faceAndPixelPosition
+// + pixelPosition in double (envmap_layout.cpp, docs/conventions.md); the library works in
+// float. Its float evaluation of a few divisions/trig functions on |d| = 1 and n <= 64 moves a
+// pixel position by < 64 * 2^-23 * (a few ulps) ~ 3e-5: 1e-4 bounds that with margin while still
+// catching any wrong face orientation (off by >= 1 pixel) or a missing half-pixel shift (0.5).
+constexpr double kFloatLibraryPixelTol = 1e-4;
+
+TEST(EnvLayout, OpenExrCubeDirectionToPixelMatchesTheLibrary) {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int n : {1, 2, 5, 16, 64}) {
+        const EnvLayout e = make(Layout::ExrCube, n, 6 * n);
+        const Imath::Box2i dw(Imath::V2i(0, 0), Imath::V2i(n - 1, 6 * n - 1));
+        int checked = 0;
+        for (int k = 0; k < 400; ++k) {
+            const glm::dvec3 d = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)));
+            const double a[3] = {std::abs(d.x), std::abs(d.y), std::abs(d.z)};
+            // Near a cube edge float and double may pick different faces: skip those.
+            const double major = std::max({a[0], a[1], a[2]});
+            const double second = a[0] + a[1] + a[2] - major - std::min({a[0], a[1], a[2]});
+            if (major - second < 1e-4) continue;
+            Imf::CubeMapFace face;
+            Imath::V2f pif;
+            Imf::CubeMap::faceAndPixelPosition(Imath::V3f(float(d.x), float(d.y), float(d.z)), dw, face, pif);
+            const Imath::V2f p = Imf::CubeMap::pixelPosition(face, dw, pif);
+            int im;
+            double x, y;
+            ASSERT_TRUE(directionToPixel(e, d, im, x, y));
+            EXPECT_EQ(im, 0);
+            EXPECT_NEAR(x, p.x + 0.5, kFloatLibraryPixelTol) << n << " face " << int(face);
+            EXPECT_NEAR(y, p.y + 0.5, kFloatLibraryPixelTol) << n << " face " << int(face);
+            ++checked;
+        }
+        EXPECT_GT(checked, 300) << n;
+    }
+    // Every face, on a grid of face positions (integers and halves): the library's own forward
+    // map (position -> direction, position -> pixel) and our inverse must meet at that pixel.
+    for (int n : {2, 5, 16}) {
+        const EnvLayout e = make(Layout::ExrCube, n, 6 * n);
+        const Imath::Box2i dw(Imath::V2i(0, 0), Imath::V2i(n - 1, 6 * n - 1));
+        for (int f = 0; f < 6; ++f)
+            for (double px = 0.5; px < n - 1; px += 0.5)
+                for (double py = 0.5; py < n - 1; py += 0.5) {  // interior: on one face only
+                    const Imf::CubeMapFace face = Imf::CubeMapFace(f);
+                    const Imath::V2f pif{float(px), float(py)};
+                    const Imath::V3f d = Imf::CubeMap::direction(face, dw, pif);
+                    const Imath::V2f p = Imf::CubeMap::pixelPosition(face, dw, pif);
+                    int im;
+                    double x, y;
+                    ASSERT_TRUE(directionToPixel(e, glm::dvec3(d.x, d.y, d.z), im, x, y));
+                    EXPECT_NEAR(x, p.x + 0.5, kFloatLibraryPixelTol) << n << " " << f << " " << px << "," << py;
+                    EXPECT_NEAR(y, p.y + 0.5, kFloatLibraryPixelTol) << n << " " << f << " " << px << "," << py;
+                }
+    }
+}
+
+TEST(EnvLayout, OpenExrLatLongDirectionToPixelMatchesTheLibrary) {
+    std::mt19937 rng(13);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (auto [w, h] : {std::pair{64, 32}, std::pair{2, 1}, std::pair{1, 1}, std::pair{50, 25}}) {
+        const EnvLayout e = make(Layout::LatLong, w, h, LatLongConvention::OpenExr);
+        const Imath::Box2i dw(Imath::V2i(0, 0), Imath::V2i(w - 1, h - 1));
+        for (int k = 0; k < 400; ++k) {
+            glm::dvec3 d = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)));
+            if (k == 0) d = {0, 1, 0};   // the poles (longitude 0 by definition)
+            if (k == 1) d = {0, -1, 0};
+            // The seam at longitude +-pi (x = 0, z < 0): float and double may land on either side.
+            if (d.z < 0 && std::abs(d.x) < 1e-4) continue;
+            const Imath::V2f p = Imf::LatLongMap::pixelPosition(dw, Imath::V3f(float(d.x), float(d.y), float(d.z)));
+            int im;
+            double x, y;
+            ASSERT_TRUE(directionToPixel(e, d, im, x, y));
+            EXPECT_NEAR(x, p.x + 0.5, kFloatLibraryPixelTol) << w << "x" << h << " " << k;
+            EXPECT_NEAR(y, p.y + 0.5, kFloatLibraryPixelTol) << w << "x" << h << " " << k;
+        }
+    }
 }
 
 TEST(EnvLayout, FrameTransform) {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Private: the OpenEXR side of image_io (writer and streaming reader).
+// Private: the EXR side of image_io. The OpenEXR code itself is in the probe_exr plugin
+// (exr_plugin.{h,cpp}), loaded on the first EXR read or write.
 #pragma once
 
 #include <memory>
@@ -15,7 +16,8 @@ constexpr unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
 /// Opens an EXR for streaming (scanline or tiled, single or multi-part, any compression).
 /// The header is validated before anything is allocated.
 /// Errors: InputUnreadable (corrupt/truncated), InputInvalid (dimensions, max_pixels,
-/// no RGB/Y channels), Unsupported (deep data), InvalidArgument (unknown --channels).
+/// no RGB/Y channels), Unsupported (deep data), InvalidArgument (unknown --channels),
+/// NotBuilt (the probe_exr plugin cannot be loaded).
 Result<std::unique_ptr<ImageReader>> openExrReader(const std::string& path, const ReadOptions& opt);
 
 /// A fresh `<target>.<random>.tmp` path in the target's directory (the file is not created).
