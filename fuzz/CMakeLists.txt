@@ -20,6 +20,9 @@ if(PROBE_FUZZ)
   # Coverage instrumentation for the library code under test.
   target_compile_options(probe PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   target_link_options(probe INTERFACE -fsanitize=address,undefined)
+  # The EXR reader lives in the probe_exr plugin (loaded by libprobe on the first EXR input).
+  target_compile_options(probe_exr PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_link_options(probe_exr PRIVATE -fsanitize=address,undefined)
   add_executable(probe_fuzz_image image_fuzzer.cpp)
   target_link_libraries(probe_fuzz_image PRIVATE probe::probe probe_warnings)
   target_compile_options(probe_fuzz_image PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)

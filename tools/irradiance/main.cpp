@@ -109,7 +109,8 @@ Result<EnvInput> readEnv(const std::string& path, const Options& o, const Report
     Result<std::unique_ptr<ColorConverter>> cc =
         e.image.info.chromaticities ? makeChromaticitiesConverter(*e.image.info.chromaticities, "lin_rec709")
                                     : makeColorConverter(e.image.info.colorspace, "lin_rec709");
-    if (!cc) return makeError(ErrorCode::InputInvalid, cc.error().message, path);
+    if (!cc) return makeError(cc.error().code == ErrorCode::NotBuilt ? ErrorCode::NotBuilt : ErrorCode::InputInvalid,
+                              cc.error().message, path);
     if (!(*cc)->isIdentity()) (*cc)->apply(e.image.rgb.data(), (long long)e.image.width * e.image.height);
     return e;
 }
