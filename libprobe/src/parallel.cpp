@@ -10,18 +10,24 @@
 
 namespace probe {
 
-int resolvedThreads(const ExecOptions& exec) {
-    if (exec.threads > 0) return exec.threads;
-    unsigned n = std::thread::hardware_concurrency();
-    return n > 0 ? int(n) : 1;
+namespace {
+
+// The hardware thread count, asked once per process (glibc reads /sys/devices/system/cpu/online
+// on every std::thread::hardware_concurrency() call).
+int hardwareThreads() {
+    static const int n = int(std::max(1u, std::thread::hardware_concurrency()));
+    return n;
 }
+
+}  // namespace
+
+int resolvedThreads(const ExecOptions& exec) { return exec.threads > 0 ? exec.threads : hardwareThreads(); }
 
 void parallelFor(const ExecOptions& exec, long long n, const std::function<void(long long)>& body) {
     if (n <= 0) return;
     // More workers than cores buys nothing (and oneTBB warns about it); results do not depend on
     // the count, so the request is capped at the hardware concurrency.
-    const int hw = int(std::max(1u, std::thread::hardware_concurrency()));
-    const int threads = std::min(resolvedThreads(exec), hw);
+    const int threads = std::min(resolvedThreads(exec), hardwareThreads());
     if (threads == 1 || n == 1) {
         for (long long i = 0; i < n; ++i) body(i);
         return;
