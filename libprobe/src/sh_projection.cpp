@@ -51,10 +51,9 @@ struct ShProjector::Impl {
     int n = 9;
     bool exact_latlong = false;
     // exact lat-long tables
-    std::vector<double> col_tab;  // per column: [c0, c1, s1, c2, s2, ...] (2 order + 1 values)
+    double dphi = 0.0;            // the width of a cell in phi (the m = 0 column integral)
     std::unique_ptr<detail::RowTables> row_tables;  // the same for k >= 1, as the row loop reads them
     detail::RowPolicy policy;
-    std::vector<double> row_tab;  // per row: R_lm for all lm (n values)
     // block accumulators: (image, block) -> n RGB sums
     int blocks_per_image = 0;
     std::vector<glm::dvec3> block_acc;
@@ -64,64 +63,58 @@ struct ShProjector::Impl {
     int stride() const { return 2 * opt.order + 1; }
 
     void buildLatLongTables() {
-        const int w = env.width, h = env.height, order = opt.order;
-        // Column tables from the w + 1 cell edges (each edge's sin/cos(m phi) serves two cells).
-        std::vector<double> edge_sin(size_t(w + 1) * (order + 1)), edge_cos(edge_sin.size());
-        for (int e = 0; e <= w; ++e) {
-            const double p = 2.0 * kPi * (double(e) / w - 0.5);
-            for (int m = 1; m <= order; ++m) {
-                edge_sin[size_t(e) * (order + 1) + m] = std::sin(m * p);
-                edge_cos[size_t(e) * (order + 1) + m] = std::cos(m * p);
-            }
-        }
-        col_tab.assign(size_t(w) * stride(), 0.0);
+        const int w = env.width, order = opt.order;
+        // Column tables, ∫ cos(m p) and ∫ sin(m p) over each cell, straight into the layout the
+        // row loop reads; each cell edge's sin/cos(m p) serves the two cells that share it.
+        row_tables = std::make_unique<detail::RowTables>(w, stride() - 1);
+        auto edge = [&](int e) { return 2.0 * kPi * (double(e) / w - 0.5); };
+        dphi = edge(1) - edge(0);
+        double s0[kMaxShOrder + 1], c0[kMaxShOrder + 1];
+        for (int m = 1; m <= order; ++m) s0[m] = std::sin(m * edge(0)), c0[m] = std::cos(m * edge(0));
         for (int i = 0; i < w; ++i) {
-            const double p0 = 2.0 * kPi * (double(i) / w - 0.5), p1 = 2.0 * kPi * (double(i + 1) / w - 0.5);
-            const double* s0 = &edge_sin[size_t(i) * (order + 1)];
-            const double* s1 = s0 + (order + 1);
-            const double* c0 = &edge_cos[size_t(i) * (order + 1)];
-            const double* c1 = c0 + (order + 1);
-            double* t = &col_tab[size_t(i) * stride()];
-            t[0] = p1 - p0;
+            const double p1 = edge(i + 1);
             for (int m = 1; m <= order; ++m) {
-                t[2 * m - 1] = (s1[m] - s0[m]) / m;  // ∫ cos(m p)
-                t[2 * m] = (c0[m] - c1[m]) / m;      // ∫ sin(m p)
+                const double s1 = std::sin(m * p1), c1 = std::cos(m * p1);
+                row_tables->at(i, 2 * m - 1) = (s1 - s0[m]) / m;  // ∫ cos(m p)
+                row_tables->at(i, 2 * m) = (c0[m] - c1) / m;      // ∫ sin(m p)
+                s0[m] = s1, c0[m] = c1;
             }
         }
-        row_tables = std::make_unique<detail::RowTables>(col_tab, w, stride() - 1);
-        // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
-        // factor is 1 at phi = 0), which also carries sqrt(2) K_lm. Rows j and h-1-j are mirror
-        // cells under t -> pi - t, where P_l^m(-x) = (-1)^(l+m) P_l^m(x): the upper half is
-        // integrated, the lower half is its exact mirror.
-        row_tab.assign(size_t(h) * n, 0.0);
+    }
+
+    // The row table of row j: R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt over the row's theta cell.
+    // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
+    // factor is 1 at phi = 0), which also carries sqrt(2) K_lm. Rows j and h-1-j are mirror
+    // cells under t -> pi - t, where P_l^m(-x) = (-1)^(l+m) P_l^m(x): a lower-half row is the
+    // exact mirror of its upper-half partner. Computed per row, when the row is projected (on
+    // the projecting thread: nothing to build before the first row, nothing stored).
+    void rowIntegrals(int j, double* r) const {
+        const int h = env.height, order = opt.order;
+        const int ju = std::min(j, h - 1 - j);
+        for (int k = 0; k < n; ++k) r[k] = 0.0;
         const auto& gl = gaussLegendre(12);
-        std::vector<double> y(n);
-        for (int j = 0; j < (h + 1) / 2; ++j) {
-            const double t0 = kPi * j / h, t1 = kPi * (j + 1) / h;
-            const int pieces = std::max(1, int(std::ceil((t1 - t0) / (kPi / 32.0))));
-            double* r = &row_tab[size_t(j) * n];
-            for (int p = 0; p < pieces; ++p) {
-                const double a = t0 + (t1 - t0) * p / pieces, b = t0 + (t1 - t0) * (p + 1) / pieces;
-                const double c = 0.5 * (a + b), half = 0.5 * (b - a);
-                for (size_t q = 0; q < gl.x.size(); ++q) {
-                    const double t = c + half * gl.x[q];
-                    const double st = std::sin(t), ct = std::cos(t);
-                    const double wq = half * gl.w[q] * st;
-                    shBasis(order, glm::dvec3(st, 0.0, ct), y.data());
-                    for (int l = 0; l <= order; ++l)
-                        for (int m = 0; m <= l; ++m) r[shIndex(l, m)] += wq * y[shIndex(l, m)];
-                }
-            }
-            // m < 0 entries share the m > 0 row integral (sin(|m| phi) in place of cos).
-            for (int l = 0; l <= order; ++l)
-                for (int m = 1; m <= l; ++m) r[shIndex(l, -m)] = r[shIndex(l, m)];
-            if (h - 1 - j != j) {
-                double* mirror = &row_tab[size_t(h - 1 - j) * n];
+        double y[shCoeffCount(kMaxShOrder)];
+        const double t0 = kPi * ju / h, t1 = kPi * (ju + 1) / h;
+        const int pieces = std::max(1, int(std::ceil((t1 - t0) / (kPi / 32.0))));
+        for (int p = 0; p < pieces; ++p) {
+            const double a = t0 + (t1 - t0) * p / pieces, b = t0 + (t1 - t0) * (p + 1) / pieces;
+            const double c = 0.5 * (a + b), half = 0.5 * (b - a);
+            for (size_t q = 0; q < gl.x.size(); ++q) {
+                const double t = c + half * gl.x[q];
+                const double st = std::sin(t), ct = std::cos(t);
+                const double wq = half * gl.w[q] * st;
+                shBasis(order, glm::dvec3(st, 0.0, ct), y);
                 for (int l = 0; l <= order; ++l)
-                    for (int m = -l; m <= l; ++m)
-                        mirror[shIndex(l, m)] = ((l + std::abs(m)) % 2 ? -1.0 : 1.0) * r[shIndex(l, m)];
+                    for (int m = 0; m <= l; ++m) r[shIndex(l, m)] += wq * y[shIndex(l, m)];
             }
         }
+        // m < 0 entries share the m > 0 row integral (sin(|m| phi) in place of cos).
+        for (int l = 0; l <= order; ++l)
+            for (int m = 1; m <= l; ++m) r[shIndex(l, -m)] = r[shIndex(l, m)];
+        if (ju != j)
+            for (int l = 0; l <= order; ++l)
+                for (int m = -l; m <= l; ++m)
+                    if ((l + std::abs(m)) % 2) r[shIndex(l, m)] = -r[shIndex(l, m)];
     }
 
     void rowContribution(int image, int j, const float* row, glm::dvec3* out, RowStats& st) const {
@@ -141,13 +134,14 @@ struct ShProjector::Impl {
             const double omega = (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
             for (int c = 0; c < 3; ++c) {
                 st.weighted[c] += rs.s[0][c] * omega;
-                rs.s[0][c] *= col_tab[0];
+                rs.s[0][c] *= dphi;
                 st.min[c] = std::min(st.min[c], double(rs.min[c]));
                 st.max[c] = std::max(st.max[c], double(rs.max[c]));
             }
             st.solid_angle += omega * w;
             auto A = [&](int k) { return glm::dvec3(rs.s[k][0], rs.s[k][1], rs.s[k][2]); };
-            const double* r = &row_tab[size_t(j) * n];
+            double r[shCoeffCount(kMaxShOrder)];
+            rowIntegrals(j, r);
             for (int l = 0; l <= opt.order; ++l) {
                 out[shIndex(l, 0)] = r[shIndex(l, 0)] * A(0);
                 for (int m = 1; m <= l; ++m) {

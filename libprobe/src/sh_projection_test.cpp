@@ -311,7 +311,9 @@ TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
         for (int w : {1, 2, 3, 4, 5, 6, 7, 8, 13, 64, 1029}) {
             const int k = 2 * order;
             const std::vector<double> tab = kernelTables(w, order);
-            const detail::RowTables tables(tab, w, k);
+            detail::RowTables tables(w, k);
+            for (int i = 0; i < w; ++i)
+                for (int q = 1; q <= k; ++q) tables.at(i, q) = tab[size_t(i) * (k + 1) + q];
             for (bool specials : {false, true})
                 for (const detail::RowPolicy& pol : policies) {
                     const std::vector<float> row = kernelRow(w, unsigned(w * 31 + order), specials);

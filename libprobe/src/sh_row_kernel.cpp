@@ -175,17 +175,8 @@ bool cpuHasAvx2() {
 
 }  // namespace
 
-RowTables::RowTables(const std::vector<double>& col_tab, int w, int k) : m_w(w), m_k(k) {
-    const int groups = w / 4, stride = k + 1;
-    m_grouped.assign(size_t(groups) * k * 4, 0.0);
-    for (int g = 0; g < groups; ++g)
-        for (int t = 0; t < k; ++t)
-            for (int lane = 0; lane < 4; ++lane)
-                m_grouped[(size_t(g) * k + t) * 4 + lane] = col_tab[size_t(4 * g + lane) * stride + 1 + t];
-    m_tail.assign(size_t(w - 4 * groups) * k, 0.0);
-    for (int i = 4 * groups; i < w; ++i)
-        for (int t = 0; t < k; ++t) m_tail[size_t(i - 4 * groups) * k + t] = col_tab[size_t(i) * stride + 1 + t];
-}
+RowTables::RowTables(int w, int k)
+    : m_w(w), m_k(k), m_grouped(size_t(w / 4) * k * 4, 0.0), m_tail(size_t(w % 4) * k, 0.0) {}
 
 float sanitizeRadiance(float v, const RowPolicy& policy, bool& nonfinite) {
     if (!std::isfinite(v)) {

@@ -38,10 +38,16 @@ struct RowSums {
 /// per column ([column][k-1]).
 class RowTables {
 public:
-    /// col_tab: per column, [dphi, t_1, ..., t_K] (K + 1 values), for w columns.
-    RowTables(const std::vector<double>& col_tab, int w, int k);
+    /// Zero tables for w columns and K tables; fill them with at().
+    RowTables(int w, int k);
     int width() const { return m_w; }
     int tables() const { return m_k; }
+    /// Table t (1..K) of column i.
+    double& at(int i, int t) {
+        const int groups = m_w / 4;
+        return i < 4 * groups ? m_grouped[(size_t(i / 4) * m_k + (t - 1)) * 4 + i % 4]
+                              : m_tail[size_t(i - 4 * groups) * m_k + (t - 1)];
+    }
     const double* grouped() const { return m_grouped.data(); }
     const double* tail() const { return m_tail.data(); }
 
