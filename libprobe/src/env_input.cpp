@@ -2,6 +2,7 @@
 #include <probe/env_input.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <condition_variable>
@@ -27,16 +28,20 @@ struct OpenedEnv {
 // Decodes chunks 0..count-1 in order on a thread of its own, into two buffers, at most one
 // chunk ahead of the consumer. The consumer takes chunk k with take(k) and hands its buffer
 // back with release(); the second buffer is allocated by the consumer (second()) while the
-// first chunk decodes.
+// first chunk decodes. The consumer spins briefly before it sleeps: chunks are short (a few
+// hundred microseconds), and a sleeping consumer would make the decoder, the bottleneck, pay
+// for a futex wake-up per chunk. Inline mode (one thread): take(k) decodes chunk k itself.
 class ChunkDecoder {
 public:
     using ReadFn = std::function<Status(size_t k, float* out)>;
 
-    ChunkDecoder(size_t count, size_t floats, ReadFn read) : m_count(count), m_floats(floats), m_read(std::move(read)) {
+    ChunkDecoder(size_t count, size_t floats, ReadFn read, bool inline_mode)
+        : m_count(count), m_floats(floats), m_read(std::move(read)), m_inline(inline_mode) {
         m_bufs[0].resize(floats);
-        m_thread = std::thread([this] { run(); });
+        if (!m_inline) m_thread = std::thread([this] { run(); });
     }
     ~ChunkDecoder() {
+        if (m_inline) return;
         {
             std::lock_guard<std::mutex> lock(m_mutex);
             m_stop = true;
@@ -49,13 +54,28 @@ public:
 
     /// Allocates the second buffer and lets the decoder use it.
     void second() {
+        if (m_inline) return;
         m_bufs[1].resize(m_floats);
         release();
     }
     /// Waits for chunk k (taken in order); `waited` tells whether it was not decoded yet.
     Status take(size_t k, float*& data, bool& waited) {
+        if (m_inline) {
+            waited = true;
+            data = m_bufs[0].data();
+            return m_read(k, data);
+        }
+        waited = m_ready.load(std::memory_order_acquire) <= k;
+        if (waited) {
+            const auto deadline = std::chrono::steady_clock::now() + kSpin;
+            for (unsigned i = 1; m_ready.load(std::memory_order_acquire) <= k; ++i) {
+#if defined(__x86_64__) || defined(__i386__)
+                __builtin_ia32_pause();
+#endif
+                if (i % 64 == 0 && std::chrono::steady_clock::now() > deadline) break;
+            }
+        }
         std::unique_lock<std::mutex> lock(m_mutex);
-        waited = m_decoded <= k;
         m_cv.wait(lock, [&] { return m_decoded > k || m_failed; });
         if (m_decoded <= k) return m_error;
         data = m_bufs[k % 2].data();
@@ -63,6 +83,7 @@ public:
     }
     /// The consumer is done with the buffer of its last chunk.
     void release() {
+        if (m_inline) return;
         {
             std::lock_guard<std::mutex> lock(m_mutex);
             ++m_released;
@@ -71,6 +92,8 @@ public:
     }
 
 private:
+    static constexpr std::chrono::microseconds kSpin{200};
+
     void run() {
         for (size_t k = 0; k < m_count; ++k) {
             {
@@ -83,6 +106,8 @@ private:
                 std::lock_guard<std::mutex> lock(m_mutex);
                 if (st) m_decoded = k + 1;
                 else m_failed = true, m_error = st;
+                // Also ends a spinning consumer's wait (on failure too: it then takes the lock).
+                m_ready.store(st ? k + 1 : m_count + 1, std::memory_order_release);
             }
             m_cv.notify_all();
             if (!st) return;
@@ -91,6 +116,7 @@ private:
 
     size_t m_count, m_floats;
     ReadFn m_read;
+    bool m_inline;
     std::vector<float> m_bufs[2];
     std::mutex m_mutex;
     std::condition_variable m_cv;
@@ -98,7 +124,8 @@ private:
     size_t m_released = 0;  // the decoder may decode chunk k while k <= m_released
     bool m_failed = false, m_stop = false;
     Status m_error;
-    std::thread m_thread;  // last: started once everything above exists
+    std::atomic<size_t> m_ready{0};  // m_decoded (or past the end on failure), for spinning
+    std::thread m_thread;            // last: started once everything above exists
 };
 
 Error withPath(Error e, const std::string& path) {
@@ -216,7 +243,11 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     out.transform = frameTransform(opt.frame);
 
     const int w = env.layout.width, h = env.layout.height;
-    const int chunk = std::max(16, opt.chunk_rows / 16 * 16);
+    // Chunk rows: EXR in 64-row reads (4 ZIP blocks: work for OpenEXR's threads in each call);
+    // everything else in 8 (least memory in flight, which matters because first-touching a page
+    // is expensive, while a chunk still takes long enough to hide the hand-over). The result
+    // does not depend on the chunking (rows reach the projector in order).
+    const int chunk = opt.chunk_rows > 0 ? opt.chunk_rows : (out.info.format == "exr" ? 64 : 8);
     // The chunks in reading order; chunk k+1 is decoded on another thread while chunk k is
     // converted and projected (the projection order, hence the result, is unchanged).
     struct Chunk {
@@ -228,13 +259,16 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     const long long total = (long long)imageCount(env.layout) * h;
     long long done = 0;
     // Threads: while the decoder is the slower stage (the projection had to wait for its chunk),
-    // the projection leaves it one core; while the projection is the slower one it takes all.
-    // Either way the result is the same (ShProjector is deterministic for any thread count).
+    // the projection leaves it one core; while the projection is the slower one it takes all,
+    // if the chunk is big enough to pay for the worker pool (kParallelChunkPixels: ~1 ms of
+    // projection; starting oneTBB costs about as much). Either way the result is the same
+    // (ShProjector is deterministic for any thread count).
+    constexpr long long kParallelChunkPixels = 1 << 18;
     const int threads = resolvedThreads(opt.project.exec);
     ChunkDecoder decoder(chunks.size(), size_t(w) * chunk * 3, [&](size_t k, float* dst) {
         const Chunk& c = chunks[k];
         return env.readers[c.image]->readRows(c.y, c.count, dst);
-    });
+    }, threads == 1);
     // While the first chunk decodes: the projector's tables and the second buffer.
     ShProjector proj(env.layout, opt.project);
     decoder.second();
@@ -243,12 +277,11 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
         bool waited = false;
         Status st = decoder.take(k, buf, waited);
         if (!st) return withPath(st.error(), env.readers[chunks[k].image]->info().path);
-        waited = waited || k == 0;
+        const bool decoder_bound = waited || k == 0;
+        const bool small = (long long)w * chunks[k].count < kParallelChunkPixels;
         const Chunk& c = chunks[k];
         if (env.converter) env.converter->apply(buf, (long long)w * c.count);
-        // (The last chunk keeps the choice: a thread pool started for one chunk costs more
-        // than it saves.)
-        proj.setThreads(waited ? std::max(1, threads - 1) : threads);
+        proj.setThreads(decoder_bound || small ? std::max(1, threads - 1) : threads);
         proj.addRows(c.image, c.y, c.count, buf);
         decoder.release();
         done += c.count;

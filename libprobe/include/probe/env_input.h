@@ -25,7 +25,7 @@ struct EnvInputOptions {
     std::string working_space = "lin_rec709";
     ReadOptions read;
     ProjectOptions project;
-    int chunk_rows = 64;                           ///< rows per streamed chunk (multiple of 16)
+    int chunk_rows = 0;                            ///< rows per streamed chunk; 0 = 64 for EXR, 8 otherwise
 };
 
 struct EnvProjection {

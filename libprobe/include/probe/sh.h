@@ -134,7 +134,8 @@ struct ProjectionStats {
 
 /// Streaming projector: feed rows of the image in any order (each row exactly once), then
 /// finish(). Deterministic: rows are reduced in fixed 16-row blocks in row order, so the result
-/// is bit-identical for any thread count and any chunking that is a multiple of 16 rows.
+/// is bit-identical for any thread count and any chunking, provided the rows of each 16-row
+/// block arrive in order (always so when the chunks come in row order, whatever their size).
 ///
 /// gltf lat-long uses the exact per-cell integral of each Y_lm (separable in the polar frame
 /// about +Y, then one exact band rotation to the +Z-polar basis); the other layouts use
