@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
-"""Whole-process wall time and peak RSS of a command, run several times.
+"""Whole-process wall time and peak RSS of commands, run in turns.
 
-    bench/proc_time.py [-n RUNS] -- COMMAND [ARGS...]
+    bench/proc_time.py [-n RUNS] -- COMMAND [ARGS...] [--- COMMAND [ARGS...] ...]
 
-Prints one line: "min_ms median_ms peak_rss_MB": wall clock from just before the child is
-started to its exit (time.perf_counter), and the peak RSS of one more run under /usr/bin/time
-(a fork of this Python process would report Python's own RSS before the exec).
-Stdout of the command is discarded; a non-zero exit aborts with the command's stderr.
+Runs the commands (separated by '---') one after the other, RUNS rounds, so that a change of the
+machine's load during the measurement affects all of them alike. Prints one line per command:
+"min_ms median_ms peak_rss_MB": wall clock from just before the child is started to its exit
+(time.perf_counter), and the peak RSS of one more run under /usr/bin/time (a fork of this
+Python process would report Python's own RSS before the exec). Stdout of the commands is
+discarded; a non-zero exit aborts with the command's stderr.
 """
 import os
 import statistics
@@ -15,6 +17,26 @@ import subprocess
 import sys
 import tempfile
 import time
+
+
+def run_once(args):
+    t0 = time.perf_counter()
+    p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, _ = os.wait4(p.pid, 0)
+    t1 = time.perf_counter()
+    err = p.stderr.read().decode(errors="replace")
+    p.stderr.close()
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        raise RuntimeError(f"{' '.join(args)} exited {code}: {err.strip()}")
+    return (t1 - t0) * 1000.0
+
+
+def peak_rss_mb(args):
+    with tempfile.NamedTemporaryFile("r") as out:
+        subprocess.run(["/usr/bin/time", "-f", "%M", "-o", out.name] + args, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, check=True)
+        return int(out.read().split()[-1]) / 1024.0
 
 
 def main() -> int:
@@ -25,27 +47,29 @@ def main() -> int:
         args = args[2:]
     if args and args[0] == "--":
         args = args[1:]
-    if not args:
+    commands, cur = [], []
+    for a in args:
+        if a == "---":
+            commands.append(cur)
+            cur = []
+        else:
+            cur.append(a)
+    commands.append(cur)
+    if not all(commands):
         print(__doc__, file=sys.stderr)
         return 1
-    walls, rss = [], 0
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        _, status, _ = os.wait4(p.pid, 0)
-        t1 = time.perf_counter()
-        err = p.stderr.read().decode(errors="replace")
-        p.stderr.close()
-        p.returncode = os.waitstatus_to_exitcode(status)
-        if p.returncode != 0:
-            print(f"proc_time: {' '.join(args)} exited {p.returncode}: {err.strip()}", file=sys.stderr)
-            return 2
-        walls.append((t1 - t0) * 1000.0)
-    with tempfile.NamedTemporaryFile("r") as out:
-        subprocess.run(["/usr/bin/time", "-f", "%M", "-o", out.name] + args, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL, check=True)
-        rss = int(out.read().split()[-1])
-    print(f"{min(walls):.1f} {statistics.median(walls):.1f} {rss / 1024.0:.1f}")
+    walls = [[] for _ in commands]
+    try:
+        for c in commands:  # one warm-up round (page cache, plugin files)
+            run_once(c)
+        for _ in range(runs):
+            for i, c in enumerate(commands):
+                walls[i].append(run_once(c))
+        for i, c in enumerate(commands):
+            print(f"{min(walls[i]):.1f} {statistics.median(walls[i]):.1f} {peak_rss_mb(c):.1f}")
+    except (RuntimeError, subprocess.CalledProcessError) as e:
+        print(f"proc_time: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
