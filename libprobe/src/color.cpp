@@ -8,10 +8,8 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <mutex>
 #include <string>
 
-#include <dlfcn.h>
 
 #include "ocio_api.h"
 #include "plugin_loader.h"
@@ -46,36 +44,12 @@ bool matches(const std::array<float, 8>& c, const std::array<double, 8>& ref) {
 
 // --- the plugin ---------------------------------------------------------------------------
 
-struct OcioPlugin {
-    const OcioApi* api = nullptr;  // nullptr when not loadable
-    std::string failure;           // why (when api == nullptr)
-};
+using OcioPlugin = CppPlugin<OcioApi>;
 
-std::mutex g_plugin_mutex;
-OcioPlugin* g_plugin = nullptr;  // loaded once, never unloaded (converters point into it)
+CppPluginLoader<OcioApi> g_ocio(kOcioPluginName, "probe_ocio_abi_version", "probe_ocio_api", PROBE_OCIO_ABI_VERSION,
+                                "probe_ocio");
 
-const OcioPlugin& ocioPlugin() {
-    std::lock_guard<std::mutex> lock(g_plugin_mutex);
-    if (g_plugin) return *g_plugin;
-    auto* pl = new OcioPlugin;
-    const PluginLoad load = loadPlugin(kOcioPluginName, [pl](void* lib) -> std::string {
-        if (std::string why = checkPluginAbi(lib, "probe_ocio_abi_version", PROBE_OCIO_ABI_VERSION, "probe_ocio");
-            !why.empty())
-            return why;
-        auto entry = reinterpret_cast<ProbeOcioApiFn>(::dlsym(lib, "probe_ocio_api"));
-        const OcioApi* api = entry ? entry() : nullptr;
-        if (!api || api->abi_version != PROBE_OCIO_ABI_VERSION) return "not a probe_ocio plugin";
-        if (std::string why = checkPluginBuildId(api->build_id); !why.empty()) return why;
-        pl->api = api;
-        return {};
-    });
-    if (!load.lib) {
-        pl->api = nullptr;
-        pl->failure = load.failure;
-    }
-    g_plugin = pl;
-    return *pl;
-}
+const OcioPlugin& ocioPlugin() { return g_ocio.get(); }
 
 Error notBuilt(const OcioPlugin& pl) {
     return makeError(ErrorCode::NotBuilt,
@@ -106,10 +80,7 @@ bool builtinIdentity(const std::string& from, const std::string& to) {
 
 const OcioApi* ocioApi() { return ocioPlugin().api; }
 
-bool ocioPluginLoaded() {
-    std::lock_guard<std::mutex> lock(g_plugin_mutex);
-    return g_plugin && g_plugin->api;
-}
+bool ocioPluginLoaded() { return g_ocio.loaded(); }
 
 }  // namespace detail
 

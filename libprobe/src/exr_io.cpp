@@ -4,10 +4,8 @@
 // itself never links OpenEXR (docs/image_io.md, docs/build.md).
 #include "exr_io.h"
 
-#include <mutex>
 #include <string>
 
-#include <dlfcn.h>
 
 #include "exr_plugin.h"
 #include "plugin_loader.h"
@@ -18,36 +16,11 @@ namespace detail {
 
 namespace {
 
-struct ExrPlugin {
-    const ExrApi* api = nullptr;  // nullptr when not loadable
-    std::string failure;          // why (when api == nullptr)
-};
+using ExrPlugin = CppPlugin<ExrApi>;
 
-std::mutex g_plugin_mutex;
-ExrPlugin* g_plugin = nullptr;  // loaded once, never unloaded (readers point into it)
+CppPluginLoader<ExrApi> g_exr(kExrPluginName, "probe_exr_abi_version", "probe_exr_api", PROBE_EXR_ABI_VERSION, "probe_exr");
 
-const ExrPlugin& exrPlugin() {
-    std::lock_guard<std::mutex> lock(g_plugin_mutex);
-    if (g_plugin) return *g_plugin;
-    auto* pl = new ExrPlugin;
-    const PluginLoad load = loadPlugin(kExrPluginName, [pl](void* lib) -> std::string {
-        if (std::string why = checkPluginAbi(lib, "probe_exr_abi_version", PROBE_EXR_ABI_VERSION, "probe_exr");
-            !why.empty())
-            return why;
-        auto entry = reinterpret_cast<ProbeExrApiFn>(::dlsym(lib, "probe_exr_api"));
-        const ExrApi* api = entry ? entry() : nullptr;
-        if (!api || api->abi_version != PROBE_EXR_ABI_VERSION) return "not a probe_exr plugin";
-        if (std::string why = checkPluginBuildId(api->build_id); !why.empty()) return why;
-        pl->api = api;
-        return {};
-    });
-    if (!load.lib) {
-        pl->api = nullptr;
-        pl->failure = load.failure;
-    }
-    g_plugin = pl;
-    return *pl;
-}
+const ExrPlugin& exrPlugin() { return g_exr.get(); }
 
 Error notBuilt(const char* what, const std::string& path) {
     return makeError(ErrorCode::NotBuilt,
@@ -84,10 +57,7 @@ const ExrApi* exrApi() { return exrPlugin().api; }
 
 std::string exrPluginFailure() { return exrPlugin().failure; }
 
-bool exrPluginLoaded() {
-    std::lock_guard<std::mutex> lock(g_plugin_mutex);
-    return g_plugin && g_plugin->api;
-}
+bool exrPluginLoaded() { return g_exr.loaded(); }
 
 Result<std::unique_ptr<ImageReader>> openExrReader(const std::string& path, const ReadOptions& opt) {
     const ExrPlugin& pl = exrPlugin();

@@ -6,8 +6,11 @@
 #pragma once
 
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
+
+#include <dlfcn.h>
 
 #define PROBE_PLUGIN_STR2(x) #x
 #define PROBE_PLUGIN_STR(x) PROBE_PLUGIN_STR2(x)
@@ -47,5 +50,59 @@ std::string checkPluginAbi(void* lib, const char* symbol, int expected, const st
 
 /// For plugins with a C++ seam: "" when `build_id` equals kPluginBuildId, else the reason.
 std::string checkPluginBuildId(const char* build_id);
+
+/// A loaded plugin with a C++ seam (probe_ocio, probe_exr): its table of entry points, or why
+/// there is none.
+template <class Api>
+struct CppPlugin {
+    const Api* api = nullptr;  ///< nullptr when not loadable
+    std::string failure;       ///< why (when api == nullptr)
+};
+
+/// Loads a plugin with a C++ seam on the first get() (thread-safe) and keeps it (never
+/// unloaded: objects made inside it point into it). The plugin exports `int abi_symbol(void)`
+/// and `const Api* entry_symbol(void)`; `Api` has `int abi_version` and `const char* build_id`,
+/// both checked against libprobe's (ABI version, kPluginBuildId).
+template <class Api>
+class CppPluginLoader {
+public:
+    constexpr CppPluginLoader(const char* file, const char* abi_symbol, const char* entry_symbol, int abi_version,
+                              const char* name)
+        : m_file(file), m_abi_symbol(abi_symbol), m_entry_symbol(entry_symbol), m_abi_version(abi_version), m_name(name) {}
+
+    const CppPlugin<Api>& get() {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        if (m_plugin) return *m_plugin;
+        auto* pl = new CppPlugin<Api>;
+        const PluginLoad load = loadPlugin(m_file, [&](void* lib) -> std::string {
+            if (std::string why = checkPluginAbi(lib, m_abi_symbol, m_abi_version, m_name); !why.empty()) return why;
+            using Entry = const Api* (*)();
+            auto entry = reinterpret_cast<Entry>(::dlsym(lib, m_entry_symbol));
+            const Api* api = entry ? entry() : nullptr;
+            if (!api || api->abi_version != m_abi_version) return std::string("not a ") + m_name + " plugin";
+            if (std::string why = checkPluginBuildId(api->build_id); !why.empty()) return why;
+            pl->api = api;
+            return {};
+        });
+        if (!load.lib) {
+            pl->api = nullptr;
+            pl->failure = load.failure;
+        }
+        m_plugin = pl;
+        return *pl;
+    }
+    /// True once get() has loaded the plugin (never loads it).
+    bool loaded() {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        return m_plugin && m_plugin->api;
+    }
+
+private:
+    const char *m_file, *m_abi_symbol, *m_entry_symbol;
+    int m_abi_version;
+    const char* m_name;
+    std::mutex m_mutex;
+    CppPlugin<Api>* m_plugin = nullptr;
+};
 
 }  // namespace probe::detail

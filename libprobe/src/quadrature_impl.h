@@ -16,31 +16,31 @@ struct GaussLegendreRule {
 
 /// The n-point rule computed (Newton iteration on P_n from Tricomi's initial guesses).
 inline GaussLegendreRule makeGaussLegendre(int m) {
-    GaussLegendreRule r;
-    r.x.resize(m);
-    r.w.resize(m);
-    for (int i = 0; i < (m + 1) / 2; ++i) {
-        double z = std::cos(std::numbers::pi * (i + 0.75) / (m + 0.5)), dp = 1.0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1.0, p1 = 0.0;
-            for (int k = 1; k <= m; ++k) {
-                const double p2 = p1;
-                p1 = p0;
-                p0 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p2) / k;
-            }
-            dp = m * (z * p0 - p1) / (z * z - 1.0);
-            const double dz = p0 / dp;
-            z -= dz;
-            if (std::abs(dz) < 1e-16) break;
-        }
-        // Recompute the derivative at the converged node for the weight.
+    // P_m(z) by the three-term recurrence; also gives P_{m-1}(z) for the derivative.
+    auto legendre = [m](double z, double& p_m1) {
         double p0 = 1.0, p1 = 0.0;
         for (int k = 1; k <= m; ++k) {
             const double p2 = p1;
             p1 = p0;
             p0 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p2) / k;
         }
-        dp = m * (z * p0 - p1) / (z * z - 1.0);
+        p_m1 = p1;
+        return p0;
+    };
+    GaussLegendreRule r;
+    r.x.resize(m);
+    r.w.resize(m);
+    for (int i = 0; i < (m + 1) / 2; ++i) {
+        double z = std::cos(std::numbers::pi * (i + 0.75) / (m + 0.5)), p_m1 = 0.0;
+        for (int it = 0; it < 100; ++it) {
+            const double p = legendre(z, p_m1);
+            const double dz = p / (m * (z * p - p_m1) / (z * z - 1.0));
+            z -= dz;
+            if (std::abs(dz) < 1e-16) break;
+        }
+        // The derivative again at the converged node, for the weight.
+        const double p = legendre(z, p_m1);
+        const double dp = m * (z * p - p_m1) / (z * z - 1.0);
         const double w = 2.0 / ((1.0 - z * z) * dp * dp);
         r.x[i] = -z;
         r.x[m - 1 - i] = z;
