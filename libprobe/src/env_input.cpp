@@ -265,10 +265,17 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     // (ShProjector is deterministic for any thread count).
     constexpr long long kParallelChunkPixels = 1 << 18;
     const int threads = resolvedThreads(opt.project.exec);
+    // Decode on the calling thread for --threads 1, and for small non-EXR images: below about
+    // 2^20 pixels the decoder thread, its second buffer and the hand-overs cost more than the
+    // overlap saves (1024x512 .hdr: 13.1 ms threaded, 11.7 ms inline, whole process). EXR keeps
+    // the thread: OpenEXR's own pool does the decoding and the projection overlaps it.
+    constexpr long long kInlinePixels = 1 << 20;
+    const bool inline_decode =
+        threads == 1 || (out.info.format != "exr" && (long long)w * h * imageCount(env.layout) < kInlinePixels);
     ChunkDecoder decoder(chunks.size(), size_t(w) * chunk * 3, [&](size_t k, float* dst) {
         const Chunk& c = chunks[k];
         return env.readers[c.image]->readRows(c.y, c.count, dst);
-    }, threads == 1);
+    }, inline_decode);
     // While the first chunk decodes: the projector's tables and the second buffer.
     ShProjector proj(env.layout, opt.project);
     decoder.second();
