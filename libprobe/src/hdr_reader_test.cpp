@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <probe/env_input.h>
 #include <probe/image_io.h>
 
 namespace fs = std::filesystem;
@@ -177,6 +178,44 @@ TEST(HdrReader, RleAndFlatScanlinesAgreeOnAWideImage) {
                 ASSERT_EQ(a->rgb[(size_t(j) * w + i) * 3 + c], want) << i << "," << j;
                 ASSERT_EQ(b->rgb[(size_t(j) * w + i) * 3 + c], want) << i << "," << j;
             }
+}
+
+// The streamed projection of a .hdr big enough for the decoder thread (> 2^20 pixels) equals
+// the inline one (--threads 1) bit for bit, and a file cut short mid-stream fails the same way
+// on both paths, naming the file, with nothing returned.
+TEST(HdrReader, StreamedProjectionThreadedAndInlineAgree) {
+    const int w = 1536, h = 768;  // 1.18 Mpixel: above env_input's inline threshold
+    Bytes file = hdrHeader("-Y 768 +X 1536");
+    file.reserve(file.size() + size_t(w) * h * 4);
+    std::mt19937 rng(11);
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)  // flat scanlines: the first byte (>= 100) is never an RLE marker
+            file += px(100 + int(rng() % 150), 100 + (i * 7 + j) % 150, 100 + (j % 150), 120 + int(rng() % 24));
+    const std::string dir = scratch("streamed");
+    writeFile(dir + "/full.hdr", file);
+    writeFile(dir + "/cut.hdr", file.substr(0, file.size() * 3 / 5));
+    auto project = [&](const std::string& path, int threads) {
+        EnvInputOptions opt;
+        opt.paths = {path};
+        opt.project.exec.threads = threads;
+        return projectEnvironmentFile(opt);
+    };
+    auto inline_run = project(dir + "/full.hdr", 1);
+    auto threaded = project(dir + "/full.hdr", 2);
+    ASSERT_TRUE(inline_run) << inline_run.error().message;
+    ASSERT_TRUE(threaded) << threaded.error().message;
+    ASSERT_EQ(inline_run->radiance.rgb.size(), threaded->radiance.rgb.size());
+    EXPECT_EQ(std::memcmp(inline_run->radiance.rgb.data(), threaded->radiance.rgb.data(),
+                          inline_run->radiance.rgb.size() * sizeof(inline_run->radiance.rgb[0])),
+              0);
+    EXPECT_EQ(inline_run->stats.max, threaded->stats.max);
+    for (int threads : {1, 2}) {
+        auto cut = project(dir + "/cut.hdr", threads);
+        ASSERT_FALSE(cut) << threads;
+        EXPECT_EQ(cut.error().code, ErrorCode::InputUnreadable) << threads;
+        EXPECT_EQ(cut.error().path, dir + "/cut.hdr") << threads;
+        EXPECT_NE(cut.error().message.find("truncated"), std::string::npos) << cut.error().message;
+    }
 }
 
 TEST(HdrReader, OldStyleRepeatMarkersAndZeroExponent) {
