@@ -5,16 +5,17 @@
 //   Yhat_lm(theta, phi) = N_lm P_l^|m|(cos theta) {cos, sin}(|m| phi),
 // so the exact integral of Yhat_lm over the texel cell [theta0,theta1] x [phi0,phi1] is a row
 // table  R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt  times a column table  ∫ {cos,sin}(|m| p) dp.
-// The column integrals are closed-form; the row integrals use composite Gauss-Legendre in theta
-// (pieces of at most pi/32, 12 nodes: the integrand is a trigonometric polynomial of degree <= 9,
-// so the rule is exact to rounding). Yhat_lm(d) = Y_lm(P d) with P = (x, z, y), and one exact band
+// The column integrals are closed-form (built once); the row integrals, computed per row as it
+// is projected, use composite Gauss-Legendre in theta (pieces of at most pi/32, 12 nodes: the
+// integrand is a trigonometric polynomial of degree <= 9, so the rule is exact to rounding). Yhat_lm(d) = Y_lm(P d) with P = (x, z, y), and one exact band
 // rotation D(T P) takes the result to the +Z-polar world basis (T = frame adjustments).
 //
 // Other layouts: w_lm = Y_lm(d_centre) Omega(texel) in the layout frame, then the band rotation
 // D(T). This midpoint rule has an O(1/N^2) error per band (docs/sh.md gives the measured leakage).
 //
-// Determinism: each row's contribution is computed independently (in column order); rows are
-// added to fixed 16-row blocks in row order and blocks are summed in order at the end.
+// Determinism: each row's contribution is computed independently, in a fixed order of its own
+// (column order, or for the exact lat-long loop 4 fixed column lanes: sh_row_kernel.h); rows
+// are added to fixed 16-row blocks in row order and blocks are summed in order at the end.
 #include <probe/sh.h>
 
 #include <algorithm>
