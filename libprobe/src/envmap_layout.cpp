@@ -433,6 +433,27 @@ TexelGeometry texelGeometry(const EnvLayout& env, int image, int i, int j) {
     return diskTexel(env, i, j);
 }
 
+TexelGeometryTable::TexelGeometryTable(const EnvLayout& env) : m_env(env) {
+    if (!isGlCube(env.layout)) return;
+    const int n = m_n = cubeFaceSize(env);
+    m_cube_solid_angle.resize(size_t(n) * n);
+    for (int fj = 0; fj < n; ++fj)
+        for (int fi = 0; fi < n; ++fi)  // the expression of texelGeometry, so the same bits
+            m_cube_solid_angle[size_t(fj) * n + fi] = cubeRectSolidAngle(
+                2.0 * fi / n - 1.0, 2.0 * (fi + 1) / n - 1.0, 2.0 * fj / n - 1.0, 2.0 * (fj + 1) / n - 1.0);
+}
+
+TexelGeometry TexelGeometryTable::operator()(int image, int i, int j) const {
+    if (m_cube_solid_angle.empty()) return texelGeometry(m_env, image, i, j);
+    TexelGeometry g;
+    int face, fi, fj;
+    if (!glCubeTexel(m_env, image, i, j, face, fi, fj)) return g;
+    const int n = m_n;
+    g.dir = cubeFaceDirection(face, (fi + 0.5) / n, (fj + 0.5) / n);
+    g.solid_angle = m_cube_solid_angle[size_t(fj) * n + fi];
+    return g;
+}
+
 bool directionToPixel(const EnvLayout& env, const glm::dvec3& dir, int& image, double& x, double& y) {
     const glm::dvec3 d = glm::normalize(dir);
     image = 0;

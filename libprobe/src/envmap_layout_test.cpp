@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 #include <utility>
@@ -56,6 +57,30 @@ TEST(EnvLayout, SolidAnglesSumTo4PiForAwkwardSizes) {
         ASSERT_TRUE(validateLayout(e).ok()) << layoutName(e.layout) << " " << e.width << "x" << e.height;
         EXPECT_NEAR(solidAngleSum(e), 4.0 * kPi, kSolidAngleSumTol)
             << layoutName(e.layout) << "/" << conventionName(e.convention) << " " << e.width << "x" << e.height;
+    }
+}
+
+// TexelGeometryTable is texelGeometry() bit for bit, for every layout, every image and texel
+// (the cube layouts take their solid angles from a per-face table).
+TEST(EnvLayout, TexelGeometryTableEqualsTexelGeometry) {
+    const std::vector<EnvLayout> cases = {
+        make(Layout::LatLong, 14, 7), make(Layout::LatLong, 14, 7, LatLongConvention::OpenExr),
+        make(Layout::Angular, 9, 9), make(Layout::MirrorBall, 8, 8), make(Layout::HCross, 12, 9),
+        make(Layout::HCross, 20, 15), make(Layout::VCross, 15, 20), make(Layout::HStrip, 30, 5),
+        make(Layout::VStrip, 7, 42), make(Layout::Cube3x2, 9, 6), make(Layout::Faces, 1, 1),
+        make(Layout::Faces, 7, 7), make(Layout::ExrCube, 3, 18),
+    };
+    for (const EnvLayout& e : cases) {
+        ASSERT_TRUE(validateLayout(e).ok()) << layoutName(e.layout);
+        const TexelGeometryTable table(e);
+        for (int im = 0; im < imageCount(e); ++im)
+            for (int j = 0; j < e.height; ++j)
+                for (int i = 0; i < e.width; ++i) {
+                    const TexelGeometry a = texelGeometry(e, im, i, j), b = table(im, i, j);
+                    ASSERT_EQ(std::memcmp(&a.dir, &b.dir, sizeof a.dir), 0) << layoutName(e.layout) << " " << i << "," << j;
+                    ASSERT_EQ(std::memcmp(&a.solid_angle, &b.solid_angle, sizeof a.solid_angle), 0)
+                        << layoutName(e.layout) << " " << i << "," << j;
+                }
     }
 }
 

@@ -55,6 +55,7 @@ struct ShProjector::Impl {
     double dphi = 0.0;            // the width of a cell in phi (the m = 0 column integral)
     std::unique_ptr<detail::RowTables> row_tables;  // the same for k >= 1, as the row loop reads them
     detail::RowPolicy policy;
+    std::unique_ptr<TexelGeometryTable> geometry;  // the other layouts: texel directions and solid angles
     // block accumulators: (image, block) -> n RGB sums
     int blocks_per_image = 0;
     std::vector<glm::dvec3> block_acc;
@@ -154,7 +155,7 @@ struct ShProjector::Impl {
         }
         double y[shCoeffCount(kMaxShOrder)];
         for (int i = 0; i < w; ++i) {
-            const TexelGeometry g = texelGeometry(env, image, i, j);
+            const TexelGeometry g = (*geometry)(image, i, j);
             if (g.solid_angle <= 0.0) continue;
             bool nf = false;
             const glm::dvec3 L(detail::sanitizeRadiance(row[3 * i], policy, nf), detail::sanitizeRadiance(row[3 * i + 1], policy, nf),
@@ -188,6 +189,7 @@ ShProjector::ShProjector(const EnvLayout& env, const ProjectOptions& opt) : m_im
     m_impl->policy = detail::RowPolicy{opt.nonfinite, opt.clamp_max};
     m_impl->exact_latlong = env.layout == Layout::LatLong && env.convention == LatLongConvention::Gltf;
     if (m_impl->exact_latlong) m_impl->buildLatLongTables();
+    else m_impl->geometry = std::make_unique<TexelGeometryTable>(env);
     m_impl->blocks_per_image = (env.height + kBlockRows - 1) / kBlockRows;
     m_impl->block_acc.assign(size_t(imageCount(env)) * m_impl->blocks_per_image * m_impl->n, glm::dvec3(0.0));
     m_impl->stats.min = glm::dvec3(std::numeric_limits<double>::infinity());

@@ -41,6 +41,8 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
@@ -87,6 +89,22 @@ struct TexelGeometry {
 /// Geometry of texel (i, j) of image `image` (0 unless Layout::Faces).
 /// Precondition: validateLayout(env) succeeded and (i, j) is inside the image.
 TexelGeometry texelGeometry(const EnvLayout& env, int image, int i, int j);
+
+/// texelGeometry() for many texels of one layout, bit for bit the same, faster where texels
+/// share work: the GL cube layouts (every face has the same solid angles, so they are computed
+/// once per face texel instead of once per image texel). Cheap to build for the other layouts.
+class TexelGeometryTable {
+public:
+    /// Precondition: validateLayout(env) succeeded.
+    explicit TexelGeometryTable(const EnvLayout& env);
+    /// Equals texelGeometry(env, image, i, j).
+    TexelGeometry operator()(int image, int i, int j) const;
+
+private:
+    EnvLayout m_env;
+    int m_n = 0;                             ///< GL cubes: the face size
+    std::vector<double> m_cube_solid_angle;  ///< GL cubes: [fj * n + fi]
+};
 
 /// GL cube-map direction (normalised) for face f (0..5 = +X -X +Y -Y +Z -Z) at face coordinates
 /// (s, t) in [0,1]^2, row 0 on top (SPEC 1.2 table).
