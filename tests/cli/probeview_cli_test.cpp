@@ -98,6 +98,13 @@ TEST(ProbeviewCli, BadInputsExit2WithoutOutput) {
     auto obj = nlohmann::json::parse(j.err);
     EXPECT_EQ(obj["tool"], "probeview");
     EXPECT_EQ(obj["code"], 2);
+    // --json-errors shapes the usage errors too (cli::parse applies it before parsing).
+    auto u = run(pv() + " --no-such-option --json-errors");
+    EXPECT_EQ(u.exit_code, 1);
+    EXPECT_EQ(lineCount(u.err), 1) << u.err;
+    auto uobj = nlohmann::json::parse(u.err);
+    EXPECT_EQ(uobj["tool"], "probeview");
+    EXPECT_EQ(uobj["code"], 1);
 }
 
 TEST(ProbeviewCli, OutputNotWritableExit4) {

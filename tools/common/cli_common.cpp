@@ -52,7 +52,14 @@ void initProcess() {
     std::ios::sync_with_stdio(false);
 }
 
-bool parse(CLI::App& app, int argc, char** argv, const Reporter& reporter, int& exit_code) {
+void addCommonFlags(CLI::App& app, bool& quiet) {
+    app.add_flag("-q,--quiet", quiet, "only print errors");
+    app.add_flag("--json-errors")->description("errors as JSON objects on stderr, one per line");
+}
+
+bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_code) {
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--json-errors") reporter.setJson(true);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

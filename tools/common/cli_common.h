@@ -45,9 +45,14 @@ private:
 /// Process-wide set-up every tool does first: classic locale (reproducible text output).
 void initProcess();
 
+/// Adds the flags every tool has: -q/--quiet (bound to `quiet`) and --json-errors (which
+/// parse() applies to the reporter).
+void addCommonFlags(CLI::App& app, bool& quiet);
+
 /// Parses argv with CLI11; on --help/--version returns 0 through `exit_code` and false; on a
-/// parse error reports a one-line usage error and sets exit_code = 1.
-bool parse(CLI::App& app, int argc, char** argv, const Reporter& reporter, int& exit_code);
+/// parse error reports a one-line usage error and sets exit_code = 1. --json-errors anywhere
+/// in argv switches `reporter` to JSON first, so that it shapes even the parse errors.
+bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_code);
 
 /// A progress bar on stderr, drawn only when stderr is a terminal and not quiet.
 class Progress {

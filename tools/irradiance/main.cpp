@@ -35,7 +35,7 @@ struct Options {
     std::optional<double> window_cutoff;
     int face = 0, order = -1, prefilter = 1, threads = 0;
     long long max_pixels = 1LL << 30;
-    bool compare = false, quiet = false, json_errors = false;
+    bool compare = false, quiet = false;
 };
 
 struct Failure {
@@ -313,8 +313,6 @@ int run(const Options& o, const Reporter& rep) {
 int main(int argc, char** argv) {
     initProcess();
     Reporter rep("irradiance");
-    for (int i = 1; i < argc; ++i)  // --json-errors governs even the parse errors
-        if (std::string(argv[i]) == "--json-errors") rep.setJson(true);
     CLI::App app{"irradiance: irradiance environment maps (SH or exact cosine convolution), and their comparison"};
     Options o;
     app.add_option("input", o.inputs, "environment map (EXR, .hdr, ...); with --compare also two irradiance EXRs A B");
@@ -337,8 +335,7 @@ int main(int argc, char** argv) {
     app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default) or zero")->check(CLI::IsMember({"error", "zero"}));
     app.add_option("--max-pixels", o.max_pixels, "refuse larger inputs (default 2^30)")->check(CLI::PositiveNumber);
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
-    app.add_flag("-q,--quiet", o.quiet, "only print errors");
-    app.add_flag("--json-errors", o.json_errors, "errors as JSON lines on stderr");
+    addCommonFlags(app, o.quiet);
     app.set_version_flag("--version", "irradiance " PROBE_TOOL_VERSION);
     int code = 0;
     if (!parse(app, argc, argv, rep, code)) return code;

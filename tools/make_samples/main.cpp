@@ -21,7 +21,6 @@ struct Options {
     std::string bench_dir;
     int threads = 0;
     bool quiet = false;
-    bool json_errors = false;
 };
 
 struct EnvJob {
@@ -103,12 +102,10 @@ int main(int argc, char** argv) {
     app.add_option("--bench", opt.bench_dir,
                    "write 1024x512, 4096x2048 and 8192x4096 lat-long EXR and .hdr benchmark inputs into DIR");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
-    app.add_flag("-q,--quiet", opt.quiet, "only print errors");
-    app.add_flag("--json-errors", opt.json_errors, "errors as JSON objects on stderr");
+    cli::addCommonFlags(app, opt.quiet);
     cli::Reporter rep("probe_make_samples");
     int rc = 0;
     if (!cli::parse(app, argc, argv, rep, rc)) return rc;
-    rep.setJson(opt.json_errors);
     rep.setQuiet(opt.quiet);
     if (opt.out_dir.empty() == opt.bench_dir.empty()) {
         return rep.error(cli::kExitUsage, "", "give exactly one of OUT_DIR or --bench DIR");

@@ -30,7 +30,7 @@ struct Options {
     std::optional<double> ev;
     int panel = 256;
     double crease = 40.0;
-    bool gl_info = false, quiet = false, json_errors = false, no_exact = false;
+    bool gl_info = false, quiet = false, no_exact = false;
 };
 
 Result<ShLighting> loadSh(const std::string& path) {
@@ -186,11 +186,9 @@ int main(int argc, char** argv) {
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
     app.add_option("-o,--output", o.output, "output .png (tone-mapped) or .exr (linear); a folder for --light-depth");
     app.add_flag("--gl-info", o.gl_info, "print the OpenGL version and renderer and exit");
-    app.add_flag("-q,--quiet", o.quiet, "only print errors");
-    app.add_flag("--json-errors", o.json_errors, "errors as JSON objects on stderr");
+    cli::addCommonFlags(app, o.quiet);
     int code = 0;
     if (!cli::parse(app, argc, argv, rep, code)) return code;
-    rep.setJson(o.json_errors);
     rep.setQuiet(o.quiet);
     if (o.gl_info) {
         auto ctx = OsMesaContext::create();

@@ -25,7 +25,7 @@ struct Options {
                                          moments = "none", planar, depfile;
     int size = 2048, scene = -1, cascades = 0, threads = 0;
     double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
-    bool quiet = false, json_errors = false;
+    bool quiet = false;
 };
 
 // Comma/colon-separated doubles, locale-independent.
@@ -176,14 +176,10 @@ int main(int argc, char** argv) {
     app.add_option("--planar", opt.planar, "plane A,B,C,D for planar projection-shadow matrices");
     app.add_option("--depfile", opt.depfile, "write a Make-syntax depfile");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
-    app.add_flag("-q,--quiet", opt.quiet, "only print errors");
-    app.add_flag("--json-errors", opt.json_errors, "errors as JSON objects on stderr");
+    addCommonFlags(app, opt.quiet);
     Reporter rep("shadowbake");
-    for (int i = 1; i < argc; ++i)
-        if (std::string(argv[i]) == "--json-errors") rep.setJson(true);
     int code = 0;
     if (!parse(app, argc, argv, rep, code)) return code;
-    rep.setJson(opt.json_errors);
     rep.setQuiet(opt.quiet);
     return run(opt, rep);
 }

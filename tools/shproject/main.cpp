@@ -30,7 +30,7 @@ struct Options {
     std::string unity_frame = "gltf-import", colorspace, working_space = "lin_rec709", nonfinite = "error", channels;
     double rotate_y = 0.0, clamp = 0.0;
     std::string cutoff;
-    bool flip_x = false, quiet = false, json_errors = false;
+    bool flip_x = false, quiet = false;
     int order = 2, threads = 0;
     long long max_pixels = 1LL << 30;
 };
@@ -250,13 +250,9 @@ int main(int argc, char** argv) {
     app.add_option("--max-pixels", o.max_pixels, "refuse images with more pixels (default 2^30)")->check(CLI::PositiveNumber);
     app.add_option("--channels", o.channels, "EXR layer name or part:N (default: the first RGB(A) set)");
     app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-    app.add_flag("-q,--quiet", o.quiet, "only print errors");
-    app.add_flag("--json-errors", o.json_errors, "print errors as JSON objects, one per line");
+    probe::cli::addCommonFlags(app, o.quiet);
 
     Reporter rep("shproject");
-    // --json-errors must shape even the parse errors: look for it before parsing.
-    for (int i = 1; i < argc; ++i)
-        if (std::string(argv[i]) == "--json-errors") rep.setJson(true);
     int code = 0;
     if (!probe::cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);
