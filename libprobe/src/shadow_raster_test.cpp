@@ -49,6 +49,17 @@ double rayRect(glm::dvec3 o, glm::dvec3 d, glm::dvec3 c, glm::dvec3 u, glm::dvec
     return t;
 }
 
+// An n x n orthographic view with NDC = world x, y, looking down -Z, depth between z = -1 and -3.
+RasterView orthoUnitView(int n) {
+    RasterView rv;
+    rv.view = glm::dmat4(1.0);
+    rv.projection = glm::dmat4(1.0);
+    rv.projection[2][2] = -1.0;
+    rv.projection[3][2] = -2.0;
+    rv.width = rv.height = n;
+    return rv;
+}
+
 TEST(ShadowRaster, DirectionalQuadsExactDepth) {
     // ground [−1,1]² at y = 0 and a tilted quad above it; the sun straight down (up = +Z rule)
     test::GltfBuilder b;
@@ -193,13 +204,7 @@ TEST(ShadowRaster, CubeFaceOrientationMarker) {
 // every centre is covered exactly once (top-left rule, no cracks, no double hits).
 TEST(ShadowRaster, TopLeftRuleCoversSharedEdgesOnce) {
     const int N = 8;
-    RasterView rv;
-    rv.view = glm::dmat4(1.0);
-    // orthographic, NDC = world x, y; z between −1 and −3
-    rv.projection = glm::dmat4(1.0);
-    rv.projection[2][2] = -1.0;
-    rv.projection[3][2] = -2.0;
-    rv.width = rv.height = N;
+    const RasterView rv = orthoUnitView(N);
     auto count = [&](const std::vector<std::array<glm::dvec3, 3>>& tris) {
         std::vector<int> hits(N * N, 0);
         for (const auto& t : tris) {
@@ -233,12 +238,7 @@ TEST(ShadowRaster, TopLeftRuleCoversSharedEdgesOnce) {
 
 TEST(ShadowRaster, CullingAndDoubleSided) {
     // one quad facing the light (CCW seen from +Z = toward the light) and one facing away
-    RasterView rv;
-    rv.view = glm::dmat4(1.0);
-    rv.projection = glm::dmat4(1.0);
-    rv.projection[2][2] = -1.0;
-    rv.projection[3][2] = -2.0;
-    rv.width = rv.height = 4;
+    RasterView rv = orthoUnitView(4);
     Scene s;
     s.materials.push_back({});
     SceneMaterial ds;
@@ -265,12 +265,7 @@ TEST(ShadowRaster, CullingAndDoubleSided) {
 // whose interpolated u is >= 0.5, in the rasteriser and in the BVH alike.
 TEST(ShadowRaster, AlphaMaskTextureCoversPerTexel) {
     const int N = 16;
-    RasterView rv;
-    rv.view = glm::dmat4(1.0);
-    rv.projection = glm::dmat4(1.0);
-    rv.projection[2][2] = -1.0;
-    rv.projection[3][2] = -2.0;
-    rv.width = rv.height = N;
+    const RasterView rv = orthoUnitView(N);
     Scene s;
     s.materials.push_back({});
     SceneMaterial m;
