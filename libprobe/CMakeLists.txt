@@ -29,6 +29,9 @@ set(PROBE_LIB_SOURCES
 )
 
 add_library(probe STATIC ${PROBE_LIB_SOURCES})
+# The row loop is compiled for several ISAs that must give the same bits: never contract
+# a * b + c into an FMA (GCC does by default for C++, Clang within an expression).
+set_source_files_properties(src/sh_row_kernel.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(probe::probe ALIAS probe)
 target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -269,6 +269,8 @@ TEST(ShProjection, NonFinitePolicies) {
 
 // --- the exact lat-long row loop (sh_row_kernel.cpp) -----------------------------------------
 
+constexpr detail::RowKernelIsa kRowKernelIsas[] = {detail::RowKernelIsa::Avx2, detail::RowKernelIsa::Avx512};
+
 // A row of w pixels: values in [-0.2, 4), with NaN, +-Inf and and 1e30 sprinkled in.
 std::vector<float> kernelRow(int w, unsigned seed, bool specials) {
     std::mt19937 rng(seed);
@@ -299,8 +301,8 @@ std::vector<double> kernelTables(int w, int order) {
 }
 
 // The row loop against a plain column-order double loop (the oracle), for every order, widths
-// that leave every tail length, with and without specials, under each policy; and its AVX2 and
-// baseline builds against each other, which must agree bit for bit.
+// that leave every tail length, with and without specials, under each policy; and its builds
+// (baseline, AVX2, AVX-512VL: those this CPU has) against each other, which must agree bit for bit.
 TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
     // The kernel sums in 4 lanes, the oracle in one: they differ by rounding only. |terms| <= 4 x
     // 2 pi / w and w <= 1029 terms, so 1e-13 of the absolute-sum scale is well above rounding.
@@ -340,37 +342,40 @@ TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
                             }
                         }
                     }
-                    detail::RowSums base, fast;
-                    detail::allowAvx2RowKernel(false);
-                    detail::latlongRowSums(row.data(), tables, pol, base);
-                    detail::allowAvx2RowKernel(true);
-                    detail::latlongRowSums(row.data(), tables, pol, fast);
                     SCOPED_TRACE("order " + std::to_string(order) + " w " + std::to_string(w) + " specials " +
                                  std::to_string(specials) + " clamp " + std::to_string(pol.clamp_max));
+                    detail::RowSums base;
+                    detail::limitRowKernel(detail::RowKernelIsa::Baseline);
+                    detail::latlongRowSums(row.data(), tables, pol, base);
                     for (int q = 0; q <= k; ++q)
+                        for (int c = 0; c < 3; ++c) EXPECT_NEAR(base.s[q][c], s[q][c], kSumTol * std::max(1.0, abs_s[q][c]));
+                    for (auto isa : kRowKernelIsas) {
+                        detail::limitRowKernel(isa);
+                        if (detail::activeRowKernel() != isa) continue;  // this CPU does not have it
+                        SCOPED_TRACE("build " + std::to_string(int(isa)));
+                        detail::RowSums fast;
+                        detail::latlongRowSums(row.data(), tables, pol, fast);
+                        for (int q = 0; q <= k; ++q)
+                            for (int c = 0; c < 3; ++c)
+                                EXPECT_EQ(std::memcmp(&base.s[q][c], &fast.s[q][c], sizeof(double)), 0) << q << " " << c;
                         for (int c = 0; c < 3; ++c) {
-                            EXPECT_NEAR(base.s[q][c], s[q][c], kSumTol * std::max(1.0, abs_s[q][c]));
-                            EXPECT_EQ(std::memcmp(&base.s[q][c], &fast.s[q][c], sizeof(double)), 0) << q << " " << c;
+                            EXPECT_EQ(fast.min[c], mn[c]);
+                            EXPECT_EQ(fast.max[c], mx[c]);
                         }
-                    for (int c = 0; c < 3; ++c) {
-                        EXPECT_EQ(base.min[c], mn[c]);
-                        EXPECT_EQ(base.max[c], mx[c]);
-                        EXPECT_EQ(fast.min[c], mn[c]);
-                        EXPECT_EQ(fast.max[c], mx[c]);
+                        EXPECT_EQ(fast.negative, neg);
+                        EXPECT_EQ(fast.nonfinite, nonfinite);
+                        EXPECT_EQ(fast.first_nonfinite_x, first);
                     }
-                    EXPECT_EQ(base.negative, neg);
-                    EXPECT_EQ(base.nonfinite, nonfinite);
-                    EXPECT_EQ(base.first_nonfinite_x, first);
-                    EXPECT_EQ(fast.negative, neg);
-                    EXPECT_EQ(fast.nonfinite, nonfinite);
-                    EXPECT_EQ(fast.first_nonfinite_x, first);
                 }
         }
-    if (!detail::avx2RowKernelActive()) std::printf("note: no AVX2 on this CPU; only the baseline build was checked\n");
+    detail::limitRowKernel(detail::RowKernelIsa::Avx512);
+    if (detail::activeRowKernel() != detail::RowKernelIsa::Avx512)
+        std::printf("note: this CPU lacks AVX-512VL%s; only the builds it has were checked\n",
+                    detail::activeRowKernel() == detail::RowKernelIsa::Baseline ? " and AVX2" : "");
 }
 
 // Whole projections are bit-identical whichever build of the row loop runs.
-TEST(ShRowKernel, ProjectionIdenticalWithAndWithoutAvx2) {
+TEST(ShRowKernel, ProjectionIdenticalForEveryBuild) {
     const EnvLayout env = make(Layout::LatLong, 206, 103);  // 2:1, with a 2-column tail
     std::vector<float> img = render(env, [](const glm::dvec3& d) {
         return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, std::exp(3.0 * d.z));
@@ -378,14 +383,20 @@ TEST(ShRowKernel, ProjectionIdenticalWithAndWithoutAvx2) {
     for (int order : {2, 5}) {
         ProjectOptions opt;
         opt.order = order;
-        detail::allowAvx2RowKernel(false);
+        detail::limitRowKernel(detail::RowKernelIsa::Baseline);
         auto a = projectSh(env, img.data(), opt);
-        detail::allowAvx2RowKernel(true);
-        auto b = projectSh(env, img.data(), opt);
-        ASSERT_TRUE(a.ok() && b.ok());
-        ASSERT_EQ(a->rgb.size(), b->rgb.size());
-        EXPECT_EQ(std::memcmp(a->rgb.data(), b->rgb.data(), a->rgb.size() * sizeof(a->rgb[0])), 0);
+        ASSERT_TRUE(a.ok());
+        for (auto isa : kRowKernelIsas) {
+            detail::limitRowKernel(isa);
+            if (detail::activeRowKernel() != isa) continue;
+            auto b = projectSh(env, img.data(), opt);
+            ASSERT_TRUE(b.ok());
+            ASSERT_EQ(a->rgb.size(), b->rgb.size());
+            EXPECT_EQ(std::memcmp(a->rgb.data(), b->rgb.data(), a->rgb.size() * sizeof(a->rgb[0])), 0)
+                << "order " << order << " build " << int(isa);
+        }
     }
+    detail::limitRowKernel(detail::RowKernelIsa::Avx512);
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // The exact lat-long row loop (see sh_row_kernel.h), written once with GCC/Clang vector
-// extensions and compiled twice: for the baseline x86-64 ISA and, with target("avx2"), for
-// AVX2 (picked at run time). Neither build may contract a * b + c into an FMA (AVX2 does not
-// include FMA, and the baseline has none), which keeps the two bit-identical.
+// extensions and compiled three times: for the baseline x86-64 ISA, with target("avx2"), and
+// with target("avx512f,avx512vl") — still 4-lane (256-bit) vectors, but 32 vector registers,
+// so the 3 * (K + 1) accumulators no longer spill — the widest the CPU has picked at run time.
+// No build may contract a * b + c into an FMA (this file is compiled with -ffp-contract=off;
+// AVX-512F has FMA instructions), which keeps the three bit-identical.
 #include "sh_row_kernel.h"
 
 #include <algorithm>
@@ -29,7 +31,7 @@ typedef double D4 __attribute__((vector_size(32)));
 
 constexpr float kDefaultInfClamp = 65504.0f;  // largest half float: what an HDR file can hold
 
-std::atomic<bool> g_allow_avx2{true};
+std::atomic<int> g_widest{int(RowKernelIsa::Avx512)};  // test hook: limitRowKernel()
 
 // The largest float <= clamp_max: values at or below it are never clamped, so the vector
 // path can skip the policy for them; anything above takes the exact scalar path.
@@ -161,16 +163,26 @@ void rowSumsBaseline(const float* row, const RowTables& tab, const RowPolicy& po
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define PROBE_HAVE_AVX2_ROW_KERNEL 1
+#define PROBE_HAVE_X86_ROW_KERNELS 1
 __attribute__((target("avx2"))) void rowSumsAvx2(const float* row, const RowTables& tab, const RowPolicy& policy,
                                                  RowSums& out) {
     PROBE_ROW_KERNEL_SWITCH
 }
 
-bool cpuHasAvx2() {
-    static const bool has = __builtin_cpu_supports("avx2");
-    return has;
+__attribute__((target("avx2,avx512f,avx512vl"))) void rowSumsAvx512(const float* row, const RowTables& tab,
+                                                                   const RowPolicy& policy, RowSums& out) {
+    PROBE_ROW_KERNEL_SWITCH
 }
+
+RowKernelIsa cpuWidest() {
+    static const RowKernelIsa isa = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
+                                        ? RowKernelIsa::Avx512
+                                    : __builtin_cpu_supports("avx2") ? RowKernelIsa::Avx2
+                                                                     : RowKernelIsa::Baseline;
+    return isa;
+}
+#else
+RowKernelIsa cpuWidest() { return RowKernelIsa::Baseline; }
 #endif
 
 }  // namespace
@@ -198,23 +210,19 @@ float sanitizeRadiance(float v, const RowPolicy& policy, bool& nonfinite) {
 void latlongRowSums(const float* row, const RowTables& tab, const RowPolicy& policy, RowSums& out) {
     out.negative = out.nonfinite = 0;
     out.first_nonfinite_x = -1;
-#ifdef PROBE_HAVE_AVX2_ROW_KERNEL
-    if (g_allow_avx2.load(std::memory_order_relaxed) && cpuHasAvx2()) {
-        rowSumsAvx2(row, tab, policy, out);
-        return;
-    }
+    switch (activeRowKernel()) {
+#ifdef PROBE_HAVE_X86_ROW_KERNELS
+        case RowKernelIsa::Avx512: rowSumsAvx512(row, tab, policy, out); return;
+        case RowKernelIsa::Avx2: rowSumsAvx2(row, tab, policy, out); return;
 #endif
-    rowSumsBaseline(row, tab, policy, out);
+        default: rowSumsBaseline(row, tab, policy, out); return;
+    }
 }
 
-void allowAvx2RowKernel(bool allow) { g_allow_avx2.store(allow, std::memory_order_relaxed); }
+void limitRowKernel(RowKernelIsa widest) { g_widest.store(int(widest), std::memory_order_relaxed); }
 
-bool avx2RowKernelActive() {
-#ifdef PROBE_HAVE_AVX2_ROW_KERNEL
-    return g_allow_avx2.load(std::memory_order_relaxed) && cpuHasAvx2();
-#else
-    return false;
-#endif
+RowKernelIsa activeRowKernel() {
+    return RowKernelIsa(std::min(int(cpuWidest()), g_widest.load(std::memory_order_relaxed)));
 }
 
 }  // namespace probe::detail

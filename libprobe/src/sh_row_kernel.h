@@ -6,8 +6,8 @@
 // K = 2 order: the column integrals of cos/sin(m phi)), in double. Columns are taken 4 at a
 // time in 4 fixed lanes (lane = column mod 4) that are combined as (l0 + l1) + (l2 + l3), then
 // the last w mod 4 columns are added in column order: the result depends only on the row, never
-// on threads or chunking. There is an AVX2 build of the loop, chosen at run time when the CPU
-// has it, and a baseline (SSE2) build; both do the same IEEE operations in the same order
+// on threads or chunking. The loop is built for the baseline (SSE2), AVX2 and AVX-512VL, and the
+// widest the CPU has is chosen at run time; all do the same IEEE operations in the same order
 // (multiply, then add: no FMA), so they give bit-identical sums on every x86-64 machine.
 #pragma once
 
@@ -64,9 +64,11 @@ float sanitizeRadiance(float v, const RowPolicy& policy, bool& nonfinite);
 /// One row: `row` holds tables.width() RGB triples.
 void latlongRowSums(const float* row, const RowTables& tables, const RowPolicy& policy, RowSums& out);
 
-/// Test hook: false forces the baseline build of the loop even on an AVX2 machine.
-void allowAvx2RowKernel(bool allow);
-/// True when latlongRowSums uses the AVX2 build on this machine (and it is allowed).
-bool avx2RowKernelActive();
+/// The builds of the loop, narrowest first.
+enum class RowKernelIsa { Baseline = 0, Avx2 = 1, Avx512 = 2 };
+/// Test hook: the widest build latlongRowSums may use (default Avx512; the CPU must have it too).
+void limitRowKernel(RowKernelIsa widest);
+/// The build latlongRowSums uses now: the widest the CPU has, within limitRowKernel().
+RowKernelIsa activeRowKernel();
 
 }  // namespace probe::detail
