@@ -25,107 +25,118 @@ struct OpenedEnv {
     std::vector<std::string> warnings;
 };
 
-// Decodes chunks 0..count-1 in order on a thread of its own, into two buffers, at most one
-// chunk ahead of the consumer. The consumer takes chunk k with take(k) and hands its buffer
-// back with release(); the second buffer is allocated by the consumer (second()) while the
-// first chunk decodes. The consumer spins briefly before it sleeps: chunks are short (a few
-// hundred microseconds), and a sleeping consumer would make the decoder, the bottleneck, pay
-// for a futex wake-up per chunk. Inline mode (one thread): take(k) decodes chunk k itself.
-class ChunkDecoder {
+// The rows of all images, numbered r = image * height + y, flow in order from a decoder to the
+// projecting thread (the consumer) through a ring of `cap` rows. The decoder reads up to `step`
+// rows at a time and publishes each read at once; the consumer takes every row decoded so far
+// (as far as the ring's end or the image's end) in one batch and hands the rows back when it is
+// done with them. So the two threads overlap with as little memory in flight as one chunk of
+// the decode floor, and whichever is slower sets the pace without a per-chunk hand-over.
+// A side that has to wait spins for up to kSpin before it sleeps: waking a sleeping thread
+// costs both sides a system call, and an idle vCPU can take longer to run again than a read or
+// a batch takes.
+// Inline mode (one thread): next() decodes the next `step` rows itself.
+class RowPipe {
 public:
-    using ReadFn = std::function<Status(size_t k, float* out)>;
+    using ReadFn = std::function<Status(size_t r, size_t n, float* out)>;  // rows [r, r + n), one image
 
-    ChunkDecoder(size_t count, size_t floats, ReadFn read, bool inline_mode)
-        : m_count(count), m_floats(floats), m_read(std::move(read)), m_inline(inline_mode) {
-        m_bufs[0].resize(floats);
+    RowPipe(size_t rows, size_t image_rows, size_t row_floats, size_t step, size_t cap, ReadFn read, bool inline_mode)
+        : m_rows(rows), m_image_rows(image_rows), m_row_floats(row_floats), m_step(step),
+          m_cap(inline_mode ? step : cap), m_read(std::move(read)), m_inline(inline_mode) {
+        m_ring.resize(m_cap * m_row_floats);
         if (!m_inline) m_thread = std::thread([this] { run(); });
     }
-    ~ChunkDecoder() {
+    ~RowPipe() {
         if (m_inline) return;
-        {
-            std::lock_guard<std::mutex> lock(m_mutex);
-            m_stop = true;
-        }
-        m_cv.notify_all();
+        m_stop.store(true);
+        wake(m_producer_sleeps, true);
         m_thread.join();
     }
-    ChunkDecoder(const ChunkDecoder&) = delete;
-    ChunkDecoder& operator=(const ChunkDecoder&) = delete;
+    RowPipe(const RowPipe&) = delete;
+    RowPipe& operator=(const RowPipe&) = delete;
 
-    /// Allocates the second buffer and lets the decoder use it.
-    void second() {
-        if (m_inline) return;
-        m_bufs[1].resize(m_floats);
-        release();
-    }
-    /// Waits for chunk k (taken in order); `waited` tells whether it was not decoded yet.
-    Status take(size_t k, float*& data, bool& waited) {
+    /// The rows from r on that are decoded: [r, r + n) at data (n >= 1, one image). `waited`
+    /// tells whether none was decoded yet when asked. Rows are taken in order, each once.
+    Status next(size_t r, float*& data, size_t& n, bool& waited) {
         if (m_inline) {
+            n = std::min({m_step, m_image_rows - r % m_image_rows, m_rows - r});
             waited = true;
-            data = m_bufs[0].data();
-            return m_read(k, data);
+            data = m_ring.data();
+            return m_read(r, n, m_ring.data());
         }
-        waited = m_ready.load(std::memory_order_acquire) <= k;
-        if (waited) {
-            const auto deadline = std::chrono::steady_clock::now() + kSpin;
-            for (unsigned i = 1; m_ready.load(std::memory_order_acquire) <= k; ++i) {
-#if defined(__x86_64__) || defined(__i386__)
-                __builtin_ia32_pause();
-#endif
-                if (i % 64 == 0 && std::chrono::steady_clock::now() > deadline) break;
-            }
-        }
-        std::unique_lock<std::mutex> lock(m_mutex);
-        m_cv.wait(lock, [&] { return m_decoded > k || m_failed; });
-        if (m_decoded <= k) return m_error;
-        data = m_bufs[k % 2].data();
+        waited = m_decoded.load() <= r;
+        if (waited) await(m_consumer_sleeps, [&] { return m_decoded.load() > r || m_failed.load(); });
+        const size_t d = m_decoded.load();
+        if (d <= r) return m_error;  // m_failed: m_error was written before it
+        n = std::min({d - r, m_cap - r % m_cap, m_image_rows - r % m_image_rows});
+        data = slot(r);
         return Status();
     }
-    /// The consumer is done with the buffer of its last chunk.
-    void release() {
+    /// The consumer is done with the rows before r_end.
+    void consumed(size_t r_end) {
         if (m_inline) return;
-        {
-            std::lock_guard<std::mutex> lock(m_mutex);
-            ++m_released;
-        }
-        m_cv.notify_all();
+        m_consumed.store(r_end);
+        wake(m_producer_sleeps);
     }
 
 private:
     static constexpr std::chrono::microseconds kSpin{200};
 
+    float* slot(size_t r) { return m_ring.data() + (r % m_cap) * m_row_floats; }
+
+    // Spins until ready() or kSpin, then sleeps until ready(). The flag and the atomics are
+    // sequentially consistent, so either the waker sees the flag or the waiter sees the change.
+    template <class Ready>
+    void await(std::atomic<bool>& sleeps, Ready ready) {
+        const auto deadline = std::chrono::steady_clock::now() + kSpin;
+        for (unsigned i = 1; !ready(); ++i) {
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#endif
+            if (i % 64 == 0 && std::chrono::steady_clock::now() > deadline) break;
+        }
+        if (ready()) return;
+        std::unique_lock<std::mutex> lock(m_mutex);
+        sleeps.store(true);
+        m_cv.wait(lock, ready);
+        sleeps.store(false);
+    }
+    void wake(std::atomic<bool>& sleeps, bool always = false) {
+        if (!always && !sleeps.load()) return;
+        { std::lock_guard<std::mutex> lock(m_mutex); }
+        m_cv.notify_all();
+    }
+
     void run() {
-        for (size_t k = 0; k < m_count; ++k) {
-            {
-                std::unique_lock<std::mutex> lock(m_mutex);
-                m_cv.wait(lock, [&] { return m_stop || k <= m_released; });
-                if (m_stop) return;
+        for (size_t r = 0; r < m_rows;) {
+            const size_t n = std::min({m_step, m_image_rows - r % m_image_rows, m_cap - r % m_cap, m_rows - r});
+            // Room for rows [r, r + n): the consumer is done with the rows that used those slots.
+            auto room = [&] { return m_stop.load() || m_consumed.load() + m_cap >= r + n; };
+            if (!room()) await(m_producer_sleeps, room);
+            if (m_stop.load()) return;
+            Status st = m_read(r, n, slot(r));
+            if (!st) {
+                m_error = st;
+                m_failed.store(true);
+                wake(m_consumer_sleeps);
+                return;
             }
-            Status st = m_read(k, m_bufs[k % 2].data());
-            {
-                std::lock_guard<std::mutex> lock(m_mutex);
-                if (st) m_decoded = k + 1;
-                else m_failed = true, m_error = st;
-                // Also ends a spinning consumer's wait (on failure too: it then takes the lock).
-                m_ready.store(st ? k + 1 : m_count + 1, std::memory_order_release);
-            }
-            m_cv.notify_all();
-            if (!st) return;
+            r += n;
+            m_decoded.store(r);
+            wake(m_consumer_sleeps);
         }
     }
 
-    size_t m_count, m_floats;
+    size_t m_rows, m_image_rows, m_row_floats, m_step, m_cap;
     ReadFn m_read;
     bool m_inline;
-    std::vector<float> m_bufs[2];
+    std::vector<float> m_ring;
+    Status m_error;                                    // written by the decoder before m_failed
+    std::atomic<size_t> m_decoded{0}, m_consumed{0};   // rows [0, m_decoded) are decoded
+    std::atomic<bool> m_failed{false}, m_stop{false};
+    std::atomic<bool> m_producer_sleeps{false}, m_consumer_sleeps{false};
     std::mutex m_mutex;
     std::condition_variable m_cv;
-    size_t m_decoded = 0;   // chunks [0, m_decoded) are ready
-    size_t m_released = 0;  // the decoder may decode chunk k while k <= m_released
-    bool m_failed = false, m_stop = false;
-    Status m_error;
-    std::atomic<size_t> m_ready{0};  // m_decoded (or past the end on failure), for spinning
-    std::thread m_thread;            // last: started once everything above exists
+    std::thread m_thread;  // last: started once everything above exists
 };
 
 Error withPath(Error e, const std::string& path) {
@@ -243,56 +254,47 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     out.transform = frameTransform(opt.frame);
 
     const int w = env.layout.width, h = env.layout.height;
-    // Chunk rows: EXR in 64-row reads (4 ZIP blocks: work for OpenEXR's threads in each call);
-    // everything else in 8 (least memory in flight, which matters because first-touching a page
-    // is expensive, while a chunk still takes long enough to hide the hand-over). The result
-    // does not depend on the chunking (rows reach the projector in order).
-    const int chunk = opt.chunk_rows > 0 ? opt.chunk_rows : (out.info.format == "exr" ? 64 : 8);
-    // The chunks in reading order; chunk k+1 is decoded on another thread while chunk k is
-    // converted and projected (the projection order, hence the result, is unchanged).
-    struct Chunk {
-        int image, y, count;
-    };
-    std::vector<Chunk> chunks;
-    for (int im = 0; im < imageCount(env.layout); ++im)
-        for (int y = 0; y < h; y += chunk) chunks.push_back({im, y, std::min(chunk, h - y)});
-    const long long total = (long long)imageCount(env.layout) * h;
-    long long done = 0;
-    // Threads: while the decoder is the slower stage (the projection had to wait for its chunk),
+    const int images = imageCount(env.layout);
+    const long long total = (long long)images * h;
+    // Rows per read: EXR 64 (4 ZIP blocks: work for OpenEXR's own threads in each call), in a
+    // ring of two reads. Everything else is decoded by libprobe, 2 rows per read in a ring of 8
+    // rows: the least memory in flight (first-touching a page is expensive), and still batches
+    // of several rows for the projection. The result does not depend on any of this: rows
+    // reach the projector in order, whatever the batches.
+    const bool exr = out.info.format == "exr";
+    // Threads: while the decoder is the slower stage (the projection had to wait for its rows),
     // the projection leaves it one core; while the projection is the slower one it takes all,
-    // if the chunk is big enough to pay for the worker pool (kParallelChunkPixels: ~1 ms of
+    // if the batch is big enough to pay for the worker pool (kParallelPixels: ~1 ms of
     // projection; starting oneTBB costs about as much). Either way the result is the same
     // (ShProjector is deterministic for any thread count).
-    constexpr long long kParallelChunkPixels = 1 << 18;
+    constexpr long long kParallelPixels = 1 << 18;
     const int threads = resolvedThreads(opt.project.exec);
-    // Decode on the calling thread for --threads 1, and for small non-EXR images: below about
-    // 2^20 pixels the decoder thread, its second buffer and the hand-overs cost more than the
-    // overlap saves (1024x512 .hdr: 13.1 ms threaded, 11.7 ms inline, whole process). EXR keeps
-    // the thread: OpenEXR's own pool does the decoding and the projection overlaps it.
+    // Decode on the calling thread, 8 rows at a time, for --threads 1 and for small non-EXR
+    // images: below about 2^20 pixels a decoder thread does not pay for itself (docs/performance.md:
+    // starting it, and the second vCPU of a small VM, cost more than the overlap saves). EXR
+    // keeps the thread: OpenEXR's own pool does the decoding and the projection overlaps it.
     constexpr long long kInlinePixels = 1 << 20;
-    const bool inline_decode =
-        threads == 1 || (out.info.format != "exr" && (long long)w * h * imageCount(env.layout) < kInlinePixels);
-    ChunkDecoder decoder(chunks.size(), size_t(w) * chunk * 3, [&](size_t k, float* dst) {
-        const Chunk& c = chunks[k];
-        return env.readers[c.image]->readRows(c.y, c.count, dst);
+    const bool inline_decode = threads == 1 || (!exr && (long long)w * total < kInlinePixels);
+    const size_t step = opt.chunk_rows > 0 ? size_t(opt.chunk_rows) : exr ? 64 : inline_decode ? 8 : 2;
+    const size_t cap = opt.chunk_rows > 0 || exr ? 2 * step : std::max<size_t>(8, 2 * step);
+    RowPipe pipe(size_t(total), size_t(h), size_t(w) * 3, step, cap, [&](size_t r, size_t n, float* dst) {
+        return env.readers[r / h]->readRows(int(r % h), int(n), dst);
     }, inline_decode);
-    // While the first chunk decodes: the projector's tables and the second buffer.
-    ShProjector proj(env.layout, opt.project);
-    decoder.second();
-    for (size_t k = 0; k < chunks.size(); ++k) {
-        float* buf = nullptr;
+    ShProjector proj(env.layout, opt.project);  // its tables are built while the first rows decode
+    for (size_t r = 0; r < size_t(total);) {
+        float* rows = nullptr;
+        size_t n = 0;
         bool waited = false;
-        Status st = decoder.take(k, buf, waited);
-        if (!st) return withPath(st.error(), env.readers[chunks[k].image]->info().path);
-        const bool decoder_bound = waited || k == 0;
-        const bool small = (long long)w * chunks[k].count < kParallelChunkPixels;
-        const Chunk& c = chunks[k];
-        if (env.converter) env.converter->apply(buf, (long long)w * c.count);
-        proj.setThreads(decoder_bound || small ? std::max(1, threads - 1) : threads);
-        proj.addRows(c.image, c.y, c.count, buf);
-        decoder.release();
-        done += c.count;
-        if (opt.project.exec.progress) opt.project.exec.progress(done, total);
+        Status st = pipe.next(r, rows, n, waited);
+        if (!st) return withPath(st.error(), env.readers[r / h]->info().path);
+        const int image = int(r / h), y = int(r % h);
+        if (env.converter) env.converter->apply(rows, (long long)w * n);
+        const bool small = (long long)w * n < kParallelPixels;
+        proj.setThreads(waited || small ? std::max(1, threads - 1) : threads);
+        proj.addRows(image, y, int(n), rows);
+        r += n;
+        pipe.consumed(r);
+        if (opt.project.exec.progress) opt.project.exec.progress((long long)r, total);
     }
     auto r = proj.finish(out.transform);
     out.stats = proj.stats();

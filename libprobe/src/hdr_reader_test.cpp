@@ -218,6 +218,41 @@ TEST(HdrReader, StreamedProjectionThreadedAndInlineAgree) {
     }
 }
 
+// Six faces through the decoder thread's ring: odd face rows (the ring's reads and batches
+// reach face boundaries at varying offsets) and every chunking give the bits of the
+// inline run.
+TEST(HdrReader, StreamedFacesThreadedAndInlineAgree) {
+    const int n = 419;  // 6 * 419^2 = 1.05 Mpixel: above the inline threshold
+    const std::string dir = scratch("streamed_faces");
+    std::vector<std::string> paths;
+    std::mt19937 rng(5);
+    for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"}) {
+        Bytes file = hdrHeader("-Y 419 +X 419");
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) file += px(100 + int(rng() % 150), 100 + (i + j) % 150, 110, 120 + int(rng() % 16));
+        paths.push_back(dir + "/" + f + ".hdr");
+        writeFile(paths.back(), file);
+    }
+    auto project = [&](int threads, int chunk) {
+        EnvInputOptions opt;
+        opt.paths = paths;
+        opt.project.exec.threads = threads;
+        opt.chunk_rows = chunk;
+        return projectEnvironmentFile(opt);
+    };
+    auto ref = project(1, 0);
+    ASSERT_TRUE(ref) << ref.error().message;
+    for (auto [threads, chunk] : {std::pair{2, 0}, std::pair{2, 1}, std::pair{2, 3}, std::pair{2, 64}, std::pair{1, 7}}) {
+        auto got = project(threads, chunk);
+        ASSERT_TRUE(got) << got.error().message;
+        ASSERT_EQ(ref->radiance.rgb.size(), got->radiance.rgb.size());
+        EXPECT_EQ(std::memcmp(ref->radiance.rgb.data(), got->radiance.rgb.data(), ref->radiance.rgb.size() * sizeof(ref->radiance.rgb[0])),
+                  0)
+            << "threads " << threads << " chunk " << chunk;
+        EXPECT_EQ(ref->stats.max, got->stats.max);
+    }
+}
+
 TEST(HdrReader, OldStyleRepeatMarkersAndZeroExponent) {
     // Old-style RLE: (1,1,1,n) repeats the previous pixel n times; consecutive markers shift
     // the count by 8 bits. Width 5: P (1,1,1,3) Q -> P P P P Q. Row 2: Z (1,1,1,4) with Z = 0.

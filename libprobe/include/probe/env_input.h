@@ -25,7 +25,8 @@ struct EnvInputOptions {
     std::string working_space = "lin_rec709";
     ReadOptions read;
     ProjectOptions project;
-    int chunk_rows = 0;                            ///< rows per streamed chunk; 0 = 64 for EXR, 8 otherwise
+    /// Rows per read, in a ring of two reads; 0 = EXR 64, else 8 on one thread, 2 in a ring of 8.
+    int chunk_rows = 0;
 };
 
 struct EnvProjection {
@@ -42,7 +43,7 @@ struct EnvProjection {
 /// Errors: InvalidArgument.
 Result<std::vector<std::string>> expandFaces(const std::string& faces);
 
-/// Projects an environment file (or six faces) onto SH. Peak memory is O(width x chunk_rows).
+/// Projects an environment file (or six faces) onto SH. Peak memory is O(width x rows in flight).
 /// Errors: every error of openImage / detectLayout / validateLayout / colour conversion, and
 /// NonFinite from the projection; Error::path names the offending file.
 Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt);
