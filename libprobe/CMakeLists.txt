@@ -37,7 +37,7 @@ target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(probe
   PUBLIC glm::glm
-  PRIVATE probe_warnings TBB::tbb
+  PRIVATE probe_warnings
           nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(probe PRIVATE
   PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
@@ -68,6 +68,16 @@ set_target_properties(probe_exr PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 probe_add_sanitizers(probe_exr)
 add_dependencies(probe probe_exr)
+
+# threading: parallelFor's oneTBB worker pool, a module loaded on first parallel use
+# (parallel_plugin.h).
+add_library(probe_tbb MODULE src/tbb_plugin.cpp)
+target_include_directories(probe_tbb PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(probe_tbb PRIVATE probe_warnings TBB::tbb)
+set_target_properties(probe_tbb PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+probe_add_sanitizers(probe_tbb)
+add_dependencies(probe probe_tbb)
 
 # colour: the OpenColorIO side of color.h, a module loaded on demand (ocio_api.h, docs/color.md).
 add_library(probe_ocio MODULE src/ocio_plugin.cpp)

@@ -2,12 +2,15 @@
 // What the on-demand plugins map, seen from a process that links libprobe but neither OpenEXR
 // nor OpenColorIO (probe_unit_tests links OpenEXR for its oracles, so it cannot tell): a .hdr
 // projection maps neither library; the first EXR read or write loads probe_exr.so and OpenEXR.
-// The same for the real shproject CLI, through the dynamic loader's own log (LD_DEBUG=files).
+// The same for the real shproject CLI, through the dynamic loader's own log (LD_DEBUG=files);
+// and oneTBB (probe_tbb.so) is mapped only once parallelFor really runs in parallel.
 #include "exr_plugin.h"
 #include "ocio_api.h"
+#include "parallel_plugin.h"
 #include "plugin_loader_test_util.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +26,7 @@
 
 #include <probe/env_input.h>
 #include <probe/image_io.h>
+#include <probe/parallel.h>
 
 namespace fs = std::filesystem;
 
@@ -123,6 +127,35 @@ TEST(PluginMaps, WriteExrLoadsThePluginAndRoundTrips) {
         for (int c = 0; c < 3; ++c) EXPECT_EQ(back->rgb[size_t(px) * 3 + c], img.data[c][size_t(px)]) << px << c;
 }
 
+// oneTBB is mapped only by the first parallelFor that has more than one thread and item: it
+// loads probe_tbb.so, and every item runs exactly once.
+TEST(PluginMaps, ParallelForLoadsTbbOnlyWhenParallel) {
+    if (detail::tbbPluginLoaded() || test::mapsLibrary("libtbb")) {
+        EXPECT_EQ(test::runSelf("PluginMaps.ParallelForLoadsTbbOnlyWhenParallel"), 0);
+        return;
+    }
+    std::vector<int> hits(64, 0);
+    auto body = [&](long long i) { ++hits[size_t(i)]; };
+    ExecOptions one;
+    one.threads = 1;
+    parallelFor(one, 64, body);  // one thread
+    ExecOptions two;
+    two.threads = 2;
+    parallelFor(two, 1, body);  // one item
+    EXPECT_FALSE(detail::tbbPluginLoaded());
+    EXPECT_FALSE(test::mapsLibrary("libtbb"));
+    EXPECT_FALSE(test::mapsLibrary(detail::kTbbPluginName));
+    EXPECT_EQ(hits[0], 2);
+    for (size_t i = 1; i < hits.size(); ++i) ASSERT_EQ(hits[i], 1) << i;
+    if (resolvedThreads(ExecOptions{}) < 2) GTEST_SKIP() << "one hardware thread: parallelFor never needs the pool";
+    std::vector<std::atomic<int>> counts(1000);
+    parallelFor(two, 1000, [&](long long i) { counts[size_t(i)].fetch_add(1); });
+    EXPECT_TRUE(detail::tbbPluginLoaded()) << detail::tbbPluginFailure();
+    EXPECT_TRUE(test::mapsLibrary("libtbb"));
+    EXPECT_TRUE(test::mapsLibrary(detail::kTbbPluginName));
+    for (size_t i = 0; i < counts.size(); ++i) ASSERT_EQ(counts[i].load(), 1) << i;
+}
+
 // Runs the shproject CLI on `input` with the dynamic loader's file log; returns the log and
 // the exit status.
 struct LoaderLog {
@@ -160,7 +193,7 @@ LoaderLog runWithLoaderLog(const std::string& exe, const std::string& input, con
     return out;
 }
 
-TEST(PluginMaps, ShprojectCliLoadsOpenExrOnlyForExr) {
+TEST(PluginMaps, ShprojectCliLoadsOpenExrAndTbbOnlyWhenNeeded) {
     const std::string exe = std::string(PROBE_BIN_DIR) + "/shproject";
     if (!fs::exists(exe)) GTEST_SKIP() << "shproject not built: " << exe;
     const std::string dir = scratch("cli");
@@ -170,6 +203,9 @@ TEST(PluginMaps, ShprojectCliLoadsOpenExrOnlyForExr) {
     EXPECT_EQ(hdr.log.find("libOpenEXR"), std::string::npos) << hdr.log;
     EXPECT_EQ(hdr.log.find("libOpenColorIO"), std::string::npos) << hdr.log;
     EXPECT_EQ(hdr.log.find("probe_exr.so"), std::string::npos) << hdr.log;
+    // A 256x128 .hdr is projected on one thread, whatever --threads says: no oneTBB either.
+    EXPECT_EQ(hdr.log.find("libtbb"), std::string::npos) << hdr.log;
+    EXPECT_EQ(hdr.log.find("probe_tbb.so"), std::string::npos) << hdr.log;
     const LoaderLog exr = runWithLoaderLog(exe, std::string(PROBE_TEST_DATA_DIR) + "/sky_sun_latlong.exr", dir);
     ASSERT_EQ(exr.status, 0);
     EXPECT_NE(exr.log.find("probe_exr.so"), std::string::npos) << exr.log;

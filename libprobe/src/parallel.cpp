@@ -4,11 +4,26 @@
 #include <algorithm>
 #include <thread>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include "parallel_plugin.h"
 
 namespace probe {
+
+namespace detail {
+
+namespace {
+
+CppPluginLoader<ParallelApi> g_tbb(kTbbPluginName, "probe_tbb_abi_version", "probe_tbb_api", PROBE_TBB_ABI_VERSION,
+                                   "probe_tbb");
+
+}  // namespace
+
+const ParallelApi* tbbApi() { return g_tbb.get().api; }
+
+std::string tbbPluginFailure() { return g_tbb.loaded() ? std::string() : g_tbb.get().failure; }
+
+bool tbbPluginLoaded() { return g_tbb.loaded(); }
+
+}  // namespace detail
 
 namespace {
 
@@ -28,16 +43,15 @@ void parallelFor(const ExecOptions& exec, long long n, const std::function<void(
     // More workers than cores buys nothing (and oneTBB warns about it); results do not depend on
     // the count, so the request is capped at the hardware concurrency.
     const int threads = std::min(resolvedThreads(exec), hardwareThreads());
-    if (threads == 1 || n == 1) {
+    // The worker pool lives in the probe_tbb plugin, loaded here on first use. Without it (not
+    // installed beside the tools) the items run on the calling thread: the same results, since
+    // no result depends on the thread count, only slower (docs/build.md#plugins).
+    const detail::ParallelApi* api = threads > 1 && n > 1 ? detail::tbbApi() : nullptr;
+    if (!api) {
         for (long long i = 0; i < n; ++i) body(i);
         return;
     }
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<long long>(0, n, 1), [&](const tbb::blocked_range<long long>& r) {
-            for (long long i = r.begin(); i != r.end(); ++i) body(i);
-        });
-    });
+    api->parallel_for(threads, n, body);
 }
 
 }  // namespace probe
