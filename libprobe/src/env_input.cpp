@@ -27,13 +27,14 @@ struct OpenedEnv {
 
 // The rows of all images, numbered r = image * height + y, flow in order from a decoder to the
 // projecting thread (the consumer) through a ring of `cap` rows. The decoder reads up to `step`
-// rows at a time and publishes each read at once; the consumer takes every row decoded so far
-// (as far as the ring's end or the image's end) in one batch and hands the rows back when it is
-// done with them. So the two threads overlap with as little memory in flight as one chunk of
+// rows at a time and publishes each read at once; the consumer takes the rows decoded so far
+// (up to cap - step of them, as far as the ring's end or the image's end) in one batch and hands
+// them back when it is done with them. So the two threads overlap with as little memory in flight as one chunk of
 // the decode floor, and whichever is slower sets the pace without a per-chunk hand-over.
-// A side that has to wait spins for up to kSpin before it sleeps: waking a sleeping thread
-// costs both sides a system call, and an idle vCPU can take longer to run again than a read or
-// a batch takes.
+// The consumer spins for up to kSpin before it sleeps on rows: waking a sleeping thread costs
+// both sides a system call, and an idle vCPU can take longer to run again than a read takes.
+// The decoder sleeps at once when the ring is full: the consumer is then the slower stage, may
+// be using every core for a big batch, and a spinning decoder would take one from it.
 // Inline mode (one thread): next() decodes the next `step` rows itself.
 class RowPipe {
 public:
@@ -54,7 +55,7 @@ public:
     RowPipe(const RowPipe&) = delete;
     RowPipe& operator=(const RowPipe&) = delete;
 
-    /// The rows from r on that are decoded: [r, r + n) at data (n >= 1, one image). `waited`
+    /// The rows from r on that are decoded: [r, r + n) at data (1 <= n <= cap - step, one image). `waited`
     /// tells whether none was decoded yet when asked. Rows are taken in order, each once.
     Status next(size_t r, float*& data, size_t& n, bool& waited) {
         if (m_inline) {
@@ -64,10 +65,11 @@ public:
             return m_read(r, n, m_ring.data());
         }
         waited = m_decoded.load() <= r;
-        if (waited) await(m_consumer_sleeps, [&] { return m_decoded.load() > r || m_failed.load(); });
+        if (waited) await(m_consumer_sleeps, kSpin, [&] { return m_decoded.load() > r || m_failed.load(); });
         const size_t d = m_decoded.load();
         if (d <= r) return m_error;  // m_failed: m_error was written before it
-        n = std::min({d - r, m_cap - r % m_cap, m_image_rows - r % m_image_rows});
+        // At most cap - step rows: the decoder always has room for its next read meanwhile.
+        n = std::min({d - r, m_cap - m_step, m_cap - r % m_cap, m_image_rows - r % m_image_rows});
         data = slot(r);
         return Status();
     }
@@ -83,11 +85,11 @@ private:
 
     float* slot(size_t r) { return m_ring.data() + (r % m_cap) * m_row_floats; }
 
-    // Spins until ready() or kSpin, then sleeps until ready(). The flag and the atomics are
+    // Spins until ready() or for `spin`, then sleeps until ready(). The flag and the atomics are
     // sequentially consistent, so either the waker sees the flag or the waiter sees the change.
     template <class Ready>
-    void await(std::atomic<bool>& sleeps, Ready ready) {
-        const auto deadline = std::chrono::steady_clock::now() + kSpin;
+    void await(std::atomic<bool>& sleeps, std::chrono::microseconds spin, Ready ready) {
+        const auto deadline = std::chrono::steady_clock::now() + spin;
         for (unsigned i = 1; !ready(); ++i) {
 #if defined(__x86_64__) || defined(__i386__)
             __builtin_ia32_pause();
@@ -111,7 +113,7 @@ private:
             const size_t n = std::min({m_step, m_image_rows - r % m_image_rows, m_cap - r % m_cap, m_rows - r});
             // Room for rows [r, r + n): the consumer is done with the rows that used those slots.
             auto room = [&] { return m_stop.load() || m_consumed.load() + m_cap >= r + n; };
-            if (!room()) await(m_producer_sleeps, room);
+            if (!room()) await(m_producer_sleeps, std::chrono::microseconds(0), room);
             if (m_stop.load()) return;
             Status st = m_read(r, n, slot(r));
             if (!st) {
@@ -257,15 +259,16 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     const int images = imageCount(env.layout);
     const long long total = (long long)images * h;
     // Rows per read: EXR 64 (4 ZIP blocks: work for OpenEXR's own threads in each call), in a
-    // ring of two reads. Everything else is decoded by libprobe, 2 rows per read in a ring of 8
-    // rows: the least memory in flight (first-touching a page is expensive), and still batches
-    // of several rows for the projection. The result does not depend on any of this: rows
-    // reach the projector in order, whatever the batches.
+    // ring of two reads. Everything else is decoded by libprobe, 2 rows per read in a ring of 16
+    // rows: few rows in flight (first-touching a page is expensive), yet enough slack that the
+    // decoder rarely finds the ring full (a ring of 8 made the 4096x2048 .hdr 8% slower). The
+    // result does not depend on any of this: rows reach the projector in order, whatever the
+    // batches.
     const bool exr = out.info.format == "exr";
-    // Threads: while the decoder is the slower stage (the projection had to wait for its rows),
-    // the projection leaves it one core; while the projection is the slower one it takes all,
-    // if the batch is big enough to pay for the worker pool (kParallelPixels: ~1 ms of
-    // projection; starting oneTBB costs about as much). Either way the result is the same
+    // Threads: while the decoder is the slower stage (the projection had to wait for its rows, or
+    // they are the first), the projection leaves it one core; while the projection is the slower
+    // one it takes all, if the batch is big enough to pay for the worker pool (kParallelPixels:
+    // ~1 ms of projection; starting oneTBB costs about as much). Either way the result is the same
     // (ShProjector is deterministic for any thread count).
     constexpr long long kParallelPixels = 1 << 18;
     const int threads = resolvedThreads(opt.project.exec);
@@ -276,7 +279,7 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     constexpr long long kInlinePixels = 1 << 20;
     const bool inline_decode = threads == 1 || (!exr && (long long)w * total < kInlinePixels);
     const size_t step = opt.chunk_rows > 0 ? size_t(opt.chunk_rows) : exr ? 64 : inline_decode ? 8 : 2;
-    const size_t cap = opt.chunk_rows > 0 || exr ? 2 * step : std::max<size_t>(8, 2 * step);
+    const size_t cap = opt.chunk_rows > 0 || exr ? 2 * step : std::max<size_t>(16, 2 * step);
     RowPipe pipe(size_t(total), size_t(h), size_t(w) * 3, step, cap, [&](size_t r, size_t n, float* dst) {
         return env.readers[r / h]->readRows(int(r % h), int(n), dst);
     }, inline_decode);
@@ -290,7 +293,7 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
         const int image = int(r / h), y = int(r % h);
         if (env.converter) env.converter->apply(rows, (long long)w * n);
         const bool small = (long long)w * n < kParallelPixels;
-        proj.setThreads(waited || small ? std::max(1, threads - 1) : threads);
+        proj.setThreads(waited || r == 0 || small ? std::max(1, threads - 1) : threads);
         proj.addRows(image, y, int(n), rows);
         r += n;
         pipe.consumed(r);

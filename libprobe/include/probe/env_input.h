@@ -25,7 +25,7 @@ struct EnvInputOptions {
     std::string working_space = "lin_rec709";
     ReadOptions read;
     ProjectOptions project;
-    /// Rows per read, in a ring of two reads; 0 = EXR 64, else 8 on one thread, 2 in a ring of 8.
+    /// Rows per read, in a ring of two reads; 0 = EXR 64, else 8 on one thread, 2 in a ring of 16.
     int chunk_rows = 0;
 };
 
