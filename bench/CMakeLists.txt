@@ -30,3 +30,7 @@ target_link_libraries(decode_floor_exr PRIVATE OpenEXR::OpenEXR probe_warnings)
 add_executable(decode_floor_hdr decode_floor_hdr.cpp ${CMAKE_SOURCE_DIR}/libprobe/src/hdr_reader.cpp)
 target_include_directories(decode_floor_hdr PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src ${CMAKE_SOURCE_DIR}/libprobe/include)
 target_link_libraries(decode_floor_hdr PRIVATE glm::glm probe_warnings)
+
+# What a second thread buys on this machine by job size (docs/performance.md).
+add_executable(two_thread_speedup two_thread_speedup.cpp)
+target_link_libraries(two_thread_speedup PRIVATE Threads::Threads probe_warnings)

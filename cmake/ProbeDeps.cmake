@@ -25,7 +25,8 @@ find_package(OpenColorIO CONFIG REQUIRED PATHS /usr/share/cmake)
 probe_drop_missing_includes(OpenColorIO::OpenColorIO)
 find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
-find_package(TBB CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)  # only for the probe_tbb plugin
+find_package(Threads REQUIRED)
 find_package(TinyGLTF CONFIG QUIET)
 find_package(CLI11 CONFIG REQUIRED)
 # OpenImageIO is only for the on-demand plugin (libprobe/oiio_plugin).
