@@ -27,9 +27,11 @@ target_link_libraries(shadow_bench PRIVATE probe::probe probe_warnings)
 # The decode floors of bench/shproject_time.sh: processes that only decode (docs/performance.md).
 add_executable(decode_floor_exr decode_floor_exr.cpp)
 target_link_libraries(decode_floor_exr PRIVATE OpenEXR::OpenEXR probe_warnings)
-add_executable(decode_floor_hdr decode_floor_hdr.cpp ${CMAKE_SOURCE_DIR}/libprobe/src/hdr_reader.cpp)
-target_include_directories(decode_floor_hdr PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src ${CMAKE_SOURCE_DIR}/libprobe/include)
-target_link_libraries(decode_floor_hdr PRIVATE glm::glm probe_warnings)
+# The .hdr floor links libprobe (static: only the reader's objects are pulled in), so that it
+# runs the very object code shproject runs (a separately compiled copy was up to 10% slower).
+add_executable(decode_floor_hdr decode_floor_hdr.cpp)
+target_include_directories(decode_floor_hdr PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src)
+target_link_libraries(decode_floor_hdr PRIVATE probe::probe probe_warnings)
 
 # What a second thread buys on this machine by job size (docs/performance.md).
 add_executable(two_thread_speedup two_thread_speedup.cpp)
