@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Streaming SH projection of environment maps.
 //
-// gltf lat-long (exact): in the polar frame about +Y the basis separates,
+// lat-long, both conventions (exact): in the polar frame about +Y the basis separates,
 //   Yhat_lm(theta, phi) = N_lm P_l^|m|(cos theta) {cos, sin}(|m| phi),
 // so the exact integral of Yhat_lm over the texel cell [theta0,theta1] x [phi0,phi1] is a row
 // table  R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt  times a column table  ∫ {cos,sin}(|m| p) dp.
@@ -9,6 +9,10 @@
 // is projected, use composite Gauss-Legendre in theta (pieces of at most pi/32, 12 nodes: the
 // integrand is a trigonometric polynomial of degree <= 9, so the rule is exact to rounding). Yhat_lm(d) = Y_lm(P d) with P = (x, z, y), and one exact band
 // rotation D(T P) takes the result to the +Z-polar world basis (T = frame adjustments).
+// The openexr convention (Imf::LatLongMap: pixel centres on the poles and on the seam) has the
+// same θ×φ cells, except that the first and last rows are half cells (at the poles) and the first
+// and last columns are the two halves of the cell across the seam; its direction
+// (sin lon cos lat, sin lat, cos lon cos lat) is θ = π/2 - lat, φ = π/2 - lon in the +Y frame.
 //
 // Other layouts: w_lm = Y_lm(d_centre) Omega(texel) in the layout frame, then the band rotation
 // D(T). This midpoint rule has an O(1/N^2) error per band (docs/sh.md gives the measured leakage).
@@ -51,8 +55,10 @@ struct ShProjector::Impl {
     ProjectOptions opt;
     int n = 9;
     bool exact_latlong = false;
+    bool openexr = false;         // the openexr lat-long convention (else gltf)
     // exact lat-long tables
     double dphi = 0.0;            // the width of a cell in phi (the m = 0 column integral)
+    bool half_edge_columns = false;  // openexr, w > 1: columns 0 and w-1 are dphi / 2 wide
     std::unique_ptr<detail::RowTables> row_tables;  // the same for k >= 1, as the row loop reads them
     detail::RowPolicy policy;
     std::unique_ptr<TexelGeometryTable> geometry;  // the other layouts: texel directions and solid angles
@@ -69,8 +75,16 @@ struct ShProjector::Impl {
         // Column tables, ∫ cos(m p) and ∫ sin(m p) over each cell, straight into the layout the
         // row loop reads; each cell edge's sin/cos(m p) serves the two cells that share it.
         row_tables = std::make_unique<detail::RowTables>(w, stride() - 1);
-        auto edge = [&](int e) { return 2.0 * kPi * (double(e) / w - 0.5); };
-        dphi = edge(1) - edge(0);
+        // Cell edges in phi: gltf 2 pi (e / w - 1/2); openexr from -pi/2 (lon = pi) to 3 pi/2
+        // (lon = -pi), interior edges half-way between the column centres pi/2 - lon_i.
+        auto edge = [&](int e) {
+            if (!openexr) return 2.0 * kPi * (double(e) / w - 0.5);
+            if (e == 0 || w == 1) return e == 0 ? -0.5 * kPi : 1.5 * kPi;
+            if (e == w) return 1.5 * kPi;
+            return -0.5 * kPi + kPi * (2.0 * e - 1.0) / (w - 1.0);
+        };
+        dphi = openexr ? (w > 1 ? 2.0 * kPi / (w - 1.0) : 2.0 * kPi) : edge(1) - edge(0);
+        half_edge_columns = openexr && w > 1;
         double s0[kMaxShOrder + 1], c0[kMaxShOrder + 1];
         for (int m = 1; m <= order; ++m) s0[m] = std::sin(m * edge(0)), c0[m] = std::cos(m * edge(0));
         for (int i = 0; i < w; ++i) {
@@ -90,13 +104,29 @@ struct ShProjector::Impl {
     // cells under t -> pi - t, where P_l^m(-x) = (-1)^(l+m) P_l^m(x): a lower-half row is the
     // exact mirror of its upper-half partner. Computed per row, when the row is projected (on
     // the projecting thread: nothing to build before the first row, nothing stored).
+    // The theta cell of row j: gltf [pi j / h, pi (j + 1) / h]; openexr centred on pi j / (h - 1),
+    // half cells at the poles (the whole sphere for h = 1).
+    void rowTheta(int j, double& t0, double& t1) const {
+        const int h = env.height;
+        if (!openexr) {
+            t0 = kPi * j / h, t1 = kPi * (j + 1) / h;
+        } else if (h == 1) {
+            t0 = 0.0, t1 = kPi;
+        } else {
+            const double c = kPi * j / (h - 1.0), half = 0.5 * kPi / (h - 1.0);
+            t0 = j == 0 ? 0.0 : c - half;
+            t1 = j == h - 1 ? kPi : c + half;
+        }
+    }
+
     void rowIntegrals(int j, double* r) const {
         const int h = env.height, order = opt.order;
         const int ju = std::min(j, h - 1 - j);
         for (int k = 0; k < n; ++k) r[k] = 0.0;
         const auto& gl = gaussLegendre(12);
         double y[shCoeffCount(kMaxShOrder)];
-        const double t0 = kPi * ju / h, t1 = kPi * (ju + 1) / h;
+        double t0, t1;
+        rowTheta(ju, t0, t1);
         const int pieces = std::max(1, int(std::ceil((t1 - t0) / (kPi / 32.0))));
         for (int p = 0; p < pieces; ++p) {
             const double a = t0 + (t1 - t0) * p / pieces, b = t0 + (t1 - t0) * (p + 1) / pieces;
@@ -133,14 +163,31 @@ struct ShProjector::Impl {
                 st.first_nonfinite_x = rs.first_nonfinite_x;
             }
             st.negative = rs.negative;
-            const double omega = (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
+            // Solid angle of a full-width cell of the row: dphi (cos t0 - cos t1), written as
+            // 2 sin((t0 + t1)/2) sin((t1 - t0)/2) (no cancellation near the poles).
+            double omega;
+            if (!openexr) {
+                omega = (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
+            } else {
+                double t0, t1;
+                rowTheta(j, t0, t1);
+                omega = dphi * 2.0 * std::sin(0.5 * (t0 + t1)) * std::sin(0.5 * (t1 - t0));
+            }
+            // openexr: the two seam columns are half cells; take half of each back off the sums.
+            double edge_sum[3] = {0.0, 0.0, 0.0};
+            if (half_edge_columns) {
+                bool nf = false;
+                for (int c = 0; c < 3; ++c)
+                    edge_sum[c] = 0.5 * (double(detail::sanitizeRadiance(row[c], policy, nf)) +
+                                         double(detail::sanitizeRadiance(row[3 * (w - 1) + c], policy, nf)));
+            }
             for (int c = 0; c < 3; ++c) {
-                st.weighted[c] += rs.s[0][c] * omega;
-                rs.s[0][c] *= dphi;
+                st.weighted[c] += (rs.s[0][c] - edge_sum[c]) * omega;
+                rs.s[0][c] = (rs.s[0][c] - edge_sum[c]) * dphi;
                 st.min[c] = std::min(st.min[c], double(rs.min[c]));
                 st.max[c] = std::max(st.max[c], double(rs.max[c]));
             }
-            st.solid_angle += omega * w;
+            st.solid_angle += omega * (half_edge_columns ? w - 1 : w);
             auto A = [&](int k) { return glm::dvec3(rs.s[k][0], rs.s[k][1], rs.s[k][2]); };
             double r[shCoeffCount(kMaxShOrder)];
             rowIntegrals(j, r);
@@ -187,7 +234,8 @@ ShProjector::ShProjector(const EnvLayout& env, const ProjectOptions& opt) : m_im
     m_impl->opt = opt;
     m_impl->n = shCoeffCount(opt.order);
     m_impl->policy = detail::RowPolicy{opt.nonfinite, opt.clamp_max};
-    m_impl->exact_latlong = env.layout == Layout::LatLong && env.convention == LatLongConvention::Gltf;
+    m_impl->exact_latlong = env.layout == Layout::LatLong;
+    m_impl->openexr = env.convention == LatLongConvention::OpenExr;
     if (m_impl->exact_latlong) m_impl->buildLatLongTables();
     else m_impl->geometry = std::make_unique<TexelGeometryTable>(env);
     m_impl->blocks_per_image = (env.height + kBlockRows - 1) / kBlockRows;

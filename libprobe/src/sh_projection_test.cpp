@@ -9,13 +9,14 @@
 
 #include <gtest/gtest.h>
 
+#include "quadrature_impl.h"
 #include "sh_row_kernel.h"
 
 namespace probe {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// gltf lat-long projection is an exact integral: only rounding remains.
+// Lat-long projection (both conventions) is an exact integral: only rounding remains.
 constexpr double kExactTol = 1e-12;
 
 EnvLayout make(Layout l, int w, int h, LatLongConvention c = LatLongConvention::Gltf) {
@@ -51,9 +52,10 @@ ShCoeffs project(const EnvLayout& env, const std::vector<float>& img, int order,
     return r.ok() ? *r : ShCoeffs::zero(order);
 }
 
-TEST(ShProjection, WhiteFurnaceGltfLatLongIsExactAtEverySize) {
-    for (int h : {1, 2, 3, 7, 32, 100, 512}) {
-        const EnvLayout env = make(Layout::LatLong, 2 * h, h);
+TEST(ShProjection, WhiteFurnaceLatLongIsExactAtEverySize) {
+    for (int h : {1, 2, 3, 7, 32, 100, 512})
+      for (LatLongConvention conv : {LatLongConvention::Gltf, LatLongConvention::OpenExr}) {
+        const EnvLayout env = make(Layout::LatLong, 2 * h, h, conv);
         const auto img = render(env, [](const glm::dvec3&) { return glm::dvec3(1.0); });
         const ShCoeffs L = project(env, img, 4);
         EXPECT_NEAR(L.rgb[0].x / (2.0 * std::sqrt(kPi)), 1.0, kExactTol) << h;
@@ -63,7 +65,93 @@ TEST(ShProjection, WhiteFurnaceGltfLatLongIsExactAtEverySize) {
         const IrradianceMatrices m = irradianceMatrices(L);
         for (glm::dvec3 n : {glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, -2, 3))})
             EXPECT_NEAR(evalMatrices(m, n).x / kPi, 1.0, kExactTol);
-    }
+      }
+}
+
+// The exact lat-long projection of a piecewise-constant map (random texel values) against an
+// independent oracle: each texel's cell integrated directly in the world frame, the real SH
+// basis Y_lm(d) times L over the cell by a composite 10 x 10 Gauss-Legendre product rule in
+// (polar angle, azimuth), with the cell bounds written out from each convention's definition (gltf: cells of
+// pi/h x 2pi/w; openexr, Imf::LatLongMap: centres on the poles and the seam, half cells there)
+// and its direction formula checked against texelGeometry() at the centre. No separation, no
+// band rotation, no row loop: a wrong azimuth origin, direction or edge cell fails here.
+TEST(ShProjection, LatLongCellIntegralsMatchADirectOracle) {
+    const auto& gl = gaussLegendre(10);
+    struct Case {
+        LatLongConvention conv;
+        int w, h;
+    };
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> u(0.0f, 2.0f);
+    for (Case c : {Case{LatLongConvention::Gltf, 14, 7}, Case{LatLongConvention::Gltf, 2, 1},
+                   Case{LatLongConvention::OpenExr, 14, 7}, Case{LatLongConvention::OpenExr, 18, 9},
+                   Case{LatLongConvention::OpenExr, 2, 1}, Case{LatLongConvention::OpenExr, 6, 3},
+                   Case{LatLongConvention::OpenExr, 4, 2}})
+        for (int order : {2, 5}) {
+            const EnvLayout env = make(Layout::LatLong, c.w, c.h, c.conv);
+            const bool exr = c.conv == LatLongConvention::OpenExr;
+            std::vector<float> img(size_t(c.w) * c.h * 3);
+            for (float& v : img) v = u(rng);
+            const int n = shCoeffCount(order);
+            std::vector<glm::dvec3> want(n, glm::dvec3(0.0));
+            double y[shCoeffCount(kMaxShOrder)];
+            for (int j = 0; j < c.h; ++j)
+                for (int i = 0; i < c.w; ++i) {
+                    // The cell as (polar angle from +Y) x (an azimuth a) and the direction of (t, a).
+                    double t0, t1, a0, a1;
+                    std::function<glm::dvec3(double, double)> dir;
+                    if (!exr) {
+                        t0 = kPi * j / c.h, t1 = kPi * (j + 1) / c.h;
+                        a0 = 2 * kPi * (double(i) / c.w - 0.5), a1 = 2 * kPi * (double(i + 1) / c.w - 0.5);
+                        dir = [](double t, double p) {
+                            return glm::dvec3(std::sin(t) * std::cos(p), std::cos(t), std::sin(t) * std::sin(p));
+                        };
+                    } else {
+                        // latitude pi/2 - t; longitude lon = a: pi at column 0, -pi at column w-1.
+                        const double tc = c.h > 1 ? kPi * j / (c.h - 1.0) : 0.5 * kPi;
+                        const double th = c.h > 1 ? 0.5 * kPi / (c.h - 1.0) : 0.5 * kPi;
+                        t0 = std::max(0.0, tc - th), t1 = std::min(kPi, tc + th);
+                        const double lc = c.w > 1 ? kPi - 2 * kPi * i / (c.w - 1.0) : 0.0;
+                        const double lh = c.w > 1 ? kPi / (c.w - 1.0) : kPi;
+                        a0 = std::max(-kPi, lc - lh), a1 = std::min(kPi, lc + lh);
+                        dir = [](double t, double lon) {
+                            const double lat = 0.5 * kPi - t;
+                            return glm::dvec3(std::sin(lon) * std::cos(lat), std::sin(lat), std::cos(lon) * std::cos(lat));
+                        };
+                    }
+                    if (c.w > 1 && c.h > 1) {  // the oracle's cell centre is the layout's texel direction
+                        const double ac = exr ? kPi - 2 * kPi * i / (c.w - 1.0) : 0.5 * (a0 + a1);
+                        const double tc = exr ? kPi * j / (c.h - 1.0) : 0.5 * (t0 + t1);
+                        const glm::dvec3 d = dir(tc, ac), g = texelGeometry(env, 0, i, j).dir;
+                        ASSERT_NEAR(glm::length(d - g), 0.0, 1e-12) << i << "," << j;
+                    }
+                    const glm::dvec3 L(img[(size_t(j) * c.w + i) * 3], img[(size_t(j) * c.w + i) * 3 + 1],
+                                       img[(size_t(j) * c.w + i) * 3 + 2]);
+                    // Composite: pieces of at most pi/16 each way (the rule is exact for polynomials,
+                    // and on such pieces the trigonometric integrand is one to rounding).
+                    const int pt = int(std::ceil((t1 - t0) / (kPi / 16))), pa = int(std::ceil((a1 - a0) / (kPi / 16)));
+                    for (int ti = 0; ti < pt; ++ti)
+                        for (int ai = 0; ai < pa; ++ai) {
+                            const double b0 = t0 + (t1 - t0) * ti / pt, b1 = t0 + (t1 - t0) * (ti + 1) / pt;
+                            const double c0 = a0 + (a1 - a0) * ai / pa, c1 = a0 + (a1 - a0) * (ai + 1) / pa;
+                            for (size_t p = 0; p < gl.x.size(); ++p)
+                                for (size_t q = 0; q < gl.x.size(); ++q) {
+                                    const double t = 0.5 * (b0 + b1) + 0.5 * (b1 - b0) * gl.x[p];
+                                    const double a = 0.5 * (c0 + c1) + 0.5 * (c1 - c0) * gl.x[q];
+                                    const double wgt = 0.25 * (b1 - b0) * (c1 - c0) * gl.w[p] * gl.w[q] * std::sin(t);
+                                    shBasis(order, dir(t, a), y);
+                                    for (int k = 0; k < n; ++k) want[k] += wgt * y[k] * L;
+                                }
+                        }
+                }
+            const ShCoeffs got = project(env, img, order, 1);
+            double scale = 0;
+            for (const auto& v : want) scale = std::max(scale, std::abs(v.x));
+            for (int k = 0; k < n; ++k)
+                for (int ch = 0; ch < 3; ++ch)
+                    EXPECT_NEAR(got.rgb[k][ch], want[k][ch], kExactTol * scale)
+                        << (exr ? "openexr " : "gltf ") << c.w << "x" << c.h << " order " << order << " coeff " << k;
+        }
 }
 
 TEST(ShProjection, WhiteFurnaceCubeLayoutsBands1To3VanishBySymmetry) {
@@ -104,8 +192,7 @@ TEST(ShProjection, WhiteFurnaceOtherLayoutsLeakAtSecondOrder) {
         LatLongConvention conv;
         int n;  // height (lat-long) or size
     };
-    for (Case c : {Case{Layout::LatLong, LatLongConvention::OpenExr, 64}, Case{Layout::Angular, LatLongConvention::Gltf, 128},
-                   Case{Layout::MirrorBall, LatLongConvention::Gltf, 128}}) {
+    for (Case c : {Case{Layout::Angular, LatLongConvention::Gltf, 128}, Case{Layout::MirrorBall, LatLongConvention::Gltf, 128}}) {
         double leak[2];
         for (int k = 0; k < 2; ++k) {
             const int n = c.n << k;
