@@ -48,45 +48,30 @@ if(TARGET TinyGLTF::TinyGLTF)
   target_link_libraries(probe PRIVATE TinyGLTF::TinyGLTF)
 endif()
 
-# The OpenImageIO-backed reader for every non-EXR/.hdr/.pfm format: a module loaded on demand.
+# The on-demand plugins: MODULEs in ${CMAKE_BINARY_DIR}/lib, each linking one heavy library that
+# libprobe itself never links (it dlopen()s them, plugin_loader.h). Built with the library so the
+# unit tests and every tool find them there. Only their entry points are exported.
+#   probe_add_plugin(NAME SOURCE LIBRARIES...)
+function(probe_add_plugin name source)
+  add_library(${name} MODULE ${source})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE probe_warnings ${ARGN})
+  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  probe_add_sanitizers(${name})
+  add_dependencies(probe ${name})
+endfunction()
+
+# image I/O: the OpenImageIO-backed reader for every non-EXR/.hdr/.pfm format (oiio_loader.h).
 if(TARGET OpenImageIO::OpenImageIO)
-  add_library(probe_oiio MODULE src/oiio_plugin.cpp)
-  target_include_directories(probe_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(probe_oiio PRIVATE probe_warnings OpenImageIO::OpenImageIO glm::glm)
-  set_target_properties(probe_oiio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-  probe_add_sanitizers(probe_oiio)
-  # Built with the library so the unit tests and every tool find it in ${CMAKE_BINARY_DIR}/lib
-  # (the library itself never links it: it is dlopen()ed on demand).
-  add_dependencies(probe probe_oiio)
+  probe_add_plugin(probe_oiio src/oiio_plugin.cpp OpenImageIO::OpenImageIO glm::glm)
 endif()
-
-# image I/O: the OpenEXR reader/writer, a module loaded on first EXR use (exr_plugin.h).
-add_library(probe_exr MODULE src/exr_plugin.cpp)
-target_include_directories(probe_exr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(probe_exr PRIVATE probe_warnings OpenEXR::OpenEXR glm::glm)
-set_target_properties(probe_exr PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-probe_add_sanitizers(probe_exr)
-add_dependencies(probe probe_exr)
-
-# threading: parallelFor's oneTBB worker pool, a module loaded on first parallel use
-# (parallel_plugin.h).
-add_library(probe_tbb MODULE src/tbb_plugin.cpp)
-target_include_directories(probe_tbb PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(probe_tbb PRIVATE probe_warnings TBB::tbb)
-set_target_properties(probe_tbb PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-probe_add_sanitizers(probe_tbb)
-add_dependencies(probe probe_tbb)
-
-# colour: the OpenColorIO side of color.h, a module loaded on demand (ocio_api.h, docs/color.md).
-add_library(probe_ocio MODULE src/ocio_plugin.cpp)
-target_include_directories(probe_ocio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(probe_ocio PRIVATE probe_warnings OpenColorIO::OpenColorIO glm::glm)
-set_target_properties(probe_ocio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-probe_add_sanitizers(probe_ocio)
-add_dependencies(probe probe_ocio)
+# image I/O: the OpenEXR reader/writer, loaded on first EXR use (exr_plugin.h).
+probe_add_plugin(probe_exr src/exr_plugin.cpp OpenEXR::OpenEXR glm::glm)
+# threading: parallelFor's oneTBB worker pool, loaded on first parallel use (parallel_plugin.h).
+probe_add_plugin(probe_tbb src/tbb_plugin.cpp TBB::tbb)
+# colour: the OpenColorIO side of color.h (ocio_api.h, docs/color.md).
+probe_add_plugin(probe_ocio src/ocio_plugin.cpp OpenColorIO::OpenColorIO glm::glm)
 
 # Unit tests next to the code they test: one GoogleTest binary (see tests/CMakeLists.txt).
 set(PROBE_UNIT_TEST_SOURCES
