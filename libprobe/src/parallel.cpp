@@ -19,7 +19,7 @@ CppPluginLoader<ParallelApi> g_tbb(kTbbPluginName, "probe_tbb_abi_version", "pro
 
 const ParallelApi* tbbApi() { return g_tbb.get().api; }
 
-std::string tbbPluginFailure() { return g_tbb.loaded() ? std::string() : g_tbb.get().failure; }
+std::string tbbPluginFailure() { return g_tbb.get().failure; }
 
 bool tbbPluginLoaded() { return g_tbb.loaded(); }
 

@@ -42,7 +42,7 @@ typedef const ParallelApi* (*ProbeTbbApiFn)(void);
 
 /// Loads the plugin if needed; nullptr when it cannot be loaded (then tbbPluginFailure() says why).
 const ParallelApi* tbbApi();
-/// What was searched and why nothing loaded ("" once loaded or never tried).
+/// What was searched and why nothing loaded ("" once loaded); loads the plugin if needed.
 std::string tbbPluginFailure();
 /// True once the plugin has been loaded into this process.
 bool tbbPluginLoaded();

@@ -7,8 +7,9 @@
 // table  R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt  times a column table  ∫ {cos,sin}(|m| p) dp.
 // The column integrals are closed-form (built once); the row integrals, computed per row as it
 // is projected, use composite Gauss-Legendre in theta (pieces of at most pi/32, 12 nodes: the
-// integrand is a trigonometric polynomial of degree <= 9, so the rule is exact to rounding). Yhat_lm(d) = Y_lm(P d) with P = (x, z, y), and one exact band
-// rotation D(T P) takes the result to the +Z-polar world basis (T = frame adjustments).
+// integrand is a trigonometric polynomial of degree <= 9, so the rule is exact to rounding).
+// Yhat_lm(d) = Y_lm(P d) with P = (x, z, y), and one exact band rotation D(T P) takes the result
+// to the +Z-polar world basis (T = frame adjustments).
 // The openexr convention (Imf::LatLongMap: pixel centres on the poles and on the seam) has the
 // same θ×φ cells, except that the first and last rows are half cells (at the poles) and the first
 // and last columns are the two halves of the cell across the seam; its direction
@@ -79,7 +80,7 @@ struct ShProjector::Impl {
         // (lon = -pi), interior edges half-way between the column centres pi/2 - lon_i.
         auto edge = [&](int e) {
             if (!openexr) return 2.0 * kPi * (double(e) / w - 0.5);
-            if (e == 0 || w == 1) return e == 0 ? -0.5 * kPi : 1.5 * kPi;
+            if (e == 0) return -0.5 * kPi;
             if (e == w) return 1.5 * kPi;
             return -0.5 * kPi + kPi * (2.0 * e - 1.0) / (w - 1.0);
         };
@@ -98,12 +99,6 @@ struct ShProjector::Impl {
         }
     }
 
-    // The row table of row j: R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt over the row's theta cell.
-    // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
-    // factor is 1 at phi = 0), which also carries sqrt(2) K_lm. Rows j and h-1-j are mirror
-    // cells under t -> pi - t, where P_l^m(-x) = (-1)^(l+m) P_l^m(x): a lower-half row is the
-    // exact mirror of its upper-half partner. Computed per row, when the row is projected (on
-    // the projecting thread: nothing to build before the first row, nothing stored).
     // The theta cell of row j: gltf [pi j / h, pi (j + 1) / h]; openexr centred on pi j / (h - 1),
     // half cells at the poles (the whole sphere for h = 1).
     void rowTheta(int j, double& t0, double& t1) const {
@@ -119,6 +114,12 @@ struct ShProjector::Impl {
         }
     }
 
+    // The row table of row j: R_lm = N_lm ∫ P_l^|m|(cos t) sin t dt over the row's theta cell.
+    // N_lm P_l^|m|(cos t) = shBasis evaluated at (sin t, 0, cos t) for m >= 0 (the cos(m phi)
+    // factor is 1 at phi = 0), which also carries sqrt(2) K_lm. Rows j and h-1-j are mirror
+    // cells under t -> pi - t, where P_l^m(-x) = (-1)^(l+m) P_l^m(x): a lower-half row is the
+    // exact mirror of its upper-half partner. Computed per row, when the row is projected (on
+    // the projecting thread: nothing to build before the first row, nothing stored).
     void rowIntegrals(int j, double* r) const {
         const int h = env.height, order = opt.order;
         const int ju = std::min(j, h - 1 - j);
