@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "hdr_reader.h"
+#include "image/hdr_reader.h"
 
 int main(int argc, char** argv) {
     if (argc < 2) {

@@ -1,37 +1,37 @@
 # SPDX-License-Identifier: Apache-2.0
-# libprobe: every algorithm of the toolchain. Each area keeps its own block of sources.
+# libprobe: every algorithm of the toolchain, one folder per module under src/ (docs/architecture.md).
 
 set(PROBE_LIB_SOURCES
-  # core: layouts, SH, projection, threading
-  src/envmap_layout.cpp
-  src/sh.cpp
-  src/sh_projection.cpp
-  src/sh_row_kernel.cpp
-  src/env_input.cpp
-  src/parallel.cpp
-  # image I/O (EXR via the probe_exr plugin; .hdr/.pfm own reader; OIIO plugin loader)
-  src/image_io.cpp
-  src/exr_io.cpp
-  src/hdr_reader.cpp
-  src/oiio_loader.cpp
-  src/plugin_loader.cpp
-  # colour (OpenColorIO itself only in the probe_ocio plugin below)
-  src/color.cpp
-  # engine profiles
-  src/sh_profiles.cpp
-  # irradiance (issue 3)
-  src/irradiance.cpp
-  # shadows / glTF (issue 4)
-  src/gltf_scene.cpp
-  src/shadow_raster.cpp
-  src/bvh.cpp
-  src/shadow_bake.cpp
+  # core: layouts and texel geometry, quadrature, parallelFor, the plugin loader
+  src/core/envmap_layout.cpp
+  src/core/parallel.cpp
+  src/core/plugin_loader.cpp
+  # sh: SH basis, projection and its row loop, windows, engine profiles, irradiance
+  src/sh/sh.cpp
+  src/sh/sh_projection.cpp
+  src/sh/sh_row_kernel.cpp
+  src/sh/sh_profiles.cpp
+  src/sh/irradiance.cpp
+  # scene: glTF 2.0 loading into Scene
+  src/scene/gltf_scene.cpp
+  # shadow: rasteriser, BVH oracle, light planning and baking
+  src/shadow/shadow_raster.cpp
+  src/shadow/bvh.cpp
+  src/shadow/shadow_bake.cpp
+  # image: image I/O (EXR through probe_exr, own .hdr/PFM reader, OIIO through probe_oiio),
+  # colour (OpenColorIO through probe_ocio), environment-map input
+  src/image/image_io.cpp
+  src/image/exr_io.cpp
+  src/image/hdr_reader.cpp
+  src/image/oiio_loader.cpp
+  src/image/color.cpp
+  src/image/env_input.cpp
 )
 
 add_library(probe STATIC ${PROBE_LIB_SOURCES})
 # The row loop is compiled for several ISAs that must give the same bits: never contract
 # a * b + c into an FMA (GCC does by default for C++, Clang within an expression).
-set_source_files_properties(src/sh_row_kernel.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(src/sh/sh_row_kernel.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(probe::probe ALIAS probe)
 target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -43,7 +43,7 @@ target_compile_definitions(probe PRIVATE
   PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
   PROBE_VERSION="${PROJECT_VERSION}")
 probe_add_sanitizers(probe)
-# glTF loading (issue 4): Debian ships tinygltf as a shared library (no TINYGLTF_IMPLEMENTATION).
+# glTF loading: Debian ships tinygltf as a shared library (no TINYGLTF_IMPLEMENTATION).
 if(TARGET TinyGLTF::TinyGLTF)
   target_link_libraries(probe PRIVATE TinyGLTF::TinyGLTF)
 endif()
@@ -64,33 +64,27 @@ endfunction()
 
 # image I/O: the OpenImageIO-backed reader for every non-EXR/.hdr/.pfm format (oiio_loader.h).
 if(TARGET OpenImageIO::OpenImageIO)
-  probe_add_plugin(probe_oiio src/oiio_plugin.cpp OpenImageIO::OpenImageIO glm::glm)
+  probe_add_plugin(probe_oiio src/plugins/oiio/oiio_plugin.cpp OpenImageIO::OpenImageIO glm::glm)
 endif()
 # image I/O: the OpenEXR reader/writer, loaded on first EXR use (exr_plugin.h).
-probe_add_plugin(probe_exr src/exr_plugin.cpp OpenEXR::OpenEXR glm::glm)
+probe_add_plugin(probe_exr src/plugins/exr/exr_plugin.cpp OpenEXR::OpenEXR glm::glm)
 # threading: parallelFor's oneTBB worker pool, loaded on first parallel use (parallel_plugin.h).
-probe_add_plugin(probe_tbb src/tbb_plugin.cpp TBB::tbb)
+probe_add_plugin(probe_tbb src/plugins/tbb/tbb_plugin.cpp TBB::tbb)
 # colour: the OpenColorIO side of color.h (ocio_api.h, docs/color.md).
-probe_add_plugin(probe_ocio src/ocio_plugin.cpp OpenColorIO::OpenColorIO glm::glm)
+probe_add_plugin(probe_ocio src/plugins/ocio/ocio_plugin.cpp OpenColorIO::OpenColorIO glm::glm)
 
 # Unit tests next to the code they test: one GoogleTest binary (see tests/CMakeLists.txt).
 set(PROBE_UNIT_TEST_SOURCES
-  # core
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/envmap_layout_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh_projection_test.cpp
-  # image I/O
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/hdr_reader_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/exr_io_test.cpp
-  # colour
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/color_test.cpp
-  # engine profiles
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh_profiles_test.cpp
-  # irradiance (issue 3)
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/irradiance_test.cpp
-  # shadows / glTF (issue 4)
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/gltf_scene_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow_raster_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/bvh_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow_bake_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/core/envmap_layout_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_projection_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_profiles_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/irradiance_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/gltf_scene_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_raster_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/bvh_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_bake_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/image/hdr_reader_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/image/exr_io_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/image/color_test.cpp
   PARENT_SCOPE)

@@ -25,7 +25,7 @@ gtest_discover_tests(probe_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 6
 
 # plugins (probe_exr, probe_ocio): a test process that links libprobe but neither OpenEXR nor
 # OpenColorIO, so that /proc/self/maps shows what the plugins load (probe_unit_tests links OpenEXR).
-add_executable(probe_plugin_maps_tests ${CMAKE_SOURCE_DIR}/libprobe/src/exr_plugin_maps_test.cpp)
+add_executable(probe_plugin_maps_tests ${CMAKE_SOURCE_DIR}/libprobe/src/image/exr_plugin_maps_test.cpp)
 target_include_directories(probe_plugin_maps_tests PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src)
 target_link_libraries(probe_plugin_maps_tests PRIVATE probe::probe GTest::gtest_main probe_warnings)
 target_compile_definitions(probe_plugin_maps_tests PRIVATE PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
@@ -66,7 +66,7 @@ if(PROBE_BUILD_TOOLS)
   endif()
 endif()
 
-# probeview (issue 5): GL-vs-CPU render tests (label `render`), only when probeview is built.
+# probeview: GL-vs-CPU render tests (label `render`), only when probeview is built.
 if(TARGET probeview_core)
   include(${CMAKE_CURRENT_SOURCE_DIR}/render/render_tests.cmake)
   if(TARGET probe_cli_tests)
@@ -149,4 +149,12 @@ if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
                    -DSAMPLES=${PROBE_TEST_DATA_DIR} -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/data_samples_regen
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/samples/check_samples.cmake)
   set_tests_properties(data_samples_reproducible PROPERTIES LABELS "cli;slow" TIMEOUT 600)
+endif()
+
+# The module rule of docs/architecture.md#the-dependency-rule, checked on the sources.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME ArchitectureModuleRule
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_modules.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(ArchitectureModuleRule PROPERTIES LABELS lint)
 endif()

@@ -19,10 +19,10 @@ endfunction()
 probe_add_tool(shproject shproject/main.cpp)
 probe_add_tool(probe_make_samples make_samples/main.cpp make_samples/env_samples.cpp make_samples/gltf_samples.cpp)
 target_link_libraries(probe_make_samples PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # .hdr writing
-# irradiance (issue 3)
+# irradiance
 probe_add_tool(irradiance irradiance/main.cpp)
-# shadowbake (issue 4)
+# shadowbake
 probe_add_tool(shadowbake shadowbake/main.cpp)
 target_compile_definitions(shadowbake PRIVATE PROBE_VERSION_STRING="${PROJECT_VERSION}")
-# probeview (issue 5)
+# probeview
 add_subdirectory(probeview)

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
-#include "gltf_test_util.h"
+#include "scene/gltf_test_util.h"
 
 namespace {
 

@@ -21,6 +21,7 @@
 
 #include <probe/envmap_layout.h>
 #include <probe/error.h>
+#include <probe/exr_image.h>
 
 namespace probe {
 
@@ -78,20 +79,6 @@ Result<Image> readImage(const std::string& path, const ReadOptions& opt = {});
 
 // ---------------------------------------------------------------------------------------------
 // Output
-
-/// An EXR to write: float32 channels stored planar (channel c of pixel (x, y) is
-/// data[c][y * width + x]), plus header attributes.
-struct ExrImage {
-    int width = 0;
-    int height = 0;
-    std::vector<std::string> channel_names;     ///< e.g. {"R","G","B"} or {"Z"}
-    std::vector<std::vector<float>> data;      ///< one plane per channel
-    std::map<std::string, std::string> string_attributes;
-    std::map<std::string, float> float_attributes;
-    std::map<std::string, glm::mat4> m44f_attributes;  ///< glm column-major, copied verbatim into M44f::x
-    int envmap = -1;                             ///< write the OpenEXR envmap attribute (0 latlong, 1 cube)
-    bool zip_compression = true;
-};
 
 /// Writes an EXR atomically: `<out>.<random>.tmp` beside the target, renamed over it on success,
 /// removed on failure. Errors: ErrorCode::OutputFailed.

@@ -24,7 +24,7 @@
 
 #include <probe/error.h>
 #include <probe/gltf_scene.h>
-#include <probe/image_io.h>
+#include <probe/exr_image.h>
 #include <probe/parallel.h>
 #include <probe/shadow_raster.h>
 
