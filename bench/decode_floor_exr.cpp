@@ -25,8 +25,10 @@ int main(int argc, char** argv) {
     }
     int threads = 2, chunk = 64;
     for (int i = 2; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--chunk")) chunk = std::atoi(argv[i + 1]);
+        if (!std::strcmp(argv[i], "--threads"))
+            threads = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--chunk"))
+            chunk = std::atoi(argv[i + 1]);
     }
     try {
         Imf::setGlobalThreadCount(threads);
@@ -39,8 +41,8 @@ int main(int argc, char** argv) {
         for (int y = dw.min.y; y <= dw.max.y; y += chunk) {
             const int count = std::min(chunk, dw.max.y - y + 1);
             // Slices whose base points so that (dw.min.x, y) lands on buf[0].
-            char* base = reinterpret_cast<char*>(buf.data()) -
-                         (ptrdiff_t(y) * w + dw.min.x) * ptrdiff_t(3 * sizeof(float));
+            char* base =
+                reinterpret_cast<char*>(buf.data()) - (ptrdiff_t(y) * w + dw.min.x) * ptrdiff_t(3 * sizeof(float));
             Imf::FrameBuffer fb;
             const char* names[3] = {"R", "G", "B"};
             for (int c = 0; c < 3; ++c)

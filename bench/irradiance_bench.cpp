@@ -99,13 +99,19 @@ void exactBench(benchmark::State& state, int prefilter) {
         Result<IrradianceMap> m = exactIrradianceMap(in, rgb.data(), out, IrradianceNormalization::E, xo, exec);
         benchmark::DoNotOptimize(m->rgb.data());
     }
-    state.counters["pairs/s"] = benchmark::Counter(double(in.width) * in.height * out.width * out.height / prefilter / prefilter,
-                                                   benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["pairs/s"] =
+        benchmark::Counter(double(in.width) * in.height * out.width * out.height / prefilter / prefilter,
+                           benchmark::Counter::kIsIterationInvariantRate);
 }
 void BM_IrradianceExact(benchmark::State& state) { exactBench(state, 1); }
 void BM_IrradianceExactPrefilter4(benchmark::State& state) { exactBench(state, 4); }
-BENCHMARK(BM_IrradianceExact)->Args({128, 1})->Args({128, 2})->Args({256, 1})->Args({256, 2})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IrradianceExact)
+    ->Args({128, 1})
+    ->Args({128, 2})
+    ->Args({256, 1})
+    ->Args({256, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_IrradianceExactPrefilter4)->Args({256, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

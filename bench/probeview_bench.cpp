@@ -55,7 +55,6 @@ Fixture load(const std::string& gltf, const std::string& path_scene, int size, s
     return f;
 }
 
-
 void BM_ViewSampleScene1280x720(benchmark::State& state) {
     if (!context()) return state.SkipWithError("no OSMesa context");
     Fixture f = load("ground_box_sun.gltf", "", 2048);

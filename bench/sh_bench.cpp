@@ -28,7 +28,8 @@ void BM_ProjectLatLong(benchmark::State& state) {
         auto r = probe::projectSh(env, img.data(), opt);
         benchmark::DoNotOptimize(r.ok());
     }
-    state.counters["Mpixel/s"] = benchmark::Counter(double(w) * h * state.iterations() / 1e6, benchmark::Counter::kIsRate);
+    state.counters["Mpixel/s"] =
+        benchmark::Counter(double(w) * h * state.iterations() / 1e6, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ProjectLatLong)
     ->ArgsProduct({{1024, 4096, 8192}, {1, 2}, {2}})
@@ -43,7 +44,8 @@ void BM_ProjectCross(benchmark::State& state) {
     probe::ProjectOptions opt;
     opt.exec.threads = threads;
     for (auto _ : state) benchmark::DoNotOptimize(probe::projectSh(env, img.data(), opt).ok());
-    state.counters["Mpixel/s"] = benchmark::Counter(6.0 * n * n * state.iterations() / 1e6, benchmark::Counter::kIsRate);
+    state.counters["Mpixel/s"] =
+        benchmark::Counter(6.0 * n * n * state.iterations() / 1e6, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ProjectCross)->ArgsProduct({{512}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -64,15 +66,18 @@ void decodeFile(benchmark::State& state, const std::string& name) {
         }
         const int w = (*rd)->info().width, h = (*rd)->info().height;
         std::vector<float> buf(size_t(w) * 64 * 3);
-        for (int y = 0; y < h; y += 64) benchmark::DoNotOptimize((*rd)->readRows(y, std::min(64, h - y), buf.data()).ok());
+        for (int y = 0; y < h; y += 64)
+            benchmark::DoNotOptimize((*rd)->readRows(y, std::min(64, h - y), buf.data()).ok());
         state.counters["Mpixel/s"] = benchmark::Counter(double(w) * h, benchmark::Counter::kIsIterationInvariantRate);
     }
 }
 void BM_DecodeExr(benchmark::State& state) {
-    decodeFile(state, "bench_sky_sun_" + std::to_string(state.range(0)) + "x" + std::to_string(state.range(0) / 2) + ".exr");
+    decodeFile(state,
+               "bench_sky_sun_" + std::to_string(state.range(0)) + "x" + std::to_string(state.range(0) / 2) + ".exr");
 }
 void BM_DecodeHdr(benchmark::State& state) {
-    decodeFile(state, "bench_sky_sun_" + std::to_string(state.range(0)) + "x" + std::to_string(state.range(0) / 2) + ".hdr");
+    decodeFile(state,
+               "bench_sky_sun_" + std::to_string(state.range(0)) + "x" + std::to_string(state.range(0) / 2) + ".hdr");
 }
 BENCHMARK(BM_DecodeExr)->Arg(1024)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DecodeHdr)->Arg(1024)->Arg(4096)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();

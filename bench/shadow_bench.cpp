@@ -22,7 +22,9 @@ static probe::Scene heightField() {
     probe::Scene s;
     s.materials.push_back({});
     const int nx = 1000, nz = 500;
-    auto h = [](double x, double z) { return 0.3 * std::sin(1.7 * x) * std::cos(2.3 * z) + 0.1 * std::sin(7.0 * x + 3.0 * z); };
+    auto h = [](double x, double z) {
+        return 0.3 * std::sin(1.7 * x) * std::cos(2.3 * z) + 0.1 * std::sin(7.0 * x + 3.0 * z);
+    };
     auto p = [&](int i, int k) {
         double x = -5.0 + 10.0 * i / nx, z = -5.0 + 10.0 * k / nz;
         return glm::dvec3(x, h(x, z), z);
@@ -77,9 +79,10 @@ int main(int argc, char** argv) {
     double med = ms[ms.size() / 2];
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("{\"scene\": \"%s\", \"triangles\": %zu, \"drawn\": %lld, \"size\": %d, \"threads\": %d, \"median_ms\": %.2f, "
-                "\"min_ms\": %.2f, \"mtris_per_s\": %.2f, \"peak_rss_mb\": %.1f}\n",
-                src == "gen1m" ? "gen1m" : src.substr(src.find_last_of('/') + 1).c_str(), scene.triangles.size(), drawn, size,
-                threads, med, ms.front(), scene.triangles.size() / med / 1000.0, ru.ru_maxrss / 1024.0);
+    std::printf(
+        "{\"scene\": \"%s\", \"triangles\": %zu, \"drawn\": %lld, \"size\": %d, \"threads\": %d, \"median_ms\": %.2f, "
+        "\"min_ms\": %.2f, \"mtris_per_s\": %.2f, \"peak_rss_mb\": %.1f}\n",
+        src == "gen1m" ? "gen1m" : src.substr(src.find_last_of('/') + 1).c_str(), scene.triangles.size(), drawn, size,
+        threads, med, ms.front(), scene.triangles.size() / med / 1000.0, ru.ru_maxrss / 1024.0);
     return 0;
 }

@@ -12,7 +12,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libopenexr-dev openexr libopenimageio-dev openimageio-tools libopencolorio-dev opencolorio-tools
   libglm-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libtbb-dev libstb-dev libosmesa6-dev python3-glad
+  libtbb-dev libstb-dev libosmesa6-dev python3-glad python3 clang-format clang-tidy
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -158,3 +158,10 @@ if(Python3_Interpreter_FOUND)
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_modules.py ${CMAKE_SOURCE_DIR})
   set_tests_properties(ArchitectureModuleRule PROPERTIES LABELS lint)
 endif()
+
+# Formatting: every C++ file as the committed .clang-format has it.
+find_program(PROBE_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(PROBE_CLANG_FORMAT)
+  add_test(NAME FormatCheck COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_format.sh ${PROBE_CLANG_FORMAT})
+  set_tests_properties(FormatCheck PROPERTIES LABELS lint)
+endif()

@@ -51,7 +51,8 @@ ExrRead readExr(const std::string& path) {
     e.width = dw.max.x - dw.min.x + 1;
     e.height = dw.max.y - dw.min.y + 1;
     for (auto it = f.header().begin(); it != f.header().end(); ++it)
-        if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute())) e.strings[it.name()] = s->value();
+        if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+            e.strings[it.name()] = s->value();
     e.has_envmap = Imf::hasEnvmap(f.header());
     if (e.has_envmap) e.envmap = int(Imf::envmap(f.header()));
     const size_t n = size_t(e.width) * e.height;
@@ -108,7 +109,8 @@ std::string q(const std::string& s) { return "'" + s + "'"; }
 class IrradianceCli : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir = scratchDir(std::string("irradiance_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        dir = scratchDir(std::string("irradiance_cli_") +
+                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
         irr = tool("irradiance");
         shp = tool("shproject");
     }
@@ -157,12 +159,12 @@ TEST_F(IrradianceCli, OutputLayoutsAndEnvmapAttribute) {
         std::string layout;
         int envmap;
     };
-    for (const Case& c : {Case{"--layout latlong --latlong-convention openexr --size 64x32", 64, 32, "latlong", 0},
-                          Case{"--layout hcross --face 8", 32, 24, "hcross", -1},
-                          Case{"--layout vcross --face 8", 24, 32, "vcross", -1},
-                          Case{"--layout hstrip --face 4", 24, 4, "hstrip", -1},
-                          Case{"--layout vstrip --face 4", 4, 24, "vstrip", -1},
-                          Case{"--layout exrcube --face 8", 8, 48, "exrcube", 1}}) {
+    for (const Case& c :
+         {Case{"--layout latlong --latlong-convention openexr --size 64x32", 64, 32, "latlong", 0},
+          Case{"--layout hcross --face 8", 32, 24, "hcross", -1},
+          Case{"--layout vcross --face 8", 24, 32, "vcross", -1}, Case{"--layout hstrip --face 4", 24, 4, "hstrip", -1},
+          Case{"--layout vstrip --face 4", 4, 24, "vstrip", -1},
+          Case{"--layout exrcube --face 8", 8, 48, "exrcube", 1}}) {
         const std::string out = dir + "/o_" + c.layout + ".exr";
         auto r = run(irr + " " + q(in) + " -o " + q(out) + " " + c.args);
         ASSERT_EQ(r.exit_code, 0) << c.args << ": " << r.err;
@@ -187,7 +189,8 @@ TEST_F(IrradianceCli, ShFromStdinJson) {
     const double l00 = 2.0 * std::sqrt(kPi);
     nlohmann::json j;
     j["radiance"] = nlohmann::json::array();
-    for (int i = 0; i < 9; ++i) j["radiance"].push_back(i == 0 ? nlohmann::json{l00, l00, l00} : nlohmann::json{0, 0, 0});
+    for (int i = 0; i < 9; ++i)
+        j["radiance"].push_back(i == 0 ? nlohmann::json{l00, l00, l00} : nlohmann::json{0, 0, 0});
     j["convention"] = {{"order", 2}, {"window", "none"}};
     auto r = run(irr + " --sh - -o " + q(out) + " --size 16x8", j.dump());
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -243,10 +246,13 @@ TEST_F(IrradianceCli, ByteIdenticalForAnyThreadCount) {
         std::string first;
         for (int t : {1, 2, 3}) {
             const std::string out = dir + "/t" + std::to_string(t) + method + ".exr";
-            auto r = run(irr + " " + q(in) + " -o " + q(out) + " --method " + method + " --threads " + std::to_string(t));
+            auto r =
+                run(irr + " " + q(in) + " -o " + q(out) + " --method " + method + " --threads " + std::to_string(t));
             ASSERT_EQ(r.exit_code, 0) << r.err;
-            if (first.empty()) first = slurp(out);
-            else EXPECT_EQ(slurp(out), first) << method << " threads " << t;
+            if (first.empty())
+                first = slurp(out);
+            else
+                EXPECT_EQ(slurp(out), first) << method << " threads " << t;
         }
     }
 }
@@ -316,14 +322,13 @@ TEST_F(IrradianceCli, BadInputs) {
         EXPECT_EQ(r.err.rfind("irradiance: error: ", 0), 0u) << r.err;
         EXPECT_TRUE(r.out.empty());
     }
-    EXPECT_FALSE(fs::exists(out));  // never a partial output
+    EXPECT_FALSE(fs::exists(out));               // never a partial output
     EXPECT_EQ(probe::test::countFiles(dir), 1);  // no temporaries left beside the targets
 
     // NaN pixel in the input: exit 2 with the count and the first position, both methods
     const std::string nan_in = dir + "/nan.exr";
-    writeEnv(nan_in, 32, 16, [](int i, int j, float* p) {
-        p[0] = p[1] = p[2] = (i == 5 && j == 3) ? std::nanf("") : 1.0f;
-    });
+    writeEnv(nan_in, 32, 16,
+             [](int i, int j, float* p) { p[0] = p[1] = p[2] = (i == 5 && j == 3) ? std::nanf("") : 1.0f; });
     for (const char* method : {"sh", "exact"}) {
         auto r = run(irr + " " + q(nan_in) + " -o " + q(out) + " --method " + method);
         EXPECT_EQ(r.exit_code, 2) << method << r.err;

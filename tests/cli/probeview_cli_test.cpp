@@ -20,8 +20,8 @@ using probe::test::run;
 using probe::test::scratchDir;
 using probe::test::tool;
 
-#define REQUIRE_PROBEVIEW()                                                                   \
-    do {                                                                                      \
+#define REQUIRE_PROBEVIEW()                                                                    \
+    do {                                                                                       \
         if (!fs::exists(tool("probeview"))) GTEST_SKIP() << "probeview not built (no OSMesa)"; \
     } while (0)
 
@@ -61,10 +61,12 @@ TEST(ProbeviewCli, UsageErrors) {
     expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "' -o '" + d + "/v.png'"), 1, "--sh");
     expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' -o '" + d + "/v.tga'"), 1,
                        ".png");
-    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --size 0x5 -o '" + d + "/v.png'"),
-                       1, "--size");
-    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --filter box -o '" + d + "/v.png'"),
-                       1, "--filter");
+    expectOneLineError(
+        run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --size 0x5 -o '" + d + "/v.png'"), 1,
+        "--size");
+    expectOneLineError(
+        run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --filter box -o '" + d + "/v.png'"), 1,
+        "--filter");
     expectOneLineError(run(pv() + " --sheet a.exr --light-depth b.json -o x"), 1, "together");
     expectOneLineError(run(pv() + " --bogus"), 1, "bogus");
     EXPECT_EQ(countFiles(d), 1);  // only furnace.json
@@ -78,12 +80,16 @@ TEST(ProbeviewCli, BadInputsExit2WithoutOutput) {
         std::ofstream f(d + "/bad.json");
         f << R"({"matrices": {"r": [[0,0,0,0],[0,0,0,0],[0,0,0,0],[0,0,0]]}})";
     }
-    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + d + "/bad.json' -o '" + d + "/v.png'"),
-                       2, "matrices");
-    expectOneLineError(run(pv() + " '" + d + "/missing.gltf' --sh '" + sh + "' -o '" + d + "/v.png'"), 2, "missing.gltf");
-    expectOneLineError(run(pv() + " --sheet '" + d + "/missing.exr' --sh '" + sh + "' -o '" + d + "/s.png'"), 2, "missing.exr");
-    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --camera nope -o '" + d + "/v.png'"),
-                       1, "nope");
+    expectOneLineError(
+        run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + d + "/bad.json' -o '" + d + "/v.png'"), 2,
+        "matrices");
+    expectOneLineError(run(pv() + " '" + d + "/missing.gltf' --sh '" + sh + "' -o '" + d + "/v.png'"), 2,
+                       "missing.gltf");
+    expectOneLineError(run(pv() + " --sheet '" + d + "/missing.exr' --sh '" + sh + "' -o '" + d + "/s.png'"), 2,
+                       "missing.exr");
+    expectOneLineError(
+        run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --camera nope -o '" + d + "/v.png'"), 1,
+        "nope");
     {
         std::ofstream f(d + "/shadows.json");
         f << R"({"lights": [{"type": "laser", "maps": []}]})";
@@ -122,7 +128,8 @@ TEST(ProbeviewCli, ViewWritesPngAndExr) {
     std::string d = scratchDir("probeview_view");
     std::string sh = furnaceJson(d);
     for (const char* f : {"v.png", "v.exr"}) {
-        auto r = run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --size 96x64 -o '" + d + "/" + f + "'");
+        auto r = run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --size 96x64 -o '" + d + "/" +
+                     f + "'");
         ASSERT_EQ(r.exit_code, 0) << r.err;
         EXPECT_GT(fs::file_size(d + "/" + f), 100u);
     }
@@ -133,9 +140,11 @@ TEST(ProbeviewCli, LightDepthNamesMapsLikeShadowbake) {
     REQUIRE_PROBEVIEW();
     if (!fs::exists(tool("shadowbake"))) GTEST_SKIP() << "shadowbake not built";
     std::string d = scratchDir("probeview_ld");
-    auto b = run("'" + tool("shadowbake") + "' '" + sample("ground_box_point.gltf") + "' -o '" + d + "/pt' --size 64 -q");
+    auto b =
+        run("'" + tool("shadowbake") + "' '" + sample("ground_box_point.gltf") + "' -o '" + d + "/pt' --size 64 -q");
     ASSERT_EQ(b.exit_code, 0) << b.err;
-    auto r = run(pv() + " --light-depth '" + d + "/pt.json' '" + sample("ground_box_point.gltf") + "' -o '" + d + "/gl'");
+    auto r =
+        run(pv() + " --light-depth '" + d + "/pt.json' '" + sample("ground_box_point.gltf") + "' -o '" + d + "/gl'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     auto j = nlohmann::json::parse(probe::test::slurp(d + "/pt.json"));
     int maps = 0;

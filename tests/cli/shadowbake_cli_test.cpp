@@ -35,7 +35,8 @@ std::string writeScene(const std::string& dir, const std::string& name, bool lig
     if (light) {
         int l = b.addLight({{"type", "directional"}, {"name", "Sun"}, {"intensity", 3.0}});
         double a = -3.14159265358979323846 / 6;
-        b.addNode({{"rotation", {std::sin(a), 0, 0, std::cos(a)}}, {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
+        b.addNode({{"rotation", {std::sin(a), 0, 0, std::cos(a)}},
+                   {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
     }
     return b.write(dir, name);
 }
@@ -86,7 +87,8 @@ TEST(ShadowbakeCli, WritesMapsAndJsonThatAgree) {
     // the box top centre (0, 1, 0) through S lands on a texel holding (nearly) its own depth
     glm::dvec4 qv(0.0);
     for (int c = 0; c < 4; ++c)
-        for (int k = 0; k < 4; ++k) qv[k] += m["shadowMatrix"][c * 4 + k].get<double>() * (c == 1 || c == 3 ? 1.0 : 0.0);
+        for (int k = 0; k < 4; ++k)
+            qv[k] += m["shadowMatrix"][c * 4 + k].get<double>() * (c == 1 || c == 3 ? 1.0 : 0.0);
     int i = int(qv.x / qv.w * 64), jj = int(qv.y / qv.w * 64);
     // the texel centre is up to half a texel diagonal from the point; the top is tilted 30° to the
     // light: |Δdepth| ≤ s·tan30°·√2/2 < 0.5·s
@@ -100,7 +102,8 @@ TEST(ShadowbakeCli, ThreadsGiveIdenticalBytesAndPointFaces) {
     ASSERT_EQ(run(base + " --threads 1 -o " + q(dir + "/a")).exit_code, 0);
     ASSERT_EQ(run(base + " --threads 2 -o " + q(dir + "/b")).exit_code, 0);
     for (int f = 0; f < 6; ++f) {
-        std::string fa = dir + "/a_point_f" + std::to_string(f) + ".exr", fb = dir + "/b_point_f" + std::to_string(f) + ".exr";
+        std::string fa = dir + "/a_point_f" + std::to_string(f) + ".exr",
+                    fb = dir + "/b_point_f" + std::to_string(f) + ".exr";
         ASSERT_TRUE(fs::exists(fa)) << fa;
         EXPECT_EQ(slurp(fa), slurp(fb)) << f;
     }
@@ -117,7 +120,8 @@ TEST(ShadowbakeCli, ThreadsGiveIdenticalBytesAndPointFaces) {
 TEST(ShadowbakeCli, DepfileEscapesSpacesAndDollars) {
     std::string dir = scratchDir("sbcli_dep");
     std::string scene = writeScene(dir + "/my $dir", "scene");
-    auto r = run(tool("shadowbake") + " " + q(scene) + " -o " + q(dir + "/o") + " --size 8 -q --depfile " + q(dir + "/o.d"));
+    auto r =
+        run(tool("shadowbake") + " " + q(scene) + " -o " + q(dir + "/o") + " --size 8 -q --depfile " + q(dir + "/o.d"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::string d = slurp(dir + "/o.d");
     EXPECT_EQ(d.rfind(dir + "/o.json:", 0), 0u) << d;
@@ -131,13 +135,36 @@ TEST(ShadowbakeCli, BadInputsExit2WithOneLineAndNoOutputs) {
         std::string name;
         std::function<void(GltfBuilder&)> edit;
     };
-    auto base = [](GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 2})}}); };
+    auto base = [](GltfBuilder& b) {
+        b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 2})}});
+    };
     std::vector<Case> cases = {
-        {"index", [&](GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 9})}}); }},
-        {"past", [&](GltfBuilder& b) { base(b); b.doc["accessors"][0]["byteOffset"] = 400; }},
-        {"types", [&](GltfBuilder& b) { base(b); b.doc["nodes"][0]["children"] = "x"; }},
-        {"cycle", [&](GltfBuilder& b) { base(b); b.addNode({{"children", {2}}}, false); b.addNode({{"children", {1}}}, false); }},
-        {"nan", [&](GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {std::nanf(""), 0, 0}, {0, 1, 0}}, {})}}); b.doc["accessors"][0].erase("min"); b.doc["accessors"][0].erase("max"); }},
+        {"index",
+         [&](GltfBuilder& b) {
+             b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 9})}});
+         }},
+        {"past",
+         [&](GltfBuilder& b) {
+             base(b);
+             b.doc["accessors"][0]["byteOffset"] = 400;
+         }},
+        {"types",
+         [&](GltfBuilder& b) {
+             base(b);
+             b.doc["nodes"][0]["children"] = "x";
+         }},
+        {"cycle",
+         [&](GltfBuilder& b) {
+             base(b);
+             b.addNode({{"children", {2}}}, false);
+             b.addNode({{"children", {1}}}, false);
+         }},
+        {"nan",
+         [&](GltfBuilder& b) {
+             b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {std::nanf(""), 0, 0}, {0, 1, 0}}, {})}});
+             b.doc["accessors"][0].erase("min");
+             b.doc["accessors"][0].erase("max");
+         }},
         {"empty", [&](GltfBuilder&) {}},
         {"missingbin", [&](GltfBuilder& b) { base(b); }},
     };
@@ -147,7 +174,8 @@ TEST(ShadowbakeCli, BadInputsExit2WithOneLineAndNoOutputs) {
         std::string in = b.write(dir + "/in_" + c.name, "s");
         if (c.name == "missingbin") fs::remove(dir + "/in_" + c.name + "/s.bin");
         fs::create_directories(dir + "/out_" + c.name);
-        auto r = run(tool("shadowbake") + " " + q(in) + " --sun 0,-1,0 --size 8 -o " + q(dir + "/out_" + c.name + "/o"));
+        auto r =
+            run(tool("shadowbake") + " " + q(in) + " --sun 0,-1,0 --size 8 -o " + q(dir + "/out_" + c.name + "/o"));
         EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
         EXPECT_EQ(lineCount(r.err), 1) << c.name << ": " << r.err;
         EXPECT_EQ(r.err.rfind("shadowbake: error: " + in + ": ", 0), 0u) << r.err;
@@ -189,7 +217,8 @@ TEST(ShadowbakeCli, UsageAndOutputErrors) {
 }
 
 TEST(ShadowbakeCli, DracoSampleFailsNamingTheExtension) {
-    std::string draco = std::string(PROBE_SHARED_DATA_DIR) + "/gltf/2CylinderEngine-Draco/glTF-Draco/2CylinderEngine.gltf";
+    std::string draco =
+        std::string(PROBE_SHARED_DATA_DIR) + "/gltf/2CylinderEngine-Draco/glTF-Draco/2CylinderEngine.gltf";
     if (!fs::exists(draco)) GTEST_SKIP() << "shared glTF samples absent";
     std::string dir = scratchDir("sbcli_draco");
     auto r = run(tool("shadowbake") + " " + q(draco) + " --sun 0,-1,0 -o " + q(dir + "/o"));

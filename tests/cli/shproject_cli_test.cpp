@@ -43,7 +43,8 @@ void writeExr(const std::string& path, int w, int h, const std::function<std::ar
     Imf::FrameBuffer fb;
     const char* names[3] = {"R", "G", "B"};
     for (int c = 0; c < 3; ++c)
-        fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(px.data() + c), 3 * sizeof(float), size_t(w) * 3 * sizeof(float)));
+        fb.insert(names[c],
+                  Imf::Slice(Imf::FLOAT, (char*)(px.data() + c), 3 * sizeof(float), size_t(w) * 3 * sizeof(float)));
     out.setFrameBuffer(fb);
     out.writePixels(h);
 }
@@ -54,7 +55,8 @@ void writeConstant(const std::string& path, int w, int h, float v) {
 
 // Checks the SPEC 6 error contract: exit code, one line on stderr naming the file, nothing on
 // stdout, and no file left in the output folder besides the inputs.
-void expectCleanFailure(const RunResult& r, int code, const std::string& path, const std::string& dir, int files_before) {
+void expectCleanFailure(const RunResult& r, int code, const std::string& path, const std::string& dir,
+                        int files_before) {
     EXPECT_EQ(r.exit_code, code) << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << r.err;
     EXPECT_NE(r.err.find("shproject: error: "), std::string::npos) << r.err;
@@ -89,7 +91,8 @@ TEST(ShprojectCli, FurnaceJsonMatchesTheClosedForm) {
 TEST(ShprojectCli, ByteIdenticalForAnyThreadCount) {
     const std::string d = scratchDir("shp_threads");
     writeExr(d + "/e.exr", 512, 256, [](int i, int j) {
-        return std::array<float, 3>{float(1 + (i * 7919 + j * 104729) % 1000 * 1e-3), float(i % 17), float(j % 13 + 0.5)};
+        return std::array<float, 3>{float(1 + (i * 7919 + j * 104729) % 1000 * 1e-3), float(i % 17),
+                                    float(j % 13 + 0.5)};
     });
     const RunResult a = run(shproject() + " " + q(d + "/e.exr") + " --order 6 --threads 1");
     const RunResult b = run(shproject() + " " + q(d + "/e.exr") + " --order 6 --threads 2");
@@ -101,7 +104,9 @@ TEST(ShprojectCli, ByteIdenticalForAnyThreadCount) {
 
 TEST(ShprojectCli, OutputFileAndProfiles) {
     const std::string d = scratchDir("shp_profiles");
-    writeExr(d + "/e.exr", 64, 32, [](int i, int j) { return std::array<float, 3>{1.0f + i * 0.01f, 0.5f, 0.1f + j * 0.02f}; });
+    writeExr(d + "/e.exr", 64, 32, [](int i, int j) {
+        return std::array<float, 3>{1.0f + i * 0.01f, 0.5f, 0.1f + j * 0.02f};
+    });
     RunResult r = run(shproject() + " " + q(d + "/e.exr") + " -o " + q(d + "/e.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.out.empty());
@@ -133,7 +138,9 @@ TEST(ShprojectCli, OutputFileAndProfiles) {
 
 TEST(ShprojectCli, WindowsAndTransformsAreRecorded) {
     const std::string d = scratchDir("shp_window");
-    writeExr(d + "/e.exr", 64, 32, [](int i, int j) { return std::array<float, 3>{i == 10 && j == 5 ? 5000.0f : 0.1f, 0.1f, 0.1f}; });
+    writeExr(d + "/e.exr", 64, 32, [](int i, int j) {
+        return std::array<float, 3>{i == 10 && j == 5 ? 5000.0f : 0.1f, 0.1f, 0.1f};
+    });
     RunResult r = run(shproject() + " " + q(d + "/e.exr") + " --window auto");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     auto j = nlohmann::json::parse(r.out);
@@ -242,7 +249,8 @@ TEST(ShprojectCli, BatchWritesOneFileEachAndReportsEachFailure) {
     writeConstant(d + "/a.exr", 16, 8, 1.0f);
     writeConstant(d + "/b.exr", 16, 8, 2.0f);
     { std::ofstream(d + "/c.exr") << "not an image"; }
-    RunResult r = run(shproject() + " " + q(d + "/a.exr") + " " + q(d + "/b.exr") + " " + q(d + "/c.exr") + " --out-dir " + q(d + "/out"));
+    RunResult r = run(shproject() + " " + q(d + "/a.exr") + " " + q(d + "/b.exr") + " " + q(d + "/c.exr") +
+                      " --out-dir " + q(d + "/out"));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << r.err;
     EXPECT_NE(r.err.find("c.exr"), std::string::npos);
@@ -291,8 +299,8 @@ TEST(ShprojectCli, BadInputsExit2WithOneLineAndNoOutput) {
         std::string file, extra, expect;
     };
     for (const Case& c : {Case{"empty.exr", "", "empty"}, Case{"text.exr", "", ""}, Case{"truncated.exr", "", ""},
-                          Case{"wide.exr", "", "--layout"}, Case{"square.exr", "", "--layout"}, Case{"huge.exr", "", "pixels"},
-                          Case{"nan.exr", "", "NaN"}, Case{"missing.exr", "", ""}}) {
+                          Case{"wide.exr", "", "--layout"}, Case{"square.exr", "", "--layout"},
+                          Case{"huge.exr", "", "pixels"}, Case{"nan.exr", "", "NaN"}, Case{"missing.exr", "", ""}}) {
         const std::string out = d + "/out.json";
         const RunResult r = run(shproject() + " " + q(d + "/" + c.file) + " -o " + q(out) + c.extra);
         SCOPED_TRACE(c.file);
@@ -324,9 +332,10 @@ TEST(ShprojectCli, UsageAndOutputErrors) {
     const std::string d = scratchDir("shp_usage");
     writeConstant(d + "/good.exr", 64, 32, 1.0f);
     const std::string good = q(d + "/good.exr");
-    for (const std::string& args : std::vector<std::string>{"", "--no-such-option x.exr", "--order 9 " + q(d + "/good.exr"), "--window banana " + q(d + "/good.exr"),
-                                   "--format nope " + q(d + "/good.exr"), "--layout foo " + q(d + "/good.exr"),
-                                   "--rotate 1,2 " + q(d + "/good.exr"), "--up x " + q(d + "/good.exr")}) {
+    for (const std::string& args : std::vector<std::string>{
+             "", "--no-such-option x.exr", "--order 9 " + q(d + "/good.exr"), "--window banana " + q(d + "/good.exr"),
+             "--format nope " + q(d + "/good.exr"), "--layout foo " + q(d + "/good.exr"),
+             "--rotate 1,2 " + q(d + "/good.exr"), "--up x " + q(d + "/good.exr")}) {
         const RunResult r = run(shproject() + " " + args);
         EXPECT_EQ(r.exit_code, 1) << args << ": " << r.err;
         EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;
@@ -342,7 +351,8 @@ TEST(ShprojectCli, UsageAndOutputErrors) {
 // Independent oracle for a real map: each texel's exact cell integral of the 9 basis
 // polynomials (written out here) by a 6x6 Gauss-Legendre product rule in (theta, phi).
 TEST(ShprojectCli, RealMapGraceLatLongAgainstIndependentProjection) {
-    const std::string path = std::string(PROBE_SHARED_DATA_DIR) + "/envmaps/debevec-grace-latlong-pbrtv2/grace_latlong.exr";
+    const std::string path =
+        std::string(PROBE_SHARED_DATA_DIR) + "/envmaps/debevec-grace-latlong-pbrtv2/grace_latlong.exr";
     if (!fs::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
     const RunResult r = run(shproject() + " " + q(path));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -355,12 +365,15 @@ TEST(ShprojectCli, RealMapGraceLatLongAgainstIndependentProjection) {
     const char* names[3] = {"R", "G", "B"};
     char* base = (char*)px.data() - (size_t(dw.min.y) * w + dw.min.x) * 3 * sizeof(float);
     for (int c = 0; c < 3; ++c)
-        fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), 3 * sizeof(float), size_t(w) * 3 * sizeof(float)));
+        fb.insert(names[c],
+                  Imf::Slice(Imf::FLOAT, base + c * sizeof(float), 3 * sizeof(float), size_t(w) * 3 * sizeof(float)));
     in.setFrameBuffer(fb);
     in.readPixels(dw.min.y, dw.max.y);
     // 6-point Gauss-Legendre nodes on [-1, 1].
-    const double gx[6] = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969, 0.2386191860831969, 0.6612093864662645, 0.9324695142031521};
-    const double gw[6] = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910, 0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
+    const double gx[6] = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
+                          0.2386191860831969,  0.6612093864662645,  0.9324695142031521};
+    const double gw[6] = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
+                          0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
     auto basis = [](double x, double y, double z, double* o) {
         const double c0 = 0.5 / std::sqrt(kPi), c1 = std::sqrt(3 / (4 * kPi)), c2 = 0.5 * std::sqrt(15 / kPi);
         const double c3 = 0.25 * std::sqrt(5 / kPi), c4 = 0.25 * std::sqrt(15 / kPi);

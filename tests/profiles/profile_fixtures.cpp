@@ -40,9 +40,10 @@ int writeJson(const std::string& path) {
     const std::vector<glm::dvec3> normals = probe::profile_fixture::normals();
     const probe::IrradianceMatrices m = probe::irradianceMatrices(l);
     nlohmann::ordered_json j;
-    j["description"] = "probe_profile_fixtures: glTF-frame radiance L, unit normals n (glTF frame) and "
-                       "the irradiance E(n) = evalMatrices(irradianceMatrices(L), n); profiles.X is the "
-                       "`data` member of `shproject --format X` for this L";
+    j["description"] =
+        "probe_profile_fixtures: glTF-frame radiance L, unit normals n (glTF frame) and "
+        "the irradiance E(n) = evalMatrices(irradianceMatrices(L), n); profiles.X is the "
+        "`data` member of `shproject --format X` for this L";
     j["radiance"] = nlohmann::ordered_json::array();
     for (const auto& c : l.rgb) j["radiance"].push_back({c.r, c.g, c.b});
     j["normals"] = nlohmann::ordered_json::array();

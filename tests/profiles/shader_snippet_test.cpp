@@ -31,10 +31,10 @@ using float3 = glm::dvec3;
 using float4 = glm::dvec4;
 struct float4x4 {
     glm::dmat4 m;  // GLM stores columns: m[col][row]
-    float4x4(double a00, double a01, double a02, double a03, double a10, double a11, double a12, double a13,
-             double a20, double a21, double a22, double a23, double a30, double a31, double a32, double a33)
-        : m(glm::transpose(glm::dmat4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31,
-                                      a32, a33))) {}
+    float4x4(double a00, double a01, double a02, double a03, double a10, double a11, double a12, double a13, double a20,
+             double a21, double a22, double a23, double a30, double a31, double a32, double a33)
+        : m(glm::transpose(
+              glm::dmat4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33))) {}
 };
 inline float4 mul(const float4x4& a, const float4& v) { return a.m * v; }
 using glm::dot;
@@ -76,7 +76,8 @@ double maxDiff(const glm::dvec3& a, const glm::dvec3& b) {
 TEST(ShProfileSnippets, GlslEqualsEvalMatrices) {
     const Reference r = reference();
     double worst = 0.0;
-    for (size_t k = 0; k < r.n.size(); ++k) worst = std::max(worst, maxDiff(glsl_shim::probeIrradiance(r.n[k]), r.e[k]));
+    for (size_t k = 0; k < r.n.size(); ++k)
+        worst = std::max(worst, maxDiff(glsl_shim::probeIrradiance(r.n[k]), r.e[k]));
     EXPECT_LE(worst, kRoundTripTol * r.max_e);
     RecordProperty("error_over_max_e", sci(worst / r.max_e));
 }
@@ -84,7 +85,8 @@ TEST(ShProfileSnippets, GlslEqualsEvalMatrices) {
 TEST(ShProfileSnippets, HlslEqualsEvalMatrices) {
     const Reference r = reference();
     double worst = 0.0;
-    for (size_t k = 0; k < r.n.size(); ++k) worst = std::max(worst, maxDiff(hlsl_shim::probeIrradiance(r.n[k]), r.e[k]));
+    for (size_t k = 0; k < r.n.size(); ++k)
+        worst = std::max(worst, maxDiff(hlsl_shim::probeIrradiance(r.n[k]), r.e[k]));
     EXPECT_LE(worst, kRoundTripTol * r.max_e);
     RecordProperty("error_over_max_e", sci(worst / r.max_e));
 }

@@ -23,16 +23,16 @@ OsMesaContext* context() {
     return ctx ? ctx->get() : nullptr;
 }
 
-#define REQUIRE_GL()                                                     \
-    do {                                                                 \
+#define REQUIRE_GL()                                                      \
+    do {                                                                  \
         if (!context()) GTEST_SKIP() << "no OSMesa core-profile context"; \
     } while (0)
 
 // Radiance SH coefficients of a lopsided sky (a bright region toward +X+Y over a dim ground),
 // made up for the test; the matrices are built from them with the exact RH constants.
 const glm::dvec3* testRadiance() {
-    static const glm::dvec3 L[9] = {{2.0, 1.8, 1.5},   {0.9, 0.8, 0.7},    {-0.3, -0.2, -0.1},
-                                    {0.6, 0.5, 0.4},   {0.25, 0.2, 0.15},  {-0.1, 0.05, 0.1},
+    static const glm::dvec3 L[9] = {{2.0, 1.8, 1.5},   {0.9, 0.8, 0.7},     {-0.3, -0.2, -0.1},
+                                    {0.6, 0.5, 0.4},   {0.25, 0.2, 0.15},   {-0.1, 0.05, 0.1},
                                     {0.12, 0.1, 0.08}, {0.07, -0.04, 0.02}, {-0.2, -0.15, -0.1}};
     return L;
 }
@@ -41,7 +41,7 @@ ShLighting testLighting() {
     const double pi = std::numbers::pi;
     const glm::dvec3* L = testRadiance();
     // c1..c5 as products of A_l and the basis constants (SPEC 1.3; 6-digit values 0.429043 ...).
-    const double c1 = (pi / 4.0) * std::sqrt(15.0 / (16.0 * pi));  // A2 * k22
+    const double c1 = (pi / 4.0) * std::sqrt(15.0 / (16.0 * pi));            // A2 * k22
     const double c2 = (2.0 * pi / 3.0) * std::sqrt(3.0 / (4.0 * pi)) / 2.0;  // halved: M[i][3] and M[3][i]
     const double c3 = (pi / 4.0) * 3.0 * std::sqrt(5.0 / (16.0 * pi));
     const double c4 = pi * 0.5 / std::sqrt(pi);
@@ -161,7 +161,6 @@ TEST(ProbeviewRender, SphereIrradianceMatchesCpu) {
 namespace probe::view {
 namespace {
 
-
 bool sameDepth(float a, float b, double rel) {
     if (std::isinf(a) || std::isinf(b)) return a == b;
     return std::abs(double(a) - double(b)) <= rel * std::max(std::abs(double(b)), 1e-30);
@@ -189,8 +188,8 @@ void checkLightDepth(const DepthCase& c, int size) {
     ASSERT_TRUE(lights.ok()) << lights.error().message;
     auto plans = planShadowMaps(*scene, *lights, bo);
     ASSERT_TRUE(plans.ok()) << plans.error().message;
-    constexpr double kRel = 1e-5;           // issue 5: float32 depth from two rasterisers
-    constexpr double kMinAgreement = 0.999; // issue 5: >= 99.9% of texels
+    constexpr double kRel = 1e-5;            // issue 5: float32 depth from two rasterisers
+    constexpr double kMinAgreement = 0.999;  // issue 5: >= 99.9% of texels
     long long total_finite = 0;
     const Bvh bvh = buildBvh(*scene);
     for (const MapPlan& p : *plans) {
@@ -244,8 +243,8 @@ void checkLightDepth(const DepthCase& c, int size) {
             }
         double frac = double(agree) / (double(w) * h);
         std::printf("%s map %s: %lld finite texels, agree %.5f%%, edge %lld, within 1 ulp(far) %lld, other %lld\n",
-                    c.name.c_str(), std::filesystem::path(p.file).filename().c_str(), finite, 100 * frac, edge, ulp_floor,
-                    bad);
+                    c.name.c_str(), std::filesystem::path(p.file).filename().c_str(), finite, 100 * frac, edge,
+                    ulp_floor, bad);
         constexpr double kMaxUlpFloorFraction = 1e-3;  // these count against the 0.1% allowance
         EXPECT_LE(double(edge + ulp_floor), kMaxUlpFloorFraction * double(w) * h);
         total_finite += finite;
@@ -280,8 +279,8 @@ TEST(ProbeviewRender, LightDepthMatchesCpuRealSamples) {
     checkLightDepth({"BevyLights/DepthOfFieldExample (sun)", dof, {}}, 1024);
     const std::string engine = sharedPath("gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb");
     if (std::filesystem::exists(engine))
-        checkLightDepth({"2CylinderEngine (spot)", engine, commandLineLight("spot", {0, 400, 300}, {0, -0.8, -0.6}, 0.6)},
-                        512);
+        checkLightDepth(
+            {"2CylinderEngine (spot)", engine, commandLineLight("spot", {0, 400, 300}, {0, -0.8, -0.6}, 0.6)}, 512);
 }
 
 // Shadow mask of a rendered view (hard filter, the SPEC 4 bias) against libprobe's ray-cast
@@ -499,7 +498,7 @@ TEST(ProbeviewRender, TonemapGlslMatchesCpu) {
     glBindVertexArray(0);
     glDeleteVertexArrays(1, &vao);
     std::vector<float> px = target.read(0, 4, false);  // GL order: row 0 = v_uv.y < 0.5
-    constexpr double kTol = 2e-6;  // float32 pow/exp in the shader vs the C++ float code
+    constexpr double kTol = 2e-6;                      // float32 pow/exp in the shader vs the C++ float code
     double worst = 0.0;
     for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x) {
@@ -556,10 +555,11 @@ std::string tinyPng(int w, int h, const std::vector<std::uint8_t>& rgba) {
     std::uint32_t a = 1, b = 0;
     for (unsigned char c : raw) a = (a + c) % 65521u, b = (b + a) % 65521u;
     const std::uint16_t len = std::uint16_t(raw.size()), nlen = std::uint16_t(~len);
-    std::string z = std::string{char(0x78), char(0x01), char(0x01), char(len & 255), char(len >> 8), char(nlen & 255),
-                                char(nlen >> 8)} +
+    std::string z = std::string{char(0x78),     char(0x01),       char(0x01),     char(len & 255),
+                                char(len >> 8), char(nlen & 255), char(nlen >> 8)} +
                     raw + be32((b << 16) | a);
-    std::string ihdr = be32(std::uint32_t(w)) + be32(std::uint32_t(h)) + std::string{char(8), char(6), char(0), char(0), char(0)};
+    std::string ihdr =
+        be32(std::uint32_t(w)) + be32(std::uint32_t(h)) + std::string{char(8), char(6), char(0), char(0), char(0)};
     return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", z) + chunk("IEND", "");
 }
 
@@ -583,7 +583,9 @@ double srgbEncode(double v) {
     return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
 
-std::string dataUri(const std::string& mime, const std::string& bytes) { return "data:" + mime + ";base64," + base64(bytes); }
+std::string dataUri(const std::string& mime, const std::string& bytes) {
+    return "data:" + mime + ";base64," + base64(bytes);
+}
 
 // IEC 61966-2-1 sRGB EOTF of an 8-bit code (the oracle for GL_SRGB8_ALPHA8 decoding).
 double srgbDecode(int code) {
@@ -621,8 +623,12 @@ nlohmann::json quadGltf(const glm::dvec3& scale, const glm::dvec3* normal) {
                         {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 32}},
                         {{"buffer", 0}, {"byteOffset", idx_off}, {"byteLength", 12}}};
     if (normal) j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 80}, {"byteLength", 48}});
-    j["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
-                       {"min", {-1, -1, 0}}, {"max", {1, 1, 0}}},
+    j["accessors"] = {{{"bufferView", 0},
+                       {"componentType", 5126},
+                       {"count", 4},
+                       {"type", "VEC3"},
+                       {"min", {-1, -1, 0}},
+                       {"max", {1, 1, 0}}},
                       {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
                       {{"bufferView", 2}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}};
     if (normal) j["accessors"].push_back({{"bufferView", 3}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}});
@@ -655,8 +661,8 @@ std::vector<glm::dvec3> factors(const Scene& s) {
 TEST(ProbeviewRender, BaseColorTextureTimesFactorWhiteFurnace) {
     REQUIRE_GL();
     // texel row 0 = image top = v = 0 = the quad's top (y = +1)
-    const std::vector<std::uint8_t> texels = {200, 30, 90, 255,  10, 128, 250, 255,   // top-left, top-right
-                                              255, 255, 255, 255, 64, 0, 180, 255};   // bottom-left, bottom-right
+    const std::vector<std::uint8_t> texels = {200, 30,  90,  255, 10, 128, 250, 255,   // top-left, top-right
+                                              255, 255, 255, 255, 64, 0,   180, 255};  // bottom-left, bottom-right
     const glm::dvec3 factor(0.5, 0.8, 1.0);
     nlohmann::json j = quadGltf(glm::dvec3(1.0), nullptr);
     j["materials"][0]["pbrMetallicRoughness"] = {{"baseColorFactor", {factor.x, factor.y, factor.z, 1.0}},
@@ -705,8 +711,8 @@ TEST(ProbeviewRender, BaseColorTextureTimesFactorWhiteFurnace) {
             ++checked;
         }
     EXPECT_EQ(checked, 60 * 60);  // 64² minus the 4 rows and 4 columns around each centre line
-    std::printf("[ texture furnace ] %d pixels, max |L - factor*srgb(texel)| = %.3g, max sRGB code error %.3f\n", checked,
-                max_abs_err, max_code_err);
+    std::printf("[ texture furnace ] %d pixels, max |L - factor*srgb(texel)| = %.3g, max sRGB code error %.3f\n",
+                checked, max_abs_err, max_code_err);
 }
 
 // Normals: the quad's NORMAL attribute (1, 0, 1)/√2 differs from its face normal +Z. Lit by
@@ -728,7 +734,8 @@ TEST(ProbeviewRender, GltfNormalsAreUsed) {
         const glm::dvec3 n_world = glm::normalize(glm::dvec3(1.0 / sx, 0, 1));
         for (const SceneTriangle& t : scene->triangles) {
             ASSERT_GE(t.n, 0);
-            for (int c = 0; c < 3; ++c) EXPECT_NEAR(glm::length(scene->normals[size_t(t.n)][size_t(c)] - n_world), 0.0, 1e-7);
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(glm::length(scene->normals[size_t(t.n)][size_t(c)] - n_world), 0.0, 1e-7);
             // stored winding faces +Z (the camera) for every sx
             EXPECT_GT(glm::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]).z, 0.0);
         }

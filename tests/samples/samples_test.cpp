@@ -32,8 +32,8 @@
 namespace {
 
 using probe::EnvLayout;
-using probe::Layout;
 using probe::LatLongConvention;
+using probe::Layout;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
@@ -107,7 +107,8 @@ glm::dvec3 energy(const Env& e) {
     glm::dvec3 sum(0.0);
     for (int j = 0; j < e.layout.height; ++j) {
         for (int i = 0; i < e.layout.width; ++i) {
-            sum += e.rgb[static_cast<size_t>(j) * e.layout.width + i] * probe::texelGeometry(e.layout, 0, i, j).solid_angle;
+            sum += e.rgb[static_cast<size_t>(j) * e.layout.width + i] *
+                   probe::texelGeometry(e.layout, 0, i, j).solid_angle;
         }
     }
     return sum;
@@ -180,7 +181,7 @@ glm::dmat3 latlongFirstMoment(const Env& e) {
     const int w = e.layout.width, h = e.layout.height;
     for (int j = 0; j < h; ++j) {
         const double t0 = kPi * j / h, t1 = kPi * (j + 1) / h;
-        const double s_theta = (t1 - t0) / 2 - (std::sin(2 * t1) - std::sin(2 * t0)) / 4;  // int sin^2
+        const double s_theta = (t1 - t0) / 2 - (std::sin(2 * t1) - std::sin(2 * t0)) / 4;        // int sin^2
         const double c_theta = (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0)) / 2;  // int cos sin
         for (int i = 0; i < w; ++i) {
             const double p0 = 2 * kPi * (double(i) / w - 0.5), p1 = 2 * kPi * (double(i + 1) / w - 0.5);
@@ -212,7 +213,8 @@ TEST(DataSamples, LatLongFirstMomentMatchesClosedForm) {
         const glm::dmat3 got = latlongFirstMoment(readEnv(k.name));
         for (int c = 0; c < 3; ++c) {
             glm::dvec3 want(0.0, k.sky_y[c], 0.0);
-            for (const CapParams& cap : k.caps) want += cap.centre * (cap.radiance[c] * kPi * std::pow(std::sin(cap.half_angle), 2));
+            for (const CapParams& cap : k.caps)
+                want += cap.centre * (cap.radiance[c] * kPi * std::pow(std::sin(cap.half_angle), 2));
             EXPECT_LT(glm::length(got[c] - want) / glm::length(want), kFirstMomentTol) << k.name << " channel " << c;
         }
     }
@@ -268,8 +270,15 @@ TEST(DataSamples, LightsSitWhereTheReadmeSays) {
 std::array<double, 9> shBasis(const glm::dvec3& d) {
     const double k0 = 0.5 / std::sqrt(kPi), k1 = std::sqrt(3 / (4 * kPi)), k2 = 0.5 * std::sqrt(15 / kPi);
     const double k20 = 0.25 * std::sqrt(5 / kPi), k22 = 0.25 * std::sqrt(15 / kPi);
-    return {k0, k1 * d.y, k1 * d.z, k1 * d.x, k2 * d.x * d.y, k2 * d.y * d.z, k20 * (3 * d.z * d.z - 1),
-            k2 * d.x * d.z, k22 * (d.x * d.x - d.y * d.y)};
+    return {k0,
+            k1 * d.y,
+            k1 * d.z,
+            k1 * d.x,
+            k2 * d.x * d.y,
+            k2 * d.y * d.z,
+            k20 * (3 * d.z * d.z - 1),
+            k2 * d.x * d.z,
+            k22 * (d.x * d.x - d.y * d.y)};
 }
 constexpr int kBand[9] = {0, 1, 1, 1, 2, 2, 2, 2, 2};
 
@@ -310,7 +319,8 @@ TEST(DataSamples, ShprojectReproducesTheClosedForms) {
     };
     const auto sky = closedFormSh(true, glm::dvec3(0.0), {CapParams{kSunDir, kSunHalfAngle, kSunRadiance}});
     const auto studio = closedFormSh(false, glm::dvec3(kStudioBackground), {kKey, kFill});
-    const Case cases[] = {{"sky_sun_latlong.exr", sky, kShSunBandsTol}, {"sky_sun_hcross.exr", sky, kShSunBandsTol},
+    const Case cases[] = {{"sky_sun_latlong.exr", sky, kShSunBandsTol},
+                          {"sky_sun_hcross.exr", sky, kShSunBandsTol},
                           {"studio_latlong.exr", studio, kShStudioBandsTol},
                           {"studio_vcross.exr", studio, kShStudioBandsTol}};
     for (const Case& k : cases) {
@@ -373,7 +383,8 @@ TEST(DataSamples, GltfScenesHaveTheStatedLights) {
 
 #ifdef PROBE_HAVE_TINYGLTF
 TEST(DataSamples, GltfScenesLoadInTinyGltfWithTheStatedGeometry) {
-    for (const char* name : {"ground_box_sun.gltf", "ground_box_spot.gltf", "ground_box_point.gltf", "no_lights.gltf"}) {
+    for (const char* name :
+         {"ground_box_sun.gltf", "ground_box_spot.gltf", "ground_box_point.gltf", "no_lights.gltf"}) {
         tinygltf::Model model;
         tinygltf::TinyGLTF loader;
         std::string err, warn;
@@ -404,7 +415,8 @@ TEST(DataSamples, GltfScenesLoadInTinyGltfWithTheStatedGeometry) {
         const auto* idx = reinterpret_cast<const std::uint16_t*>(data(iacc));
         for (int t = 0; t < 12; ++t) {
             glm::vec3 v[3];
-            for (int k = 0; k < 3; ++k) v[k] = {p[3 * idx[3 * t + k]], p[3 * idx[3 * t + k] + 1], p[3 * idx[3 * t + k] + 2]};
+            for (int k = 0; k < 3; ++k)
+                v[k] = {p[3 * idx[3 * t + k]], p[3 * idx[3 * t + k] + 1], p[3 * idx[3 * t + k] + 2]};
             const glm::vec3 geo = glm::cross(v[1] - v[0], v[2] - v[0]);
             const glm::vec3 stored(n[3 * idx[3 * t]], n[3 * idx[3 * t] + 1], n[3 * idx[3 * t] + 2]);
             EXPECT_GT(glm::dot(geo, stored), 0.0f) << name << " triangle " << t;

@@ -93,8 +93,8 @@ void Progress::update(long long done, long long total) {
     if (pct == m_last) return;
     m_last = pct;
     int bar = pct * 30 / 100;
-    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", m_label.c_str(), bar, "##############################",
-                 30 - bar, "", pct);
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", m_label.c_str(), bar, "##############################", 30 - bar, "",
+                 pct);
     std::fflush(stderr);
 }
 

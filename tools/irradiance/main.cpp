@@ -49,29 +49,49 @@ Result<EnvLayout> outputLayout(const Options& o) {
     std::optional<Layout> l = parseLayout(o.layout);
     std::optional<LatLongConvention> c = parseConvention(o.convention);
     if (!l) return makeError(ErrorCode::InvalidArgument, "unknown --layout '" + o.layout + "'");
-    if (!c) return makeError(ErrorCode::InvalidArgument, "unknown --latlong-convention '" + o.convention + "' (gltf or openexr)");
+    if (!c)
+        return makeError(ErrorCode::InvalidArgument,
+                         "unknown --latlong-convention '" + o.convention + "' (gltf or openexr)");
     EnvLayout env{*l, *c, 0, 0};
     const bool cube = *l != Layout::LatLong && *l != Layout::Angular && *l != Layout::MirrorBall;
     if (o.face > 0 && !cube) return makeError(ErrorCode::InvalidArgument, "--face needs a cube layout; use --size WxH");
     if (!o.size.empty()) {
         int w = 0, h = 0;
         char x = 0, extra = 0;
-        if (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
-            w > 65536 || h > 65536)
+        if (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 ||
+            h <= 0 || w > 65536 || h > 65536)
             return makeError(ErrorCode::InvalidArgument, "--size must be WxH, e.g. 128x64 (got '" + o.size + "')");
         env.width = w;
         env.height = h;
     } else {
         int n = o.face > 0 ? o.face : 32;
         switch (*l) {
-            case Layout::LatLong: env.width = 128, env.height = 64; break;
-            case Layout::Angular: case Layout::MirrorBall: env.width = env.height = 128; break;
-            case Layout::HCross: env.width = 4 * n, env.height = 3 * n; break;
-            case Layout::VCross: env.width = 3 * n, env.height = 4 * n; break;
-            case Layout::HStrip: env.width = 6 * n, env.height = n; break;
-            case Layout::VStrip: case Layout::ExrCube: env.width = n, env.height = 6 * n; break;
-            case Layout::Cube3x2: env.width = 3 * n, env.height = 2 * n; break;
-            case Layout::Faces: env.width = env.height = n; break;
+            case Layout::LatLong:
+                env.width = 128, env.height = 64;
+                break;
+            case Layout::Angular:
+            case Layout::MirrorBall:
+                env.width = env.height = 128;
+                break;
+            case Layout::HCross:
+                env.width = 4 * n, env.height = 3 * n;
+                break;
+            case Layout::VCross:
+                env.width = 3 * n, env.height = 4 * n;
+                break;
+            case Layout::HStrip:
+                env.width = 6 * n, env.height = n;
+                break;
+            case Layout::VStrip:
+            case Layout::ExrCube:
+                env.width = n, env.height = 6 * n;
+                break;
+            case Layout::Cube3x2:
+                env.width = 3 * n, env.height = 2 * n;
+                break;
+            case Layout::Faces:
+                env.width = env.height = n;
+                break;
         }
     }
     if (Status st = validateLayout(env); !st)
@@ -100,17 +120,19 @@ Result<EnvInput> readEnv(const std::string& path, const Options& o, const Report
         e.layout = *l;
         if (!o.input_convention.empty()) e.layout.convention = *parseConvention(o.input_convention);
     } else {
-        e.layout = EnvLayout{*parseLayout(o.input_layout),
-                             o.input_convention.empty() ? LatLongConvention::Gltf : *parseConvention(o.input_convention),
-                             e.image.width, e.image.height};
+        e.layout =
+            EnvLayout{*parseLayout(o.input_layout),
+                      o.input_convention.empty() ? LatLongConvention::Gltf : *parseConvention(o.input_convention),
+                      e.image.width, e.image.height};
     }
     if (Status st = validateLayout(e.layout); !st) return makeError(ErrorCode::InputInvalid, st.error().message, path);
     if (e.image.info.ldr) rep.warning(path, "LDR input: clipped highlights (the sun) make the irradiance too dark");
     Result<std::unique_ptr<ColorConverter>> cc =
         e.image.info.chromaticities ? makeChromaticitiesConverter(*e.image.info.chromaticities, "lin_rec709")
                                     : makeColorConverter(e.image.info.colorspace, "lin_rec709");
-    if (!cc) return makeError(cc.error().code == ErrorCode::NotBuilt ? ErrorCode::NotBuilt : ErrorCode::InputInvalid,
-                              cc.error().message, path);
+    if (!cc)
+        return makeError(cc.error().code == ErrorCode::NotBuilt ? ErrorCode::NotBuilt : ErrorCode::InputInvalid,
+                         cc.error().message, path);
     if (!(*cc)->isIdentity()) (*cc)->apply(e.image.rgb.data(), (long long)e.image.width * e.image.height);
     return e;
 }
@@ -123,9 +145,10 @@ Result<ShCoeffs> shRadiance(const Options& o, const EnvInput* env, const ShJson*
         radiance = sh->radiance;
         prior_window = sh->window;
         if (o.order > radiance.order)
-            return makeError(ErrorCode::InvalidArgument, "--order " + std::to_string(o.order) +
-                                                             " exceeds the order of the coefficients (" +
-                                                             std::to_string(radiance.order) + ")", o.sh_path);
+            return makeError(ErrorCode::InvalidArgument,
+                             "--order " + std::to_string(o.order) + " exceeds the order of the coefficients (" +
+                                 std::to_string(radiance.order) + ")",
+                             o.sh_path);
         if (o.order >= 0 && o.order < radiance.order) {
             radiance.rgb.resize(shCoeffCount(o.order));
             radiance.order = o.order;
@@ -141,8 +164,10 @@ Result<ShCoeffs> shRadiance(const Options& o, const EnvInput* env, const ShJson*
     }
     const Window w = *parseWindow(o.window);
     if (w != Window::None && prior_window != "none")
-        return makeError(ErrorCode::InvalidArgument, "the coefficients are already windowed (convention.window = " +
-                                                         prior_window + "); drop --window", o.sh_path);
+        return makeError(
+            ErrorCode::InvalidArgument,
+            "the coefficients are already windowed (convention.window = " + prior_window + "); drop --window",
+            o.sh_path);
     return applyWindow(radiance, resolveWindow(radiance, w, o.window_cutoff));
 }
 
@@ -186,12 +211,14 @@ Status writeMap(const IrradianceMap& map, const Options& o, const std::string& m
 }
 
 json statsJson(const ErrorStats& s) {
-    return {{"mean_rel", s.mean_rel}, {"max_rel", s.max_rel}, {"rel_l2", s.rel_l2}, {"max_rel_to_max", s.max_rel_to_max}};
+    return {
+        {"mean_rel", s.mean_rel}, {"max_rel", s.max_rel}, {"rel_l2", s.rel_l2}, {"max_rel_to_max", s.max_rel_to_max}};
 }
 
 int printComparison(const IrradianceComparison& c, const json& meta, const Options& o, const Reporter& rep) {
     std::printf("%-10s %14s %14s %14s %14s\n", "channel", "mean_rel", "max_rel", "rel_L2", "max_rel_to_max");
-    const std::pair<const char*, const ErrorStats*> rows[4] = {{"R", &c.r}, {"G", &c.g}, {"B", &c.b}, {"Y", &c.luminance}};
+    const std::pair<const char*, const ErrorStats*> rows[4] = {
+        {"R", &c.r}, {"G", &c.g}, {"B", &c.b}, {"Y", &c.luminance}};
     for (const auto& [name, s] : rows)
         std::printf("%-10s %14.6e %14.6e %14.6e %14.6e\n", name, s->mean_rel, s->max_rel, s->rel_l2, s->max_rel_to_max);
     std::fflush(stdout);
@@ -199,7 +226,8 @@ int printComparison(const IrradianceComparison& c, const json& meta, const Optio
     json j = meta;
     j["generator"] = "irradiance " PROBE_TOOL_VERSION;
     j["definition"] = "rel = |A-B| / max(|B|, 1e-3 mean|B|); means and L2 weighted by texel solid angle (SPEC 1.5)";
-    j["errors"] = {{"r", statsJson(c.r)}, {"g", statsJson(c.g)}, {"b", statsJson(c.b)}, {"luminance", statsJson(c.luminance)}};
+    j["errors"] = {
+        {"r", statsJson(c.r)}, {"g", statsJson(c.g)}, {"b", statsJson(c.b)}, {"luminance", statsJson(c.luminance)}};
     if (Status st = writeTextAtomic(o.report, j.dump(2) + "\n"); !st) return rep.error(st.error());
     return kExitOk;
 }
@@ -215,7 +243,8 @@ int run(const Options& o, const Reporter& rep) {
     if (!o.compare && o.output.empty()) return rep.error(kExitUsage, "", "-o OUT.exr is required");
     if (two_maps && !o.output.empty()) return rep.error(kExitUsage, "", "--compare A.exr B.exr writes no map: drop -o");
     if (!o.report.empty() && !o.compare) return rep.error(kExitUsage, "", "--report needs --compare");
-    if (o.compare && !o.sh_path.empty()) return rep.error(kExitUsage, "", "--compare needs the environment map (INPUT), not --sh");
+    if (o.compare && !o.sh_path.empty())
+        return rep.error(kExitUsage, "", "--compare needs the environment map (INPUT), not --sh");
     if (o.method == "exact" && !o.sh_path.empty())
         return rep.error(kExitUsage, "", "--method exact integrates the environment map: give INPUT instead of --sh");
     if (o.prefilter != 1 && o.method != "exact" && !o.compare)
@@ -238,8 +267,11 @@ int run(const Options& o, const Reporter& rep) {
         IrradianceMap ma{a->layout, std::move(a->image.rgb)}, mb{b->layout, std::move(b->image.rgb)};
         Result<IrradianceComparison> c = compareIrradiance(ma, mb);
         if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
-        json meta = {{"a", o.inputs[0]}, {"b", o.inputs[1]}, {"layout", layoutName(mb.layout.layout)},
-                     {"width", mb.layout.width}, {"height", mb.layout.height}};
+        json meta = {{"a", o.inputs[0]},
+                     {"b", o.inputs[1]},
+                     {"layout", layoutName(mb.layout.layout)},
+                     {"width", mb.layout.width},
+                     {"height", mb.layout.height}};
         return printComparison(*c, meta, o, rep);
     }
 
@@ -302,9 +334,13 @@ int run(const Options& o, const Reporter& rep) {
     if (!o.compare) return kExitOk;
     Result<IrradianceComparison> c = compareIrradiance(*sh_map, *exact_map);
     if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
-    json meta = {{"input", o.inputs[0]}, {"a", {{"method", "sh"}, {"order", order}, {"window", o.window}}},
-                 {"b", {{"method", "exact"}, {"prefilter", o.prefilter}}}, {"layout", layoutName(out->layout)},
-                 {"width", out->width}, {"height", out->height}, {"normalization", o.normalize}};
+    json meta = {{"input", o.inputs[0]},
+                 {"a", {{"method", "sh"}, {"order", order}, {"window", o.window}}},
+                 {"b", {{"method", "exact"}, {"prefilter", o.prefilter}}},
+                 {"layout", layoutName(out->layout)},
+                 {"width", out->width},
+                 {"height", out->height},
+                 {"normalization", o.normalize}};
     return printComparison(*c, meta, o, rep);
 }
 
@@ -319,20 +355,27 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", o.output, "output EXR (with --layout faces: a name with %s)");
     app.add_option("--sh", o.sh_path, "shproject JSON coefficients instead of INPUT ('-' = stdin)");
     app.add_option("--method", o.method, "sh (default) or exact")->check(CLI::IsMember({"sh", "exact"}));
-    app.add_option("--layout", o.layout, "output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular, mirrorball");
+    app.add_option(
+        "--layout", o.layout,
+        "output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular, mirrorball");
     app.add_option("--latlong-convention", o.convention, "output lat-long convention: gltf (default) or openexr");
     app.add_option("--input-layout", o.input_layout, "input layout (default auto: file attributes, then aspect ratio)");
     app.add_option("--input-latlong-convention", o.input_convention, "input lat-long convention (gltf or openexr)");
     app.add_option("--size", o.size, "output size WxH (default 128x64 lat-long)");
     app.add_option("--face", o.face, "output cube face size (default 32)")->check(CLI::Range(1, 16384));
-    app.add_option("--order", o.order, "SH order of the sh method (default 2, or that of --sh)")->check(CLI::Range(0, kMaxShOrder));
+    app.add_option("--order", o.order, "SH order of the sh method (default 2, or that of --sh)")
+        ->check(CLI::Range(0, kMaxShOrder));
     app.add_option("--window", o.window, "SH window: none (default), hann, lanczos, sinc4, auto");
     app.add_option("--window-cutoff", o.window_cutoff, "window cutoff (default order + 1)");
-    app.add_option("--normalize", o.normalize, "E (default: white furnace = pi) or E/pi")->check(CLI::IsMember({"E", "E/pi"}));
-    app.add_option("--prefilter", o.prefilter, "exact method: downsample by N, bright texels kept")->check(CLI::Range(1, 64));
-    app.add_flag("--compare", o.compare, "SH map against the exact one (or two given irradiance EXRs A B): table on stdout");
+    app.add_option("--normalize", o.normalize, "E (default: white furnace = pi) or E/pi")
+        ->check(CLI::IsMember({"E", "E/pi"}));
+    app.add_option("--prefilter", o.prefilter, "exact method: downsample by N, bright texels kept")
+        ->check(CLI::Range(1, 64));
+    app.add_flag("--compare", o.compare,
+                 "SH map against the exact one (or two given irradiance EXRs A B): table on stdout");
     app.add_option("--report", o.report, "with --compare: write the comparison as JSON");
-    app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default) or zero")->check(CLI::IsMember({"error", "zero"}));
+    app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default) or zero")
+        ->check(CLI::IsMember({"error", "zero"}));
     app.add_option("--max-pixels", o.max_pixels, "refuse larger inputs (default 2^30)")->check(CLI::PositiveNumber);
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
     addCommonFlags(app, o.quiet);

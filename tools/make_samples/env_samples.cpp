@@ -112,9 +112,14 @@ Result<Cell> cellFor(const EnvLayout& layout, int i, int j) {
             cell = kCells[cj][ci];
             break;
         }
-        case Layout::HStrip: cell = {ci, false}; break;
-        case Layout::VStrip: cell = {cj, false}; break;
-        default: return makeError(ErrorCode::InvalidArgument, "make_samples: unsupported layout");
+        case Layout::HStrip:
+            cell = {ci, false};
+            break;
+        case Layout::VStrip:
+            cell = {cj, false};
+            break;
+        default:
+            return makeError(ErrorCode::InvalidArgument, "make_samples: unsupported layout");
     }
     if (cell.face < 0) return c;  // empty
     c.kind = Cell::Kind::Cube;
@@ -252,7 +257,8 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
             }
             // Refine only texels an edge may cross (a sub-cell of a texel no edge reaches is never
             // crossed either); this keeps the cost of the large benchmark maps linear in texels.
-            const int depth = nearEdge(env, centre, angularRadius(*cell, centre, 0.0, 1.0, 0.0, 1.0)) ? sampling.depth : 0;
+            const int depth =
+                nearEdge(env, centre, angularRadius(*cell, centre, 0.0, 1.0, 0.0, 1.0)) ? sampling.depth : 0;
             const int n = sampling.base;
             glm::dvec3 sum(0.0);
             double weight = 0.0;

@@ -114,13 +114,21 @@ struct Buffers {
         const size_t ibytes = m.indices.size() * sizeof(std::uint16_t);
         const int iv = view(append(bytes, m.indices.data(), ibytes), ibytes, kElementArrayBuffer);
         const int count = static_cast<int>(m.positions.size());
-        accessors.push_back({{"bufferView", pv}, {"componentType", kFloat}, {"count", count}, {"type", "VEC3"},
-                             {"min", vec(lo)}, {"max", vec(hi)}});
+        accessors.push_back({{"bufferView", pv},
+                             {"componentType", kFloat},
+                             {"count", count},
+                             {"type", "VEC3"},
+                             {"min", vec(lo)},
+                             {"max", vec(hi)}});
         accessors.push_back({{"bufferView", nv}, {"componentType", kFloat}, {"count", count}, {"type", "VEC3"}});
-        accessors.push_back({{"bufferView", iv}, {"componentType", kUnsignedShort},
-                             {"count", static_cast<int>(m.indices.size())}, {"type", "SCALAR"}});
+        accessors.push_back({{"bufferView", iv},
+                             {"componentType", kUnsignedShort},
+                             {"count", static_cast<int>(m.indices.size())},
+                             {"type", "SCALAR"}});
         const int a = static_cast<int>(accessors.size());
-        return {{"attributes", {{"POSITION", a - 3}, {"NORMAL", a - 2}}}, {"indices", a - 1}, {"mode", 4},
+        return {{"attributes", {{"POSITION", a - 3}, {"NORMAL", a - 2}}},
+                {"indices", a - 1},
+                {"mode", 4},
                 {"material", material}};
     }
 };
@@ -134,8 +142,8 @@ Buffers sceneBuffers(Json& meshes) {
 
 Json material(const char* name, double r, double g, double bl) {
     return {{"name", name},
-            {"pbrMetallicRoughness", {{"baseColorFactor", {r, g, bl, 1.0}}, {"metallicFactor", 0.0},
-                                      {"roughnessFactor", 1.0}}}};
+            {"pbrMetallicRoughness",
+             {{"baseColorFactor", {r, g, bl, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}};
 }
 
 }  // namespace
@@ -149,7 +157,9 @@ Status writeGroundBoxScene(const std::string& dir, const std::string& name, Scen
     nodes.push_back({{"name", "Box"}, {"mesh", 1}, {"translation", {0.0, 0.5, 0.0}}});
     // Camera at (6, 4, 8) looking at the box centre (0, 0.5, 0).
     const glm::dvec3 eye(6.0, 4.0, 8.0), target(0.0, 0.5, 0.0);
-    nodes.push_back({{"name", "Camera"}, {"camera", 0}, {"translation", {eye.x, eye.y, eye.z}},
+    nodes.push_back({{"name", "Camera"},
+                     {"camera", 0},
+                     {"translation", {eye.x, eye.y, eye.z}},
                      {"rotation", quat(lookRotation(target - eye))}});
     Json scene_nodes = Json::array({0, 1, 2});
 
@@ -157,30 +167,36 @@ Status writeGroundBoxScene(const std::string& dir, const std::string& name, Scen
     root["asset"] = {{"version", "2.0"}, {"generator", "probe_make_samples 0.1.0"}};
     Json lights = Json::array();
     switch (light) {
-        case SceneLight::None: break;
+        case SceneLight::None:
+            break;
         case SceneLight::Directional: {
             // Travels along the node's -Z: pitched 45 degrees down, then yawed 30 degrees about +Y,
             // i.e. direction (-sin30 cos45, -sin45, -cos30 cos45) = (-0.35355, -0.70711, -0.61237).
-            const glm::dquat q = glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0)) *
-                                 glm::angleAxis(-45.0 * kDeg, glm::dvec3(1, 0, 0));
-            lights.push_back({{"name", "Sun"}, {"type", "directional"}, {"color", {1.0, 0.95, 0.9}},
-                              {"intensity", 3.0}});
-            nodes.push_back({{"name", "Sun"}, {"rotation", quat(q)},
-                             {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+            const glm::dquat q =
+                glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0)) * glm::angleAxis(-45.0 * kDeg, glm::dvec3(1, 0, 0));
+            lights.push_back(
+                {{"name", "Sun"}, {"type", "directional"}, {"color", {1.0, 0.95, 0.9}}, {"intensity", 3.0}});
+            nodes.push_back(
+                {{"name", "Sun"}, {"rotation", quat(q)}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
             break;
         }
         case SceneLight::Spot: {
             const glm::dvec3 pos(2.5, 4.0, 2.5);
-            lights.push_back({{"name", "Spot"}, {"type", "spot"}, {"color", {1.0, 0.95, 0.8}}, {"intensity", 400.0},
+            lights.push_back({{"name", "Spot"},
+                              {"type", "spot"},
+                              {"color", {1.0, 0.95, 0.8}},
+                              {"intensity", 400.0},
                               {"spot", {{"innerConeAngle", 0.35}, {"outerConeAngle", 0.5}}}});
-            nodes.push_back({{"name", "Spot"}, {"translation", {pos.x, pos.y, pos.z}},
+            nodes.push_back({{"name", "Spot"},
+                             {"translation", {pos.x, pos.y, pos.z}},
                              {"rotation", quat(lookRotation(target - pos))},
                              {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
             break;
         }
         case SceneLight::Point: {
             lights.push_back({{"name", "Point"}, {"type", "point"}, {"color", {1.0, 0.9, 0.8}}, {"intensity", 150.0}});
-            nodes.push_back({{"name", "Point"}, {"translation", {1.5, 3.0, -1.0}},
+            nodes.push_back({{"name", "Point"},
+                             {"translation", {1.5, 3.0, -1.0}},
                              {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
             break;
         }
@@ -193,13 +209,14 @@ Status writeGroundBoxScene(const std::string& dir, const std::string& name, Scen
     root["scene"] = 0;
     root["scenes"] = Json::array({{{"name", name}, {"nodes", scene_nodes}}});
     root["nodes"] = nodes;
-    root["cameras"] = Json::array({{{"name", "Camera"}, {"type", "perspective"},
-                                    {"perspective", {{"yfov", 0.8}, {"aspectRatio", 1.5}, {"znear", 0.1},
-                                                     {"zfar", 100.0}}}}});
+    root["cameras"] =
+        Json::array({{{"name", "Camera"},
+                      {"type", "perspective"},
+                      {"perspective", {{"yfov", 0.8}, {"aspectRatio", 1.5}, {"znear", 0.1}, {"zfar", 100.0}}}}});
     root["meshes"] = meshes;
     root["materials"] = Json::array({material("Ground", 0.8, 0.8, 0.8), material("Box", 0.8, 0.35, 0.2)});
-    const std::string uri = external_bin ? std::string(kBinName)
-                                         : "data:application/octet-stream;base64," + base64(buffers.bytes);
+    const std::string uri =
+        external_bin ? std::string(kBinName) : "data:application/octet-stream;base64," + base64(buffers.bytes);
     root["buffers"] = Json::array({{{"byteLength", buffers.bytes.size()}, {"uri", uri}}});
     root["bufferViews"] = buffers.buffer_views;
     root["accessors"] = buffers.accessors;

@@ -54,12 +54,9 @@ int writeSamples(const cli::Reporter& rep, const std::string& dir, const ExecOpt
     // Committed files: 8x8 sub-cells per texel, split 9 times (to 1/4096 of a texel) near edges.
     const Sampling sampling{8, 9};
     const std::vector<EnvJob> jobs = {
-        {"sky_sun_latlong", skySun, latlong(256), true},
-        {"sky_sun_hcross", skySun, hcross(64), false},
-        {"studio_latlong", studio, latlong(256), false},
-        {"studio_vcross", studio, vcross(64), false},
-        {"furnace_latlong", furnace, latlong(64), false},
-        {"furnace_hcross", furnace, hcross(16), false},
+        {"sky_sun_latlong", skySun, latlong(256), true},  {"sky_sun_hcross", skySun, hcross(64), false},
+        {"studio_latlong", studio, latlong(256), false},  {"studio_vcross", studio, vcross(64), false},
+        {"furnace_latlong", furnace, latlong(64), false}, {"furnace_hcross", furnace, hcross(16), false},
     };
     for (const EnvJob& job : jobs) {
         if (int rc = writeEnv(rep, dir, job, sampling, exec); rc != cli::kExitOk) return rc;
@@ -69,10 +66,10 @@ int writeSamples(const cli::Reporter& rep, const std::string& dir, const ExecOpt
         SceneLight light;
         bool external_bin;
     };
-    for (const SceneJob& s : {SceneJob{"ground_box_sun", SceneLight::Directional, true},
-                              SceneJob{"ground_box_spot", SceneLight::Spot, true},
-                              SceneJob{"ground_box_point", SceneLight::Point, false},
-                              SceneJob{"no_lights", SceneLight::None, false}}) {
+    for (const SceneJob& s :
+         {SceneJob{"ground_box_sun", SceneLight::Directional, true},
+          SceneJob{"ground_box_spot", SceneLight::Spot, true}, SceneJob{"ground_box_point", SceneLight::Point, false},
+          SceneJob{"no_lights", SceneLight::None, false}}) {
         if (Status st = writeGroundBoxScene(dir, s.name, s.light, s.external_bin); !st) return rep.error(st.error());
         rep.note(dir + "/" + s.name + ".gltf", "written");
     }

@@ -44,7 +44,8 @@ static Result<GLuint> compileStage(GLenum stage, std::string_view name, const st
     return s;
 }
 
-Result<GlProgram> GlProgram::build(std::string_view vert, std::string_view frag, const std::vector<std::string>& defines) {
+Result<GlProgram> GlProgram::build(std::string_view vert, std::string_view frag,
+                                   const std::vector<std::string>& defines) {
     auto vs = compileStage(GL_VERTEX_SHADER, vert, defines);
     if (!vs) return vs.error();
     auto fs = compileStage(GL_FRAGMENT_SHADER, frag, defines);
@@ -111,8 +112,7 @@ void GlTarget::bind() const {
 
 void GlTarget::clear(const std::vector<glm::vec4>& values) const {
     bind();
-    for (size_t i = 0; i < m_color.size() && i < values.size(); ++i)
-        glClearBufferfv(GL_COLOR, GLint(i), &values[i][0]);
+    for (size_t i = 0; i < m_color.size() && i < values.size(); ++i) glClearBufferfv(GL_COLOR, GLint(i), &values[i][0]);
     const float one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
 }
@@ -163,7 +163,8 @@ GlMesh::GlMesh(const std::vector<glm::vec3>& positions, const std::vector<glm::v
     else
         glVertexAttrib2f(2, 0.0f, 0.0f);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m_buf[3]);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(unsigned)), indices.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(unsigned)), indices.data(),
+                 GL_STATIC_DRAW);
     glBindVertexArray(0);
 }
 
@@ -180,7 +181,8 @@ void GlMesh::draw() const {
 
 void GlMesh::drawRange(size_t first, size_t count) const {
     glBindVertexArray(m_vao);
-    glDrawElements(GL_TRIANGLES, GLsizei(count), GL_UNSIGNED_INT, reinterpret_cast<const void*>(first * sizeof(unsigned)));
+    glDrawElements(GL_TRIANGLES, GLsizei(count), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(first * sizeof(unsigned)));
     glBindVertexArray(0);
 }
 
@@ -206,8 +208,8 @@ GlTexture::GlTexture(int face_size, const std::vector<const float*>& faces) : m_
     glBindTexture(GL_TEXTURE_CUBE_MAP, m_id);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     for (int f = 0; f < 6; ++f)
-        glTexImage2D(GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), 0, GL_R32F, face_size, face_size, 0, GL_RED,
-                     GL_FLOAT, faces[size_t(f)]);
+        glTexImage2D(GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), 0, GL_R32F, face_size, face_size, 0, GL_RED, GL_FLOAT,
+                     faces[size_t(f)]);
     glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -228,7 +230,8 @@ static GLint glWrap(int w) {
     return w == GL_CLAMP_TO_EDGE ? GL_CLAMP_TO_EDGE : w == GL_MIRRORED_REPEAT ? GL_MIRRORED_REPEAT : GL_REPEAT;
 }
 
-GlSrgbTexture::GlSrgbTexture(int width, int height, const unsigned char* rgba, int wrap_s, int wrap_t, bool mag_nearest) {
+GlSrgbTexture::GlSrgbTexture(int width, int height, const unsigned char* rgba, int wrap_s, int wrap_t,
+                             bool mag_nearest) {
     glGenTextures(1, &m_id);
     glBindTexture(GL_TEXTURE_2D, m_id);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);

@@ -22,7 +22,8 @@ struct RgbImage {
     std::vector<unsigned char> display;
     RgbImage() = default;
     RgbImage(int w, int h, glm::vec3 fill = glm::vec3(0.0f)) : width(w), height(h), rgb(size_t(w) * h * 3) {
-        for (size_t i = 0; i < size_t(w) * h; ++i) rgb[i * 3] = fill.r, rgb[i * 3 + 1] = fill.g, rgb[i * 3 + 2] = fill.b;
+        for (size_t i = 0; i < size_t(w) * h; ++i)
+            rgb[i * 3] = fill.r, rgb[i * 3 + 1] = fill.g, rgb[i * 3 + 2] = fill.b;
     }
     glm::vec3 at(int x, int y) const {
         size_t i = (size_t(y) * width + x) * 3;
@@ -46,9 +47,9 @@ enum class OutputKind { Png, Exr };
 /// Errors: ErrorCode::InvalidArgument (other extensions; usage error).
 Result<OutputKind> outputKind(const std::string& path);
 
-/// Writes `img`: PNG as exp2(ev) * L -> pbrNeutral -> sRGB OETF -> 8 bit (display pixels: OETF only); EXR linear float RGB
-/// (ev ignored) with the given string attributes. Atomic (temporary renamed at the end).
-/// Errors: ErrorCode::OutputFailed.
+/// Writes `img`: PNG as exp2(ev) * L -> pbrNeutral -> sRGB OETF -> 8 bit (display pixels: OETF only); EXR linear float
+/// RGB (ev ignored) with the given string attributes. Atomic (temporary renamed at the end). Errors:
+/// ErrorCode::OutputFailed.
 Status writeRendered(const std::string& path, const RgbImage& img, double ev,
                      const std::vector<std::pair<std::string, std::string>>& exr_attributes = {});
 

@@ -71,8 +71,8 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     so.ev = o.ev;
     so.compute_exact = !o.no_exact;
     SheetStats stats;
-    auto img = renderSheet(env->first, env->second, *sh, exact ? &exact->first : nullptr, exact ? &exact->second : nullptr,
-                           so, stats);
+    auto img = renderSheet(env->first, env->second, *sh, exact ? &exact->first : nullptr,
+                           exact ? &exact->second : nullptr, so, stats);
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}});
     if (!st) return rep.error(st.error());
@@ -121,8 +121,10 @@ int runView(const Options& o, const cli::Reporter& rep) {
     int w = 0, h = 0;
     if (std::sscanf(o.size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0 || w > 16384 || h > 16384)
         return rep.error(cli::kExitUsage, "", "--size must be WxH, e.g. 1280x720 (each 1..16384)");
-    static const std::map<std::string, ShadowFilter> kFilters = {
-        {"hard", ShadowFilter::Hard}, {"pcf3", ShadowFilter::Pcf3}, {"pcf5", ShadowFilter::Pcf5}, {"poisson", ShadowFilter::Poisson}};
+    static const std::map<std::string, ShadowFilter> kFilters = {{"hard", ShadowFilter::Hard},
+                                                                 {"pcf3", ShadowFilter::Pcf3},
+                                                                 {"pcf5", ShadowFilter::Pcf5},
+                                                                 {"poisson", ShadowFilter::Poisson}};
     auto f = kFilters.find(o.filter);
     if (f == kFilters.end()) return rep.error(cli::kExitUsage, "", "--filter must be hard, pcf3, pcf5 or poisson");
     auto sh = loadSh(o.sh);
@@ -171,18 +173,22 @@ int main(int argc, char** argv) {
     app.add_option("--sh", o.sh, "shproject JSON (its \"matrices\")");
     app.add_option("--shadows", o.shadows, "shadowbake's OUT_PREFIX.json (lights and maps)");
     app.add_option("--filter", o.filter, "shadow filter: hard, pcf3 (default), pcf5, poisson");
-    app.add_option("--camera", o.camera, "glTF camera name or index, or auto (default: the first camera, else auto-framed)");
-    app.add_option("--view-from", o.view_from, "auto-framed camera: direction from the scene centre (default 1,0.8,1.4)")
+    app.add_option("--camera", o.camera,
+                   "glTF camera name or index, or auto (default: the first camera, else auto-framed)");
+    app.add_option("--view-from", o.view_from,
+                   "auto-framed camera: direction from the scene centre (default 1,0.8,1.4)")
         ->delimiter(',')
         ->expected(3);
-    app.add_option("--crease", o.crease, "smooth normals across edges below this angle in degrees (0 = flat; default 40)")
+    app.add_option("--crease", o.crease,
+                   "smooth normals across edges below this angle in degrees (0 = flat; default 40)")
         ->check(CLI::Range(0.0, 180.0));
     app.add_option("--size", o.size, "image size WxH (default 1280x720)");
     app.add_option("--ev", o.ev, "PNG exposure: values are multiplied by 2^EV before the tone map");
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");
     app.add_option("--exact", o.exact, "with --sheet: the exact irradiance map (irradiance --method exact)");
     app.add_flag("--no-exact", o.no_exact, "with --sheet and no --exact: do not compute the exact irradiance");
-    app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")->check(CLI::Range(64, 2048));
+    app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")
+        ->check(CLI::Range(64, 2048));
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
     app.add_option("-o,--output", o.output, "output .png (tone-mapped) or .exr (linear); a folder for --light-depth");
     app.add_flag("--gl-info", o.gl_info, "print the OpenGL version and renderer and exit");
@@ -204,6 +210,8 @@ int main(int argc, char** argv) {
         return runSheet(o, rep);
     }
     if (!o.light_depth.empty()) return runLightDepth(o, rep);
-    if (o.scene.empty()) return rep.error(cli::kExitUsage, "", "no scene: give SCENE.gltf, --sheet ENV or --light-depth JSON (see --help)");
+    if (o.scene.empty())
+        return rep.error(cli::kExitUsage, "",
+                         "no scene: give SCENE.gltf, --sheet ENV or --light-depth JSON (see --help)");
     return runView(o, rep);
 }

@@ -18,13 +18,20 @@ struct OsMesaContext::Impl {
 };
 
 Result<std::unique_ptr<OsMesaContext>> OsMesaContext::create(int major, int minor) {
-    const int attribs[] = {OSMESA_FORMAT,                OSMESA_RGBA,
-                           OSMESA_DEPTH_BITS,            24,
-                           OSMESA_STENCIL_BITS,          0,
-                           OSMESA_ACCUM_BITS,            0,
-                           OSMESA_PROFILE,               OSMESA_CORE_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION, major,
-                           OSMESA_CONTEXT_MINOR_VERSION, minor,
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_ACCUM_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           major,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           minor,
                            0};
     auto impl = std::make_unique<Impl>();
     impl->ctx = OSMesaCreateContextAttribs(attribs, nullptr);

@@ -37,9 +37,10 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
             std::string known;
             for (size_t i = 0; i < scene.cameras.size(); ++i)
                 known += (i ? ", " : "") + std::to_string(i) + " '" + scene.cameras[i].name + "'";
-            return makeError(ErrorCode::InvalidArgument,
-                             "no camera '" + name + "' in the scene (cameras: " + (known.empty() ? "none" : known) + ")",
-                             scene.path);
+            return makeError(
+                ErrorCode::InvalidArgument,
+                "no camera '" + name + "' in the scene (cameras: " + (known.empty() ? "none" : known) + ")",
+                scene.path);
         }
     } else if (!scene.cameras.empty()) {
         cam = &scene.cameras[0];
@@ -78,7 +79,8 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
         glm::dmat4 v = glm::lookAt(c + dir * d, c, up);
         const double tx = std::tan(fov / 2) * aspect, ty = std::tan(fov / 2);
         for (int k = 0; k < 8; ++k) {
-            glm::dvec3 q((k & 1) ? scene.bounds_max.x : scene.bounds_min.x, (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
+            glm::dvec3 q((k & 1) ? scene.bounds_max.x : scene.bounds_min.x,
+                         (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
                          (k & 4) ? scene.bounds_max.z : scene.bounds_min.z);
             glm::dvec3 pv = glm::dvec3(v * glm::dvec4(q, 1.0));
             if (-pv.z <= 1e-6 * d) return false;
@@ -108,8 +110,8 @@ Result<std::vector<glm::dvec3>> readBaseColors(const std::string& gltf_path, siz
     std::string text = data;
     if (data.size() >= 20 && data.compare(0, 4, "glTF") == 0) {
         auto u32 = [&](size_t o) {
-            return uint32_t(uint8_t(data[o])) | uint32_t(uint8_t(data[o + 1])) << 8 | uint32_t(uint8_t(data[o + 2])) << 16 |
-                   uint32_t(uint8_t(data[o + 3])) << 24;
+            return uint32_t(uint8_t(data[o])) | uint32_t(uint8_t(data[o + 1])) << 8 |
+                   uint32_t(uint8_t(data[o + 2])) << 16 | uint32_t(uint8_t(data[o + 3])) << 24;
         };
         uint32_t len = u32(12);
         if (20 + size_t(len) > data.size()) return makeError(ErrorCode::InputUnreadable, "truncated GLB", gltf_path);
@@ -190,8 +192,8 @@ static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
     std::stable_sort(order.begin(), order.end(),
                      [&](size_t a, size_t b) { return scene.triangles[a].material < scene.triangles[b].material; });
     // The glTF's NORMAL attribute where the primitive has one; rebuilt (or flat) elsewhere.
-    const bool any_missing = std::any_of(scene.triangles.begin(), scene.triangles.end(),
-                                         [](const SceneTriangle& t) { return t.n < 0; });
+    const bool any_missing =
+        std::any_of(scene.triangles.begin(), scene.triangles.end(), [](const SceneTriangle& t) { return t.n < 0; });
     std::vector<glm::dvec3> smooth;
     if (crease_deg > 0 && any_missing) smooth = smoothNormals(scene, crease_deg);
     std::vector<glm::vec3> pos, nrm;
@@ -206,8 +208,10 @@ static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
         n = len > 0 ? n / len : glm::dvec3(0, 1, 0);
         for (int c = 0; c < 3; ++c) {
             pos.emplace_back(t.p[c]);
-            if (t.n >= 0) nrm.emplace_back(scene.normals[size_t(t.n)][size_t(c)]);
-            else nrm.emplace_back(smooth.empty() ? n : smooth[order[k] * 3 + size_t(c)]);
+            if (t.n >= 0)
+                nrm.emplace_back(scene.normals[size_t(t.n)][size_t(c)]);
+            else
+                nrm.emplace_back(smooth.empty() ? n : smooth[order[k] * 3 + size_t(c)]);
             uv.emplace_back(t.uv >= 0 ? glm::vec2(scene.uvs[size_t(t.uv)][size_t(c)]) : glm::vec2(0.0f));
             idx.push_back(unsigned(idx.size()));
         }
@@ -249,8 +253,8 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
     // Base-colour textures (sRGB8_ALPHA8, mipmapped), one per Scene::color_textures entry.
     std::vector<std::unique_ptr<GlSrgbTexture>> color_textures;
     for (const ColorTexture& ct : scene.color_textures)
-        color_textures.push_back(std::make_unique<GlSrgbTexture>(ct.width, ct.height, ct.rgba.data(), ct.wrap_s, ct.wrap_t,
-                                                                 ct.mag_filter == GL_NEAREST));
+        color_textures.push_back(std::make_unique<GlSrgbTexture>(ct.width, ct.height, ct.rgba.data(), ct.wrap_s,
+                                                                 ct.wrap_t, ct.mag_filter == GL_NEAREST));
     auto drawAll = [&]() {
         for (const auto& [mat, range] : batches.ranges) {
             glm::vec3 base = mat < base_colors.size() ? glm::vec3(base_colors[mat]) : glm::vec3(1.0f);

@@ -24,14 +24,13 @@ enum class ShadowFilter { Hard, Pcf3, Pcf5, Poisson };
 struct ViewCamera {
     glm::dmat4 view{1.0};
     glm::dmat4 projection{1.0};
-    std::string description;   ///< "glTF camera 'Main'", "auto-framed", ...
+    std::string description;  ///< "glTF camera 'Main'", "auto-framed", ...
 };
 
 /// The glTF camera `name` (a name or an index; "" = the first camera), or, when the scene has
-/// none and `name` is empty, or when `name` is "auto", a camera auto-framed on the scene bounds: 40 degrees vertical fov,
-/// looking at the bounds centre from the direction `view_from` (default (1, 0.8, 1.4)), the
-/// bounding sphere filling the view. The aspect ratio is the image's.
-/// Errors: InvalidArgument (camera not found).
+/// none and `name` is empty, or when `name` is "auto", a camera auto-framed on the scene bounds: 40 degrees vertical
+/// fov, looking at the bounds centre from the direction `view_from` (default (1, 0.8, 1.4)), the bounding sphere
+/// filling the view. The aspect ratio is the image's. Errors: InvalidArgument (camera not found).
 Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int width, int height,
                                 const glm::dvec3& view_from = {1.0, 0.8, 1.4});
 
@@ -50,11 +49,11 @@ struct ViewOptions {
 
 /// The linear render and its by-products, row 0 on top.
 struct ViewImages {
-    RgbImage radiance;              ///< L_out (SPEC 5), background 0
-    std::vector<float> coverage;    ///< 1 where geometry covers the pixel centre
-    std::vector<float> mask;        ///< sum of V_k over the lights (hard filter: 0/1 per light)
-    std::vector<float> world;       ///< world position, 3 floats per pixel
-    std::vector<float> normal;      ///< shading normal (faces the camera), 3 floats per pixel
+    RgbImage radiance;            ///< L_out (SPEC 5), background 0
+    std::vector<float> coverage;  ///< 1 where geometry covers the pixel centre
+    std::vector<float> mask;      ///< sum of V_k over the lights (hard filter: 0/1 per light)
+    std::vector<float> world;     ///< world position, 3 floats per pixel
+    std::vector<float> normal;    ///< shading normal (faces the camera), 3 floats per pixel
 };
 
 /// Renders the scene lit by the SH matrices and the lights (V_k from their maps, if any).

@@ -21,17 +21,18 @@ Result<ShLighting> parseShLighting(const std::string& text, const std::string& p
     auto bad = [&](const std::string& what) {
         return makeError(ErrorCode::InputInvalid, what + " (expected shproject's JSON output, SPEC 2)", path);
     };
-    if (!j.is_object() || !j.contains("matrices") || !j["matrices"].is_object())
-        return bad("no \"matrices\" object");
+    if (!j.is_object() || !j.contains("matrices") || !j["matrices"].is_object()) return bad("no \"matrices\" object");
     ShLighting sh;
     const char* names[3] = {"r", "g", "b"};
     for (int c = 0; c < 3; ++c) {
         const json& mj = j["matrices"].value(names[c], json());
-        if (!mj.is_array() || mj.size() != 4) return bad(std::string("\"matrices\".\"") + names[c] + "\" is not a 4x4 array");
+        if (!mj.is_array() || mj.size() != 4)
+            return bad(std::string("\"matrices\".\"") + names[c] + "\" is not a 4x4 array");
         for (int r = 0; r < 4; ++r) {
             const json& row = mj[size_t(r)];
             if (!row.is_array() || row.size() != 4)
-                return bad(std::string("\"matrices\".\"") + names[c] + "\" row " + std::to_string(r) + " is not 4 numbers");
+                return bad(std::string("\"matrices\".\"") + names[c] + "\" row " + std::to_string(r) +
+                           " is not 4 numbers");
             for (int k = 0; k < 4; ++k) {
                 if (!finiteNumber(row[size_t(k)]))
                     return bad(std::string("\"matrices\".\"") + names[c] + "\"[" + std::to_string(r) + "][" +
@@ -44,7 +45,8 @@ Result<ShLighting> parseShLighting(const std::string& text, const std::string& p
         const json& t = j["convention"]["transform"];
         if (!t.is_array() || t.size() != 3) return bad("\"convention\".\"transform\" is not a 3x3 array");
         for (int r = 0; r < 3; ++r) {
-            if (!t[size_t(r)].is_array() || t[size_t(r)].size() != 3) return bad("\"convention\".\"transform\" is not a 3x3 array");
+            if (!t[size_t(r)].is_array() || t[size_t(r)].size() != 3)
+                return bad("\"convention\".\"transform\" is not a 3x3 array");
             for (int k = 0; k < 3; ++k) {
                 if (!finiteNumber(t[size_t(r)][size_t(k)])) return bad("\"convention\".\"transform\" has a non-number");
                 sh.transform[k][r] = t[size_t(r)][size_t(k)].get<double>();  // rows in JSON, glm [col][row]
@@ -78,8 +80,15 @@ glm::dvec3 evalLightingSh9(const ShLighting& sh, const glm::dvec3& n) {
     const double k0 = 0.5 / std::sqrt(pi), k1 = std::sqrt(3.0 / (4.0 * pi)), k2 = std::sqrt(15.0 / (4.0 * pi)),
                  k20 = std::sqrt(5.0 / (16.0 * pi)), k22 = std::sqrt(15.0 / (16.0 * pi));
     const double x = n.x, y = n.y, z = n.z;
-    const double ylm[9] = {k0,          k1 * y,     k1 * z,  k1 * x, k2 * x * y, k2 * y * z, k20 * (3.0 * z * z - 1.0),
-                           k2 * x * z, k22 * (x * x - y * y)};
+    const double ylm[9] = {k0,
+                           k1 * y,
+                           k1 * z,
+                           k1 * x,
+                           k2 * x * y,
+                           k2 * y * z,
+                           k20 * (3.0 * z * z - 1.0),
+                           k2 * x * z,
+                           k22 * (x * x - y * y)};
     glm::dvec3 e(0.0);
     for (int i = 0; i < 9; ++i) e += sh.irradiance[size_t(i)] * ylm[i];
     return e;

@@ -13,10 +13,10 @@
 namespace probe::view {
 
 struct ShLighting {
-    std::array<glm::dmat4, 3> m{};            ///< per channel r, g, b; symmetric, so M[col][row] = M[row][col]
-    std::array<glm::dvec3, 9> irradiance{};   ///< E_lm, l <= 2 (zero when the JSON has none)
+    std::array<glm::dmat4, 3> m{};           ///< per channel r, g, b; symmetric, so M[col][row] = M[row][col]
+    std::array<glm::dvec3, 9> irradiance{};  ///< E_lm, l <= 2 (zero when the JSON has none)
     bool has_irradiance = false;
-    glm::dmat3 transform{1.0};                ///< convention.transform: d_world = T d_layout of the input map
+    glm::dmat3 transform{1.0};  ///< convention.transform: d_world = T d_layout of the input map
 };
 
 /// Parses a shproject JSON (text). Requires "matrices": {"r","g","b"}: 4x4 arrays of finite

@@ -55,11 +55,14 @@ Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const s
             l.type = jl.value("type", std::string());
             if (l.type != "directional" && l.type != "point" && l.type != "spot")
                 return bad(where + ".type is not directional, point or spot");
-            if (!readVec3(jl.value("color", json::array({1, 1, 1})), l.color)) return bad(where + ".color is not 3 numbers");
+            if (!readVec3(jl.value("color", json::array({1, 1, 1})), l.color))
+                return bad(where + ".color is not 3 numbers");
             l.intensity = jl.value("intensity", 1.0);
             l.range = jl.value("range", 0.0);
-            if (jl.contains("direction") && !readVec3(jl["direction"], l.direction)) return bad(where + ".direction is not 3 numbers");
-            if (jl.contains("position") && !readVec3(jl["position"], l.position)) return bad(where + ".position is not 3 numbers");
+            if (jl.contains("direction") && !readVec3(jl["direction"], l.direction))
+                return bad(where + ".direction is not 3 numbers");
+            if (jl.contains("position") && !readVec3(jl["position"], l.position))
+                return bad(where + ".position is not 3 numbers");
             l.inner_cone = jl.value("innerConeAngle", 0.0);
             l.outer_cone = jl.value("outerConeAngle", 0.7853981633974483);
             if (!jl.contains("maps") || !jl["maps"].is_array()) return bad(where + ".maps is not an array");
@@ -101,7 +104,8 @@ Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const s
     return out;
 }
 
-Result<std::vector<float>> readExrChannel(const std::string& path, const std::string& channel, int& width, int& height) {
+Result<std::vector<float>> readExrChannel(const std::string& path, const std::string& channel, int& width,
+                                          int& height) {
     try {
         Imf::InputFile file(path.c_str());
         const Imath::Box2i dw = file.header().dataWindow();

@@ -16,8 +16,8 @@ namespace probe::view {
 
 /// One map of the sidecar (matrices converted from the JSON's column-major arrays).
 struct ShadowMapInfo {
-    std::string file;            ///< absolute or relative-to-cwd path (the JSON's name joined to its folder)
-    std::string file_name;       ///< the JSON's "file" as written
+    std::string file;       ///< absolute or relative-to-cwd path (the JSON's name joined to its folder)
+    std::string file_name;  ///< the JSON's "file" as written
     int width = 0, height = 0;
     int row_zero_ndc_y = 1;
     glm::dmat4 view{1.0}, projection{1.0}, shadow_matrix{1.0};
@@ -27,18 +27,18 @@ struct ShadowMapInfo {
     double bias_constant = 0.0, bias_slope = 0.0, bias_normal = 0.0;
     int face = -1, cascade = -1;
     double split_near = 0.0, split_far = 0.0;
-    std::vector<float> z;        ///< width*height, row 0 = EXR row 0 (filled by loadShadowMaps)
+    std::vector<float> z;  ///< width*height, row 0 = EXR row 0 (filled by loadShadowMaps)
 };
 
 /// A light as probeview shades it (SPEC 5).
 struct ShadeLight {
     std::string name;
-    std::string type;            ///< "directional", "point", "spot"
+    std::string type;  ///< "directional", "point", "spot"
     glm::dvec3 color{1.0};
     double intensity = 1.0;
     glm::dvec3 position{0.0};
     glm::dvec3 direction{0.0, 0.0, -1.0};  ///< the direction the light travels (node -Z)
-    double range = 0.0;          ///< 0 = infinite
+    double range = 0.0;                    ///< 0 = infinite
     double inner_cone = 0.0, outer_cone = 0.7853981633974483;
     std::vector<ShadowMapInfo> maps;  ///< empty: unshadowed
 };

@@ -7,7 +7,8 @@
 
 namespace probe::view {
 
-Result<SphereImages> renderIrradianceSphere(const ShLighting& sh, int size, const glm::dvec3& eye, const glm::dvec3& up) {
+Result<SphereImages> renderIrradianceSphere(const ShLighting& sh, int size, const glm::dvec3& eye,
+                                            const glm::dvec3& up) {
     auto prog = GlProgram::build("sphere.vert", "sphere_irradiance.frag");
     if (!prog) return prog.error();
     GlTarget target(size, size, {GL_RGBA32F, GL_RGBA32F, GL_RGBA32F});

@@ -22,7 +22,7 @@ using namespace probe::cli;
 
 struct Options {
     std::string input, prefix, light = "all", sun, sun_to, spot, point, camera, cull = "none", blend = "opaque",
-                                         moments = "none", planar, depfile;
+                               moments = "none", planar, depfile;
     int size = 2048, scene = -1, cascades = 0, threads = 0;
     double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
     bool quiet = false;
@@ -49,9 +49,12 @@ std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, 
 std::string depEscape(const std::string& s) {
     std::string o;
     for (char c : s) {
-        if (c == ' ') o += "\\ ";
-        else if (c == '$') o += "$$";
-        else o += c;
+        if (c == ' ')
+            o += "\\ ";
+        else if (c == '$')
+            o += "$$";
+        else
+            o += c;
     }
     return o;
 }
@@ -67,7 +70,8 @@ int run(const Options& opt, const Reporter& rep) {
     if (!opt.sun.empty() || !opt.sun_to.empty()) {
         auto v = parseNumbers(opt.sun.empty() ? opt.sun_to : opt.sun, ',', 3);
         glm::dvec3 d = v ? glm::dvec3((*v)[0], (*v)[1], (*v)[2]) : glm::dvec3(0.0);
-        if (!v || glm::length(d) == 0.0) return bad(opt.sun.empty() ? "--sun-to" : "--sun", "a non-zero direction DX,DY,DZ");
+        if (!v || glm::length(d) == 0.0)
+            return bad(opt.sun.empty() ? "--sun-to" : "--sun", "a non-zero direction DX,DY,DZ");
         d = glm::normalize(d);
         bo.cli_light = commandLineLight("directional", glm::dvec3(0.0), opt.sun.empty() ? -d : d);
     } else if (!opt.spot.empty()) {
@@ -78,10 +82,12 @@ int run(const Options& opt, const Reporter& rep) {
             d = parseNumbers(opt.spot.substr(colon1 + 1, colon2 - colon1 - 1), ',', 3);
             a = parseNumbers(opt.spot.substr(colon2 + 1), ',', 1);
         }
-        if (!p || !d || !a || (*a)[0] <= 0.0 || (*a)[0] > 90.0 || glm::length(glm::dvec3((*d)[0], (*d)[1], (*d)[2])) == 0.0)
+        if (!p || !d || !a || (*a)[0] <= 0.0 || (*a)[0] > 90.0 ||
+            glm::length(glm::dvec3((*d)[0], (*d)[1], (*d)[2])) == 0.0)
             return bad("--spot", "X,Y,Z:DX,DY,DZ:OUTER_DEG with 0 < OUTER_DEG <= 90");
-        bo.cli_light = commandLineLight("spot", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3((*d)[0], (*d)[1], (*d)[2]),
-                                        (*a)[0] * 3.14159265358979323846 / 180.0);
+        bo.cli_light =
+            commandLineLight("spot", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3((*d)[0], (*d)[1], (*d)[2]),
+                             (*a)[0] * 3.14159265358979323846 / 180.0);
     } else if (!opt.point.empty()) {
         auto p = parseNumbers(opt.point, ',', 3);
         if (!p) return bad("--point", "X,Y,Z");
@@ -89,10 +95,12 @@ int run(const Options& opt, const Reporter& rep) {
     }
     if (!opt.planar.empty()) {
         auto p = parseNumbers(opt.planar, ',', 4);
-        if (!p || glm::length(glm::dvec3((*p)[0], (*p)[1], (*p)[2])) == 0.0) return bad("--planar", "a plane A,B,C,D with (A,B,C) != 0");
+        if (!p || glm::length(glm::dvec3((*p)[0], (*p)[1], (*p)[2])) == 0.0)
+            return bad("--planar", "a plane A,B,C,D with (A,B,C) != 0");
         bo.planar = glm::dvec4((*p)[0], (*p)[1], (*p)[2], (*p)[3]);
     }
-    if (opt.cascades > 0 && opt.camera.empty()) return rep.error(kExitUsage, "", "--cascades needs --camera NAME|INDEX");
+    if (opt.cascades > 0 && opt.camera.empty())
+        return rep.error(kExitUsage, "", "--cascades needs --camera NAME|INDEX");
     bo.size = opt.size;
     bo.light = opt.light;
     bo.camera = opt.camera;
@@ -131,7 +139,9 @@ int run(const Options& opt, const Reporter& rep) {
         std::ofstream f(tmp, std::ios::binary);
         f << text;
         f.close();
-        if (!f) return makeError(ErrorCode::OutputFailed, "cannot write (does the folder exist and is it writable?)", target);
+        if (!f)
+            return makeError(ErrorCode::OutputFailed, "cannot write (does the folder exist and is it writable?)",
+                             target);
         return {};
     };
     const std::string json_path = opt.prefix + ".json";
@@ -156,23 +166,42 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("shadowbake ") + PROBE_VERSION_STRING);
     Options opt;
     app.add_option("scene", opt.input, "glTF scene (.gltf or .glb)")->required();
-    app.add_option("-o,--output", opt.prefix, "output prefix: PREFIX.json and PREFIX_<light>_n<node>[_f<face>|_c<cascade>].exr")->required();
+    app.add_option("-o,--output", opt.prefix,
+                   "output prefix: PREFIX.json and PREFIX_<light>_n<node>[_f<face>|_c<cascade>].exr")
+        ->required();
     app.add_option("--light", opt.light, "scene light: NAME, KHR_lights_punctual INDEX, or all")->capture_default_str();
-    app.add_option("--size", opt.size, "map size N (N x N per map, face and cascade)")->check(CLI::Range(1, 32768))->capture_default_str();
-    app.add_option("--scene", opt.scene, "glTF scene index (default: the file's default scene)")->check(CLI::NonNegativeNumber);
+    app.add_option("--size", opt.size, "map size N (N x N per map, face and cascade)")
+        ->check(CLI::Range(1, 32768))
+        ->capture_default_str();
+    app.add_option("--scene", opt.scene, "glTF scene index (default: the file's default scene)")
+        ->check(CLI::NonNegativeNumber);
     app.add_option("--sun", opt.sun, "directional light travelling along DX,DY,DZ");
     app.add_option("--sun-to", opt.sun_to, "directional light, DX,DY,DZ points toward the sun");
     app.add_option("--spot", opt.spot, "spot light X,Y,Z:DX,DY,DZ:OUTER_DEG");
     app.add_option("--point", opt.point, "point light X,Y,Z");
     app.add_option("--camera", opt.camera, "glTF camera NAME or INDEX for cascades");
     app.add_option("--cascades", opt.cascades, "number of cascades (needs --camera)")->check(CLI::Range(1, 16));
-    app.add_option("--split-lambda", opt.split_lambda, "practical split weight (0 uniform, 1 logarithmic)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-    app.add_option("--aspect", opt.aspect, "aspect ratio for cameras without aspectRatio")->check(CLI::PositiveNumber)->capture_default_str();
-    app.add_option("--cull", opt.cull, "face culling")->check(CLI::IsMember({"none", "back", "front"}))->capture_default_str();
-    app.add_option("--blend", opt.blend, "alphaMode BLEND: opaque casts, skip does not")->check(CLI::IsMember({"opaque", "skip"}))->capture_default_str();
-    app.add_option("--moments", opt.moments, "extra moment channels")->check(CLI::IsMember({"none", "vsm", "esm"}))->capture_default_str();
-    app.add_option("--moments-blur", opt.moments_blur, "VSM Gaussian sigma in texels")->check(CLI::Range(0.0, 64.0))->capture_default_str();
-    app.add_option("--esm-exponent", opt.esm_exponent, "ESM exponent c (at most 88)")->check(CLI::Range(0.001, 88.0))->capture_default_str();
+    app.add_option("--split-lambda", opt.split_lambda, "practical split weight (0 uniform, 1 logarithmic)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    app.add_option("--aspect", opt.aspect, "aspect ratio for cameras without aspectRatio")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    app.add_option("--cull", opt.cull, "face culling")
+        ->check(CLI::IsMember({"none", "back", "front"}))
+        ->capture_default_str();
+    app.add_option("--blend", opt.blend, "alphaMode BLEND: opaque casts, skip does not")
+        ->check(CLI::IsMember({"opaque", "skip"}))
+        ->capture_default_str();
+    app.add_option("--moments", opt.moments, "extra moment channels")
+        ->check(CLI::IsMember({"none", "vsm", "esm"}))
+        ->capture_default_str();
+    app.add_option("--moments-blur", opt.moments_blur, "VSM Gaussian sigma in texels")
+        ->check(CLI::Range(0.0, 64.0))
+        ->capture_default_str();
+    app.add_option("--esm-exponent", opt.esm_exponent, "ESM exponent c (at most 88)")
+        ->check(CLI::Range(0.001, 88.0))
+        ->capture_default_str();
     app.add_option("--planar", opt.planar, "plane A,B,C,D for planar projection-shadow matrices");
     app.add_option("--depfile", opt.depfile, "write a Make-syntax depfile");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);

@@ -77,9 +77,9 @@ probe::Result<std::string> render(const Job& job, const std::string& path_label,
         if (!text) return text.error();
         if (!probe::shProfileIsJson(job.profile)) return *text;
         nlohmann::ordered_json doc = {{"generator", kGenerator},
-                              {"convention", convention},
-                              {"profile", probe::shProfileName(job.profile)},
-                              {"data", nlohmann::ordered_json::parse(*text)}};
+                                      {"convention", convention},
+                                      {"profile", probe::shProfileName(job.profile)},
+                                      {"data", nlohmann::ordered_json::parse(*text)}};
         return probe::cli::prettyJson(doc);
     }
     const probe::IrradianceMatrices m = probe::irradianceMatrices(L);
@@ -90,35 +90,37 @@ probe::Result<std::string> render(const Job& job, const std::string& path_label,
         for (int r = 0; r < 4; ++r) rows.push_back({m.m[ch][0][r], m.m[ch][1][r], m.m[ch][2][r], m.m[ch][3][r]});
         mats[names[ch]] = rows;
     }
-    nlohmann::ordered_json input = {{"path", path_label},
-                            {"layout", probe::layoutName(p.layout.layout)},
-                            {"latlongConvention", nullptr},
-                            {"width", p.layout.width},
-                            {"height", p.layout.height},
-                            {"colorspace", p.colorspace}};
-    if (p.layout.layout == probe::Layout::LatLong) input["latlongConvention"] = probe::conventionName(p.layout.convention);
+    nlohmann::ordered_json input = {{"path", path_label},           {"layout", probe::layoutName(p.layout.layout)},
+                                    {"latlongConvention", nullptr}, {"width", p.layout.width},
+                                    {"height", p.layout.height},    {"colorspace", p.colorspace}};
+    if (p.layout.layout == probe::Layout::LatLong)
+        input["latlongConvention"] = probe::conventionName(p.layout.convention);
     nlohmann::ordered_json stats = {{"solid_angle", p.stats.solid_angle},
-                            {"min", vec3(p.stats.min)},
-                            {"max", vec3(p.stats.max)},
-                            {"mean_radiance", vec3(p.stats.mean_radiance)},
-                            {"nonfinite_pixels", p.stats.nonfinite_pixels},
-                            {"negative_pixels", p.stats.negative_pixels}};
+                                    {"min", vec3(p.stats.min)},
+                                    {"max", vec3(p.stats.max)},
+                                    {"mean_radiance", vec3(p.stats.mean_radiance)},
+                                    {"nonfinite_pixels", p.stats.nonfinite_pixels},
+                                    {"negative_pixels", p.stats.negative_pixels}};
     nlohmann::ordered_json doc = {{"generator", kGenerator},
-                          {"input", input},
-                          {"convention", convention},
-                          {"radiance", coeffArray(L)},
-                          {"irradiance", coeffArray(probe::irradianceFromRadiance(L))},
-                          {"matrices", mats},
-                          {"stats", stats}};
+                                  {"input", input},
+                                  {"convention", convention},
+                                  {"radiance", coeffArray(L)},
+                                  {"irradiance", coeffArray(probe::irradianceFromRadiance(L))},
+                                  {"matrices", mats},
+                                  {"stats", stats}};
     return probe::cli::prettyJson(doc);
 }
 
 std::string extensionFor(probe::ShProfile p) {
     switch (p) {
-        case probe::ShProfile::Filament: return ".txt";
-        case probe::ShProfile::Glsl: return ".glsl";
-        case probe::ShProfile::Hlsl: return ".hlsl";
-        default: return ".json";
+        case probe::ShProfile::Filament:
+            return ".txt";
+        case probe::ShProfile::Glsl:
+            return ".glsl";
+        case probe::ShProfile::Hlsl:
+            return ".hlsl";
+        default:
+            return ".json";
     }
 }
 
@@ -127,17 +129,22 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     auto usage = [&](const std::string& msg) { return rep.error(probe::cli::kExitUsage, "", msg); };
     if (!o.faces.empty() && !o.inputs.empty()) return usage("--faces excludes positional inputs");
     if (o.faces.empty() && o.inputs.empty()) return usage("no input: give INPUT... or --faces (see --help)");
-    if (o.inputs.size() > 1 && o.out_dir.empty()) return usage("several inputs need --out-dir DIR (one output file each)");
+    if (o.inputs.size() > 1 && o.out_dir.empty())
+        return usage("several inputs need --out-dir DIR (one output file each)");
     if (!o.out_dir.empty() && !o.output.empty()) return usage("-o and --out-dir are exclusive");
     if (o.layout != "auto") {
         auto l = probe::parseLayout(o.layout);
         if (!l || *l == probe::Layout::Faces)
-            return usage("unknown --layout '" + o.layout + "' (latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball; use --faces for six files)");
+            return usage("unknown --layout '" + o.layout +
+                         "' (latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball; use "
+                         "--faces for six files)");
         job.env.layout = l;
     }
     if (!o.convention.empty()) job.env.convention = probe::parseConvention(o.convention);
-    if (o.up == "z") job.env.frame.up_z = true;
-    else if (o.up != "y") return usage("--up takes y or z");
+    if (o.up == "z")
+        job.env.frame.up_z = true;
+    else if (o.up != "y")
+        return usage("--up takes y or z");
     job.env.frame.rotate_y_deg = o.rotate_y;
     job.env.frame.flip_x = o.flip_x;
     if (!o.rotate.empty()) {
@@ -146,7 +153,8 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
         std::istringstream ss(o.rotate);
         ss.imbue(std::locale::classic());
         char c1, c2, c3;
-        if (!(ss >> q[0] >> c1 >> q[1] >> c2 >> q[2] >> c3 >> q[3]) || c1 != ',' || c2 != ',' || c3 != ',' || (ss >> tail))
+        if (!(ss >> q[0] >> c1 >> q[1] >> c2 >> q[2] >> c3 >> q[3]) || c1 != ',' || c2 != ',' || c3 != ',' ||
+            (ss >> tail))
             return usage("--rotate takes a quaternion QX,QY,QZ,QW");
         const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
         if (!(n > 1e-12) || !std::isfinite(n)) return usage("--rotate quaternion must be finite and non-zero");
@@ -170,16 +178,22 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
         job.cutoff = c;
     }
     auto f = probe::parseShProfile(o.format);
-    if (!f) return usage("unknown --format '" + o.format + "' (json, threejs, gltf, babylon, filament, unity, glsl, hlsl)");
+    if (!f)
+        return usage("unknown --format '" + o.format + "' (json, threejs, gltf, babylon, filament, unity, glsl, hlsl)");
     job.profile = *f;
-    if (job.profile != probe::ShProfile::Json && o.order < 2) return usage("--format " + o.format + " needs --order >= 2");
+    if (job.profile != probe::ShProfile::Json && o.order < 2)
+        return usage("--format " + o.format + " needs --order >= 2");
     auto uf = probe::parseUnityFrame(o.unity_frame);
     if (!uf) return usage("unknown --unity-frame '" + o.unity_frame + "' (gltf-import, skybox)");
     job.unity_frame = *uf;
-    if (o.nonfinite == "error") job.env.project.nonfinite = probe::NonfinitePolicy::Error;
-    else if (o.nonfinite == "zero") job.env.project.nonfinite = probe::NonfinitePolicy::Zero;
-    else if (o.nonfinite == "clamp") job.env.project.nonfinite = probe::NonfinitePolicy::Clamp;
-    else return usage("--nonfinite takes error, zero or clamp");
+    if (o.nonfinite == "error")
+        job.env.project.nonfinite = probe::NonfinitePolicy::Error;
+    else if (o.nonfinite == "zero")
+        job.env.project.nonfinite = probe::NonfinitePolicy::Zero;
+    else if (o.nonfinite == "clamp")
+        job.env.project.nonfinite = probe::NonfinitePolicy::Clamp;
+    else
+        return usage("--nonfinite takes error, zero or clamp");
     if (o.clamp < 0) return usage("--clamp must be positive");
     job.env.project.clamp_max = o.clamp;
     job.env.project.order = o.order;
@@ -193,8 +207,8 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
 }
 
 // Projects one input (one file or the six faces) and renders it; returns the exit code.
-int runOne(const Job& base, const std::vector<std::string>& paths, const std::string& label, const std::string& out_path,
-           const Reporter& rep, int threads, bool progress) {
+int runOne(const Job& base, const std::vector<std::string>& paths, const std::string& label,
+           const std::string& out_path, const Reporter& rep, int threads, bool progress) {
     Job job = base;
     job.env.paths = paths;
     job.env.project.exec.threads = threads;
@@ -223,15 +237,17 @@ int runOne(const Job& base, const std::vector<std::string>& paths, const std::st
 
 int main(int argc, char** argv) {
     probe::cli::initProcess();
-    CLI::App app{"shproject: project HDR environment maps onto spherical harmonics (SH coefficients, "
-                 "Ramamoorthi-Hanrahan irradiance matrices, engine profiles)"};
+    CLI::App app{
+        "shproject: project HDR environment maps onto spherical harmonics (SH coefficients, "
+        "Ramamoorthi-Hanrahan irradiance matrices, engine profiles)"};
     app.set_version_flag("--version", kGenerator);
     Options o;
     app.add_option("input", o.inputs, "environment map(s): EXR, Radiance .hdr, PFM, or any OpenImageIO format");
     app.add_option("--faces", o.faces, "six cube faces: PX,NX,PY,NY,PZ,NZ or a pattern with %s (px nx py ny pz nz)");
     app.add_option("-o,--output", o.output, "output file (default: standard output)");
     app.add_option("--out-dir", o.out_dir, "output folder for several inputs (one file each, named after the input)");
-    app.add_option("--layout", o.layout, "auto, latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball");
+    app.add_option("--layout", o.layout,
+                   "auto, latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball");
     app.add_option("--latlong-convention", o.convention, "gltf (three.js, Blender) or openexr (ImfEnvmap, USD, cmgen)")
         ->check(CLI::IsMember({"gltf", "openexr"}));
     app.add_option("--up", o.up, "up axis of the map: y (default) or z (pbrt, Mitsuba, V-Ray)");
@@ -239,15 +255,19 @@ int main(int argc, char** argv) {
     app.add_option("--rotate", o.rotate, "rotate by the quaternion QX,QY,QZ,QW (after --rotate-y)");
     app.add_flag("--flip-x", o.flip_x, "mirror x (applied last)");
     app.add_option("--order", o.order, "highest SH band (0..8, default 2)")->check(CLI::Range(0, 8));
-    app.add_option("--window", o.window, "none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff)");
-    app.add_option("--window-cutoff", o.cutoff, "window cutoff w, or auto (default order + 1; the upper bound of --window auto)");
+    app.add_option("--window", o.window,
+                   "none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff)");
+    app.add_option("--window-cutoff", o.cutoff,
+                   "window cutoff w, or auto (default order + 1; the upper bound of --window auto)");
     app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl");
-    app.add_option("--unity-frame", o.unity_frame, "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
+    app.add_option("--unity-frame", o.unity_frame,
+                   "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
     app.add_option("--colorspace", o.colorspace, "input colour space (OpenColorIO name), overriding the file's");
     app.add_option("--working-space", o.working_space, "lin_rec709 (default) or ACEScg");
     app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default), zero, clamp");
     app.add_option("--clamp", o.clamp, "clamp radiance to MAX (and +Inf under --nonfinite clamp)");
-    app.add_option("--max-pixels", o.max_pixels, "refuse images with more pixels (default 2^30)")->check(CLI::PositiveNumber);
+    app.add_option("--max-pixels", o.max_pixels, "refuse images with more pixels (default 2^30)")
+        ->check(CLI::PositiveNumber);
     app.add_option("--channels", o.channels, "EXR layer name or part:N (default: the first RGB(A) set)");
     app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
     probe::cli::addCommonFlags(app, o.quiet);
@@ -277,7 +297,8 @@ int main(int argc, char** argv) {
     for (const auto& in : o.inputs) {
         const std::string stem = fs::path(in).stem().string();
         if (!stems.insert(stem).second)
-            return rep.error(probe::cli::kExitUsage, in, "two inputs have the stem '" + stem + "': their outputs would collide in --out-dir");
+            return rep.error(probe::cli::kExitUsage, in,
+                             "two inputs have the stem '" + stem + "': their outputs would collide in --out-dir");
         outs.push_back((fs::path(o.out_dir) / (stem + extensionFor(job.profile))).string());
     }
     std::error_code ec;

@@ -32,9 +32,9 @@ Bvh buildBvh(const Scene& scene);
 
 /// The closest hit along a ray.
 struct RayHit {
-    double t = 0.0;               ///< distance along the (unit) direction
+    double t = 0.0;  ///< distance along the (unit) direction
     std::uint32_t triangle = 0;
-    double b1 = 0.0, b2 = 0.0;    ///< barycentric coordinates of p[1] and p[2]
+    double b1 = 0.0, b2 = 0.0;  ///< barycentric coordinates of p[1] and p[2]
 };
 
 /// Closest intersection with t ∈ (t_min, t_max). `cull` discards faces as the rasteriser
@@ -45,7 +45,7 @@ std::optional<RayHit> intersectRay(const Bvh& bvh, const Scene& scene, const glm
                                    CullMode cull = CullMode::None);
 
 /// Whether anything covers the open segment (t_min, t_max) of the ray (any hit, no culling).
-bool occluded(const Bvh& bvh, const Scene& scene, const glm::dvec3& origin, const glm::dvec3& direction,
-              double t_min, double t_max);
+bool occluded(const Bvh& bvh, const Scene& scene, const glm::dvec3& origin, const glm::dvec3& direction, double t_min,
+              double t_max);
 
 }  // namespace probe

@@ -18,10 +18,10 @@ namespace probe {
 struct EnvInputOptions {
     /// One path, or six face paths in the order +X -X +Y -Y +Z -Z (then layout is Faces).
     std::vector<std::string> paths;
-    std::optional<Layout> layout;                  ///< nullopt = auto-detect (SPEC 1.2)
-    std::optional<LatLongConvention> convention;   ///< overrides the detected convention
+    std::optional<Layout> layout;                 ///< nullopt = auto-detect (SPEC 1.2)
+    std::optional<LatLongConvention> convention;  ///< overrides the detected convention
     FrameOptions frame;
-    std::string colorspace;                        ///< "" = from the file
+    std::string colorspace;  ///< "" = from the file
     std::string working_space = "lin_rec709";
     ReadOptions read;
     ProjectOptions project;
@@ -30,12 +30,12 @@ struct EnvInputOptions {
 };
 
 struct EnvProjection {
-    ShCoeffs radiance;          ///< world frame, not windowed
+    ShCoeffs radiance;  ///< world frame, not windowed
     ProjectionStats stats;
-    EnvLayout layout;           ///< width/height of one image (a face for Faces)
-    ImageInfo info;             ///< of the first file
-    std::string colorspace;     ///< the input colour space that was converted from
-    glm::dmat3 transform{1.0};  ///< frameTransform(frame)
+    EnvLayout layout;                   ///< width/height of one image (a face for Faces)
+    ImageInfo info;                     ///< of the first file
+    std::string colorspace;             ///< the input colour space that was converted from
+    glm::dmat3 transform{1.0};          ///< frameTransform(frame)
     std::vector<std::string> warnings;  ///< for people (LDR clipping, negative pixels)
 };
 
@@ -52,7 +52,7 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt);
 /// same layout detection and colour handling as projectEnvironmentFile (images concatenated).
 struct EnvImage {
     EnvLayout layout;
-    std::vector<float> rgb;   ///< imageCount(layout) images, RGB interleaved, row 0 on top
+    std::vector<float> rgb;  ///< imageCount(layout) images, RGB interleaved, row 0 on top
     ImageInfo info;
     std::string colorspace;
     std::vector<std::string> warnings;

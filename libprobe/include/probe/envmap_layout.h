@@ -124,10 +124,10 @@ bool directionToPixel(const EnvLayout& env, const glm::dvec3& d, int& image, dou
 
 /// Frame adjustments, applied to directions in this order: --up z, --rotate-y, --rotate, --flip-x.
 struct FrameOptions {
-    bool up_z = false;                      ///< (x, y, z) -> (x, z, -y)
-    double rotate_y_deg = 0.0;              ///< right-hand rule about +Y
-    std::optional<glm::dquat> rotate;       ///< applied after rotate_y
-    bool flip_x = false;                    ///< x -> -x, last
+    bool up_z = false;                 ///< (x, y, z) -> (x, z, -y)
+    double rotate_y_deg = 0.0;         ///< right-hand rule about +Y
+    std::optional<glm::dquat> rotate;  ///< applied after rotate_y
+    bool flip_x = false;               ///< x -> -x, last
 };
 
 /// The 3x3 matrix T with d_world = T d_layout (recorded as convention.transform).
@@ -135,11 +135,11 @@ glm::dmat3 frameTransform(const FrameOptions& frame);
 
 /// What an image file says about its layout (filled by image_io).
 struct LayoutHints {
-    std::string probe_layout;       ///< string attribute "probe:layout"
-    std::string probe_convention;   ///< string attribute "probe:latlongConvention"
-    int exr_envmap = -1;            ///< OpenEXR envmap attribute: 0 latlong, 1 cube, -1 absent
-    std::string textureformat;      ///< OpenImageIO "textureformat"
-    bool dds_cubemap = false;       ///< DDS cube map (OpenImageIO presents it as a 1:6 strip)
+    std::string probe_layout;      ///< string attribute "probe:layout"
+    std::string probe_convention;  ///< string attribute "probe:latlongConvention"
+    int exr_envmap = -1;           ///< OpenEXR envmap attribute: 0 latlong, 1 cube, -1 absent
+    std::string textureformat;     ///< OpenImageIO "textureformat"
+    bool dds_cubemap = false;      ///< DDS cube map (OpenImageIO presents it as a 1:6 strip)
 };
 
 /// Auto-detection (SPEC 1.2), first match wins: probe:* attributes, OpenEXR envmap, OpenImageIO

@@ -33,10 +33,14 @@ struct Error {
 /// CLI exit code for an error code (SPEC 6: 1 usage, 2 input, 3 not built, 4 output).
 constexpr int exitCodeFor(ErrorCode c) {
     switch (c) {
-        case ErrorCode::InvalidArgument: return 1;
-        case ErrorCode::NotBuilt: return 3;
-        case ErrorCode::OutputFailed: return 4;
-        default: return 2;
+        case ErrorCode::InvalidArgument:
+            return 1;
+        case ErrorCode::NotBuilt:
+            return 3;
+        case ErrorCode::OutputFailed:
+            return 4;
+        default:
+            return 2;
     }
 }
 
@@ -85,13 +89,12 @@ using Status = Result<void>;
 }  // namespace probe
 
 /// Always-on check for programmer errors (never for bad input).
-#define PROBE_ASSERT(cond, msg)                                                        \
-    do {                                                                               \
-        if (!(cond)) {                                                                 \
-            std::fprintf(stderr, "%s:%d: PROBE_ASSERT(%s) failed: %s\n", __FILE__,     \
-                         __LINE__, #cond, msg);                                        \
-            std::abort();                                                              \
-        }                                                                              \
+#define PROBE_ASSERT(cond, msg)                                                                           \
+    do {                                                                                                  \
+        if (!(cond)) {                                                                                    \
+            std::fprintf(stderr, "%s:%d: PROBE_ASSERT(%s) failed: %s\n", __FILE__, __LINE__, #cond, msg); \
+            std::abort();                                                                                 \
+        }                                                                                                 \
     } while (0)
 #ifndef NDEBUG
 #define PROBE_DCHECK(cond, msg) PROBE_ASSERT(cond, msg)

@@ -17,12 +17,12 @@ namespace probe {
 struct ExrImage {
     int width = 0;
     int height = 0;
-    std::vector<std::string> channel_names;     ///< e.g. {"R","G","B"} or {"Z"}
-    std::vector<std::vector<float>> data;      ///< one plane per channel
+    std::vector<std::string> channel_names;  ///< e.g. {"R","G","B"} or {"Z"}
+    std::vector<std::vector<float>> data;    ///< one plane per channel
     std::map<std::string, std::string> string_attributes;
     std::map<std::string, float> float_attributes;
     std::map<std::string, glm::mat4> m44f_attributes;  ///< glm column-major, copied verbatim into M44f::x
-    int envmap = -1;                             ///< write the OpenEXR envmap attribute (0 latlong, 1 cube)
+    int envmap = -1;                                   ///< write the OpenEXR envmap attribute (0 latlong, 1 cube)
     bool zip_compression = true;
 };
 

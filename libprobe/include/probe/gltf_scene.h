@@ -34,10 +34,10 @@ enum class AlphaMode { Opaque, Mask, Blend };
 struct AlphaTexture {
     int width = 0;
     int height = 0;
-    std::vector<float> alpha;   ///< width*height values in [0, 1]
-    int wrap_s = 10497;         ///< GL enum: 10497 REPEAT, 33071 CLAMP_TO_EDGE, 33648 MIRRORED_REPEAT
+    std::vector<float> alpha;  ///< width*height values in [0, 1]
+    int wrap_s = 10497;        ///< GL enum: 10497 REPEAT, 33071 CLAMP_TO_EDGE, 33648 MIRRORED_REPEAT
     int wrap_t = 10497;
-    bool nearest = false;       ///< magFilter NEAREST (9728)
+    bool nearest = false;  ///< magFilter NEAREST (9728)
 };
 
 /// A decoded base-colour image for renderers: RGBA8 as tinygltf decodes it (16-bit images
@@ -52,22 +52,22 @@ struct ColorTexture {
     std::vector<std::uint8_t> rgba;  ///< width*height*4 bytes
     int wrap_s = 10497;              ///< 10497 REPEAT, 33071 CLAMP_TO_EDGE, 33648 MIRRORED_REPEAT
     int wrap_t = 10497;
-    int mag_filter = -1;             ///< 9728 NEAREST, 9729 LINEAR, -1 unspecified
-    int min_filter = -1;             ///< 9728..9987 (NEAREST..LINEAR_MIPMAP_LINEAR), -1 unspecified
+    int mag_filter = -1;  ///< 9728 NEAREST, 9729 LINEAR, -1 unspecified
+    int min_filter = -1;  ///< 9728..9987 (NEAREST..LINEAR_MIPMAP_LINEAR), -1 unspecified
 };
 
 /// What the depth passes and renderers need from a glTF material.
 struct SceneMaterial {
     AlphaMode alpha_mode = AlphaMode::Opaque;
     double alpha_cutoff = 0.5;
-    double base_alpha = 1.0;    ///< baseColorFactor.a
-    int texture = -1;           ///< MASK materials only: index into Scene::textures (baseColorTexture's alpha), or -1
+    double base_alpha = 1.0;  ///< baseColorFactor.a
+    int texture = -1;         ///< MASK materials only: index into Scene::textures (baseColorTexture's alpha), or -1
     bool double_sided = false;
-    glm::dvec4 base_color{1.0}; ///< baseColorFactor (linear RGBA)
+    glm::dvec4 base_color{1.0};  ///< baseColorFactor (linear RGBA)
     /// Every material with a decodable baseColorTexture: index into Scene::color_textures, else
     /// -1 (also -1 when tinygltf left the image undecoded).
     int color_texture = -1;
-    int tex_coord = 0;          ///< baseColorTexture.texCoord (the TEXCOORD_n set of SceneTriangle::uv)
+    int tex_coord = 0;  ///< baseColorTexture.texCoord (the TEXCOORD_n set of SceneTriangle::uv)
 };
 
 /// One world-space triangle. `material` indexes Scene::materials; `uv` indexes Scene::uvs
@@ -85,16 +85,16 @@ struct SceneTriangle {
 
 /// A KHR_lights_punctual light instanced by a node (or given on the command line, node = -1).
 struct SceneLight {
-    std::string name;           ///< the light's name ("" when it has none)
-    int light_index = -1;       ///< index in KHR_lights_punctual.lights, -1 for command-line lights
+    std::string name;      ///< the light's name ("" when it has none)
+    int light_index = -1;  ///< index in KHR_lights_punctual.lights, -1 for command-line lights
     int node = -1;
-    std::string type;           ///< "directional", "spot" or "point"
+    std::string type;  ///< "directional", "spot" or "point"
     glm::dvec3 color{1.0};
     double intensity = 1.0;
-    double range = 0.0;         ///< 0 = infinite
-    double inner_cone = 0.0;    ///< radians
+    double range = 0.0;       ///< 0 = infinite
+    double inner_cone = 0.0;  ///< radians
     double outer_cone = 0.7853981633974483;
-    glm::dmat4 world{1.0};      ///< the node's world matrix (the light looks down its −Z)
+    glm::dmat4 world{1.0};  ///< the node's world matrix (the light looks down its −Z)
 };
 
 /// A glTF camera instanced by a node.
@@ -103,10 +103,10 @@ struct SceneCamera {
     int camera_index = -1;
     int node = -1;
     bool perspective = true;
-    double yfov = 0.8;          ///< radians
-    double aspect = 0.0;        ///< 0 when the glTF gives none
+    double yfov = 0.8;    ///< radians
+    double aspect = 0.0;  ///< 0 when the glTF gives none
     double znear = 0.1;
-    double zfar = 0.0;          ///< 0 when the glTF gives none (infinite projection)
+    double zfar = 0.0;              ///< 0 when the glTF gives none (infinite projection)
     double xmag = 1.0, ymag = 1.0;  ///< orthographic half sizes
     glm::dmat4 world{1.0};
 };
@@ -123,20 +123,20 @@ struct Scene {
     /// counter-clockwise front side exactly like the reversed face normal. A zero or non-finite
     /// normal is replaced by the triangle's face normal.
     std::vector<std::array<glm::dvec3, 3>> normals;
-    std::vector<SceneMaterial> materials;   ///< index 0 is the glTF default material
-    std::vector<AlphaTexture> textures;     ///< MASK alpha textures (for coverage)
+    std::vector<SceneMaterial> materials;      ///< index 0 is the glTF default material
+    std::vector<AlphaTexture> textures;        ///< MASK alpha textures (for coverage)
     std::vector<ColorTexture> color_textures;  ///< base-colour images (for renderers)
     std::vector<SceneLight> lights;
     std::vector<SceneCamera> cameras;
     glm::dvec3 bounds_min{0.0}, bounds_max{0.0};  ///< over every triangle corner
-    std::vector<std::string> files_read;    ///< the scene file and every buffer/image read
-    std::vector<std::string> notes;         ///< things skipped (POINTS/LINES primitives, ...)
+    std::vector<std::string> files_read;          ///< the scene file and every buffer/image read
+    std::vector<std::string> notes;               ///< things skipped (POINTS/LINES primitives, ...)
 };
 
 /// How the glTF is turned into triangles.
 struct GltfLoadOptions {
-    int scene = -1;             ///< -1 = the file's default scene (else scene 0)
-    bool skip_blend = false;    ///< drop alphaMode BLEND triangles (`--blend skip`)
+    int scene = -1;           ///< -1 = the file's default scene (else scene 0)
+    bool skip_blend = false;  ///< drop alphaMode BLEND triangles (`--blend skip`)
 };
 
 /// Loads a .gltf (external or data-URI buffers) or .glb file.

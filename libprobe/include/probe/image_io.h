@@ -28,24 +28,24 @@ namespace probe {
 /// What a reader learnt from the file's header.
 struct ImageInfo {
     std::string path;
-    std::string format;        ///< "exr", "hdr", "pfm", or "oiio:<format>"
+    std::string format;  ///< "exr", "hdr", "pfm", or "oiio:<format>"
     int width = 0;
     int height = 0;
-    int file_channels = 0;     ///< channels in the file (the reader always delivers RGB)
-    LayoutHints hints;         ///< for detectLayout()
+    int file_channels = 0;  ///< channels in the file (the reader always delivers RGB)
+    LayoutHints hints;      ///< for detectLayout()
     /// Colour space of the delivered values, an OCIO colour-space name of color.h
     /// (lin_rec709 unless the file says otherwise; srgb_texture for 8/16-bit integer files).
     std::string colorspace = "lin_rec709";
     /// EXR `chromaticities` (rx ry gx gy bx by wx wy) when present.
     std::optional<std::array<float, 8>> chromaticities;
-    bool ldr = false;          ///< integer-coded display-referred file (PNG, JPEG, 8/16-bit TIFF)
-    double exposure = 1.0;     ///< Radiance EXPOSURE product that was divided out
+    bool ldr = false;       ///< integer-coded display-referred file (PNG, JPEG, 8/16-bit TIFF)
+    double exposure = 1.0;  ///< Radiance EXPOSURE product that was divided out
 };
 
 struct ReadOptions {
-    std::string channels;                ///< EXR layer or part ("" = first RGB(A) set); "name" or "part:N"
-    long long max_pixels = 1LL << 30;    ///< refuse larger images before allocating
-    int threads = 0;                     ///< decoder threads (OpenEXR global pool), 0 = hardware
+    std::string channels;              ///< EXR layer or part ("" = first RGB(A) set); "name" or "part:N"
+    long long max_pixels = 1LL << 30;  ///< refuse larger images before allocating
+    int threads = 0;                   ///< decoder threads (OpenEXR global pool), 0 = hardware
 };
 
 /// A streaming reader. Rows must be requested in increasing order (y0 = 0, then y0 + count, ...).

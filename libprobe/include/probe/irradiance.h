@@ -91,11 +91,11 @@ Result<ShJson> parseShJson(std::string_view text);
 /// The input environment reduced to cosine-kernel samples (structure of arrays, float for the
 /// SIMD inner loop): sample k contributes w_k * max(0, n . a_k) to E(n).
 struct CosineSamples {
-    std::vector<float> ax, ay, az;   ///< mean direction of the texel or block (|a| <= 1), world frame
-    std::vector<float> wr, wg, wb;   ///< radiance times solid angle, per channel (sr * radiance)
-    long long input_texels = 0;      ///< texels with solid angle > 0 in the input
-    long long bright_texels = 0;     ///< texels kept at full resolution by the prefilter
-    glm::dvec3 energy{0.0};          ///< sum of w (preserved exactly by the prefilter, to rounding)
+    std::vector<float> ax, ay, az;  ///< mean direction of the texel or block (|a| <= 1), world frame
+    std::vector<float> wr, wg, wb;  ///< radiance times solid angle, per channel (sr * radiance)
+    long long input_texels = 0;     ///< texels with solid angle > 0 in the input
+    long long bright_texels = 0;    ///< texels kept at full resolution by the prefilter
+    glm::dvec3 energy{0.0};         ///< sum of w (preserved exactly by the prefilter, to rounding)
     size_t size() const { return ax.size(); }
 };
 
@@ -106,7 +106,7 @@ struct ExactOptions {
     int prefilter = 1;
     double bright_factor = 100.0;
     NonfinitePolicy nonfinite = NonfinitePolicy::Error;  ///< Zero: NaN/Inf texels count as 0
-    glm::dmat3 transform{1.0};       ///< d_world = transform * d_layout for the input's directions
+    glm::dmat3 transform{1.0};                           ///< d_world = transform * d_layout for the input's directions
 };
 
 /// Builds the samples of an input map (all its images concatenated, RGB interleaved).

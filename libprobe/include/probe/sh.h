@@ -33,7 +33,9 @@ constexpr int shIndex(int l, int m) { return l * (l + 1) + m; }
 struct ShCoeffs {
     int order = 2;
     std::vector<glm::dvec3> rgb;
-    static ShCoeffs zero(int order) { return ShCoeffs{order, std::vector<glm::dvec3>(shCoeffCount(order), glm::dvec3(0.0))}; }
+    static ShCoeffs zero(int order) {
+        return ShCoeffs{order, std::vector<glm::dvec3>(shCoeffCount(order), glm::dvec3(0.0))};
+    }
 };
 
 /// Y_lm(d) for all l <= order through the general associated-Legendre recurrence.

@@ -78,7 +78,6 @@ std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame = UnityFram
 /// Errors: InvalidArgument when radiance.order < 2, when radiance.rgb has fewer than
 /// shCoeffCount(radiance.order) entries, or when a used coefficient is not finite.
 /// Thread-safe; allocates only the result.
-Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance,
-                                    UnityFrame frame = UnityFrame::GltfImport);
+Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame = UnityFrame::GltfImport);
 
 }  // namespace probe

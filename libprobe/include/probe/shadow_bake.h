@@ -35,41 +35,41 @@ enum class MomentsMode { None, Vsm, Esm };
 
 /// Everything that decides the maps (the CLI options of SPEC 4).
 struct BakeOptions {
-    int size = 2048;                        ///< N: every map, cube face and cascade is N×N
-    std::string light = "all";              ///< scene lights: a name, a KHR_lights_punctual index, or "all"
-    std::optional<SceneLight> cli_light;    ///< replaces the scene's lights (node = -1)
-    std::string camera;                     ///< glTF camera name or index for cascades ("" = none)
-    int cascades = 0;                       ///< 0 = one map fitted to the scene (1 when `camera` is set)
-    double split_lambda = 0.5;              ///< practical split scheme weight (1 = logarithmic)
-    double aspect = 1.777;                  ///< for cameras without aspectRatio
+    int size = 2048;                      ///< N: every map, cube face and cascade is N×N
+    std::string light = "all";            ///< scene lights: a name, a KHR_lights_punctual index, or "all"
+    std::optional<SceneLight> cli_light;  ///< replaces the scene's lights (node = -1)
+    std::string camera;                   ///< glTF camera name or index for cascades ("" = none)
+    int cascades = 0;                     ///< 0 = one map fitted to the scene (1 when `camera` is set)
+    double split_lambda = 0.5;            ///< practical split scheme weight (1 = logarithmic)
+    double aspect = 1.777;                ///< for cameras without aspectRatio
     CullMode cull = CullMode::None;
     MomentsMode moments = MomentsMode::None;
-    double moments_blur = 1.0;              ///< VSM Gaussian sigma in texels (0 = none)
-    double esm_exponent = 80.0;             ///< ESM c, at most 88 (exp(88) < FLT_MAX)
-    std::optional<glm::dvec4> planar;       ///< plane (A, B, C, D) for planar projection shadows
-    std::string prefix = "out";             ///< OUT_PREFIX; map file k is PREFIX_<light>_n<node>[...].exr
-    std::string scene_name;                 ///< the "scene" field of the JSON (usually the file name)
+    double moments_blur = 1.0;         ///< VSM Gaussian sigma in texels (0 = none)
+    double esm_exponent = 80.0;        ///< ESM c, at most 88 (exp(88) < FLT_MAX)
+    std::optional<glm::dvec4> planar;  ///< plane (A, B, C, D) for planar projection shadows
+    std::string prefix = "out";        ///< OUT_PREFIX; map file k is PREFIX_<light>_n<node>[...].exr
+    std::string scene_name;            ///< the "scene" field of the JSON (usually the file name)
 };
 
 /// One planned map.
 struct MapPlan {
-    std::size_t light = 0;                  ///< index into the selected lights
-    std::string file;                       ///< target path (PREFIX-based)
+    std::size_t light = 0;  ///< index into the selected lights
+    std::string file;       ///< target path (PREFIX-based)
     RasterView raster;
     double near_plane = 0.0, far_plane = 0.0;
-    int face = -1;                          ///< 0..5 for cube faces
+    int face = -1;  ///< 0..5 for cube faces
     int cascade = -1;
     double split_near = 0.0, split_far = 0.0;
     bool radial = false;
-    double texel_world_size = 0.0;          ///< directional/cascade: metres per texel
-    double texel_world_size_per_metre = 0.0;///< spot/point: metres per texel per metre of depth
+    double texel_world_size = 0.0;            ///< directional/cascade: metres per texel
+    double texel_world_size_per_metre = 0.0;  ///< spot/point: metres per texel per metre of depth
     double bias_constant = 0.0, bias_slope = 0.0, bias_normal = 0.0;
 };
 
 /// Recommended bias constants, the same for every map kind (in metres, texels, texels).
 struct BiasRecommendation {
     double constant_per_far = 8.0 / 16777216.0;  ///< × far: 8 float32 ulps of the farthest depth
-    double slope = 1.0;     ///< ≥ √2/2: a texel centre is at most half a diagonal from any covered point
+    double slope = 1.0;  ///< ≥ √2/2: a texel centre is at most half a diagonal from any covered point
     double normal = 0.5;
 };
 

@@ -49,22 +49,22 @@ struct RasterView {
     glm::dmat4 projection{1.0};
     int width = 0;
     int height = 0;
-    int row_zero_ndc_y = 1;     ///< +1 or −1 (see the header comment)
+    int row_zero_ndc_y = 1;  ///< +1 or −1 (see the header comment)
     DepthKind depth = DepthKind::ViewZ;
     CullMode cull = CullMode::None;
 };
 
 /// Statistics of one pass.
 struct RasterStats {
-    long long triangles_in = 0;       ///< triangles submitted
-    long long triangles_drawn = 0;    ///< after clipping/culling, with a non-empty bounding box
+    long long triangles_in = 0;     ///< triangles submitted
+    long long triangles_drawn = 0;  ///< after clipping/culling, with a non-empty bounding box
 };
 
 /// Rasterises every triangle of `scene` into a width×height float32 depth image (row-major,
 /// row 0 on top; +inf where empty). Multithreaded over horizontal bands through parallelFor.
 /// Errors: InvalidArgument (non-positive or absurd size, |row_zero_ndc_y| ≠ 1).
-Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& view,
-                                          const ExecOptions& exec = {}, RasterStats* stats = nullptr);
+Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& view, const ExecOptions& exec = {},
+                                          RasterStats* stats = nullptr);
 
 /// The world-space ray through texel centre (i, j) of `view` (origin on the near plane for
 /// orthographic views, the eye for perspective ones; unit direction). Used by the tests'

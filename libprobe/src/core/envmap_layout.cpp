@@ -57,9 +57,12 @@ struct CubeCell {
     int col, row;
     bool rot180;
 };
-constexpr std::array<CubeCell, 6> kHCross = {{{2, 1, false}, {0, 1, false}, {1, 0, false}, {1, 2, false}, {1, 1, false}, {3, 1, false}}};
-constexpr std::array<CubeCell, 6> kVCross = {{{2, 1, false}, {0, 1, false}, {1, 0, false}, {1, 2, false}, {1, 1, false}, {1, 3, true}}};
-constexpr std::array<CubeCell, 6> kCube3x2 = {{{0, 0, false}, {1, 0, false}, {2, 0, false}, {0, 1, false}, {1, 1, false}, {2, 1, false}}};
+constexpr std::array<CubeCell, 6> kHCross = {
+    {{2, 1, false}, {0, 1, false}, {1, 0, false}, {1, 2, false}, {1, 1, false}, {3, 1, false}}};
+constexpr std::array<CubeCell, 6> kVCross = {
+    {{2, 1, false}, {0, 1, false}, {1, 0, false}, {1, 2, false}, {1, 1, false}, {1, 3, true}}};
+constexpr std::array<CubeCell, 6> kCube3x2 = {
+    {{0, 0, false}, {1, 0, false}, {2, 0, false}, {0, 1, false}, {1, 1, false}, {2, 1, false}}};
 
 // Maps pixel (i, j) of a GL cube layout to (face, i_face, j_face); false for unused cells.
 bool glCubeTexel(const EnvLayout& env, int image, int i, int j, int& face, int& fi, int& fj) {
@@ -68,10 +71,17 @@ bool glCubeTexel(const EnvLayout& env, int image, int i, int j, int& face, int& 
     fi = i % n;
     fj = j % n;
     switch (env.layout) {
-        case Layout::Faces: face = image; return true;
-        case Layout::HStrip: face = col; return true;
-        case Layout::VStrip: face = row; return true;
-        default: break;
+        case Layout::Faces:
+            face = image;
+            return true;
+        case Layout::HStrip:
+            face = col;
+            return true;
+        case Layout::VStrip:
+            face = row;
+            return true;
+        default:
+            break;
     }
     const auto& cells = env.layout == Layout::HCross ? kHCross : env.layout == Layout::VCross ? kVCross : kCube3x2;
     for (int f = 0; f < 6; ++f) {
@@ -100,12 +110,18 @@ int exrCubeFaceSize(const EnvLayout& env) { return std::min(env.width, env.heigh
 glm::dvec2 exrCubePixelPosition(int face, int n, glm::dvec2 pif) {
     const double min_x = 0.0, max_x = n - 1.0, min_y = double(face) * n, max_y = min_y + n - 1.0;
     switch (face) {
-        case kExrPosX: return {min_x + pif.y, max_y - pif.x};
-        case kExrNegX: return {max_x - pif.y, max_y - pif.x};
-        case kExrPosY: return {min_x + pif.x, max_y - pif.y};
-        case kExrNegY: return {min_x + pif.x, min_y + pif.y};
-        case kExrPosZ: return {max_x - pif.x, max_y - pif.y};
-        default: return {min_x + pif.x, max_y - pif.y};  // kExrNegZ
+        case kExrPosX:
+            return {min_x + pif.y, max_y - pif.x};
+        case kExrNegX:
+            return {max_x - pif.y, max_y - pif.x};
+        case kExrPosY:
+            return {min_x + pif.x, max_y - pif.y};
+        case kExrNegY:
+            return {min_x + pif.x, min_y + pif.y};
+        case kExrPosZ:
+            return {max_x - pif.x, max_y - pif.y};
+        default:
+            return {min_x + pif.x, max_y - pif.y};  // kExrNegZ
     }
 }
 
@@ -131,9 +147,9 @@ void exrCubeTexel(const EnvLayout& env, int i, int j, int& face, glm::dvec2& pif
 // Disk layouts (angular, mirror ball): integrals over texel ∩ unit disk.
 
 struct DiskIntegrals {
-    double area = 0.0;       // of texel ∩ disk
+    double area = 0.0;          // of texel ∩ disk
     double mx = 0.0, my = 0.0;  // first moments
-    double angular = 0.0;    // ∫ pi sin(pi r)/r dA
+    double angular = 0.0;       // ∫ pi sin(pi r)/r dA
 };
 
 // Ray r (cos psi, sin psi), r >= 0, against the box [a0,a1]x[b0,b1]: the interval of r inside.
@@ -294,36 +310,55 @@ std::optional<LatLongConvention> parseConvention(std::string_view name) {
 
 int cubeFaceSize(const EnvLayout& env) {
     switch (env.layout) {
-        case Layout::HCross: return env.width / 4;
-        case Layout::VCross: return env.width / 3;
-        case Layout::HStrip: return env.height;
-        case Layout::VStrip: return env.width;
-        case Layout::Cube3x2: return env.width / 3;
-        case Layout::Faces: return env.width;
-        case Layout::ExrCube: return env.width;
-        default: return 0;
+        case Layout::HCross:
+            return env.width / 4;
+        case Layout::VCross:
+            return env.width / 3;
+        case Layout::HStrip:
+            return env.height;
+        case Layout::VStrip:
+            return env.width;
+        case Layout::Cube3x2:
+            return env.width / 3;
+        case Layout::Faces:
+            return env.width;
+        case Layout::ExrCube:
+            return env.width;
+        default:
+            return 0;
     }
 }
 
 Status validateLayout(const EnvLayout& env) {
     const long long w = env.width, h = env.height;
     auto bad = [&](const char* expected) {
-        return makeError(ErrorCode::InputInvalid, std::string("image is ") + std::to_string(w) + "x" + std::to_string(h) +
-                                                      " but layout " + std::string(layoutName(env.layout)) +
-                                                      " needs " + expected);
+        return makeError(ErrorCode::InputInvalid, std::string("image is ") + std::to_string(w) + "x" +
+                                                      std::to_string(h) + " but layout " +
+                                                      std::string(layoutName(env.layout)) + " needs " + expected);
     };
     if (w <= 0 || h <= 0) return makeError(ErrorCode::InputInvalid, "image has zero size");
     switch (env.layout) {
-        case Layout::LatLong: return w == 2 * h ? Status() : bad("width = 2 x height");
-        case Layout::HCross: return (w % 4 == 0 && 3 * w == 4 * h) ? Status() : bad("a 4:3 image of square faces (width = 4N, height = 3N)");
-        case Layout::VCross: return (w % 3 == 0 && 4 * w == 3 * h) ? Status() : bad("a 3:4 image of square faces (width = 3N, height = 4N)");
-        case Layout::HStrip: return w == 6 * h ? Status() : bad("a 6:1 strip (width = 6 x height)");
-        case Layout::VStrip: return h == 6 * w ? Status() : bad("a 1:6 strip (height = 6 x width)");
-        case Layout::Cube3x2: return (w % 3 == 0 && 2 * w == 3 * h) ? Status() : bad("a 3:2 image of square faces");
-        case Layout::Faces: return w == h ? Status() : bad("square faces");
-        case Layout::ExrCube: return h == 6 * w ? Status() : bad("a 1:6 OpenEXR cube strip (height = 6 x width)");
+        case Layout::LatLong:
+            return w == 2 * h ? Status() : bad("width = 2 x height");
+        case Layout::HCross:
+            return (w % 4 == 0 && 3 * w == 4 * h) ? Status()
+                                                  : bad("a 4:3 image of square faces (width = 4N, height = 3N)");
+        case Layout::VCross:
+            return (w % 3 == 0 && 4 * w == 3 * h) ? Status()
+                                                  : bad("a 3:4 image of square faces (width = 3N, height = 4N)");
+        case Layout::HStrip:
+            return w == 6 * h ? Status() : bad("a 6:1 strip (width = 6 x height)");
+        case Layout::VStrip:
+            return h == 6 * w ? Status() : bad("a 1:6 strip (height = 6 x width)");
+        case Layout::Cube3x2:
+            return (w % 3 == 0 && 2 * w == 3 * h) ? Status() : bad("a 3:2 image of square faces");
+        case Layout::Faces:
+            return w == h ? Status() : bad("square faces");
+        case Layout::ExrCube:
+            return h == 6 * w ? Status() : bad("a 1:6 OpenEXR cube strip (height = 6 x width)");
         case Layout::Angular:
-        case Layout::MirrorBall: return w == h ? Status() : bad("a square image");
+        case Layout::MirrorBall:
+            return w == h ? Status() : bad("a square image");
     }
     return bad("a known layout");
 }
@@ -332,12 +367,24 @@ glm::dvec3 cubeFaceDirection(int face, double s, double t) {
     const double a = 2.0 * s - 1.0, b = 2.0 * t - 1.0;
     glm::dvec3 v;
     switch (face) {
-        case 0: v = {1.0, -b, -a}; break;
-        case 1: v = {-1.0, -b, a}; break;
-        case 2: v = {a, 1.0, b}; break;
-        case 3: v = {a, -1.0, -b}; break;
-        case 4: v = {a, -b, 1.0}; break;
-        default: v = {-a, -b, -1.0}; break;
+        case 0:
+            v = {1.0, -b, -a};
+            break;
+        case 1:
+            v = {-1.0, -b, a};
+            break;
+        case 2:
+            v = {a, 1.0, b};
+            break;
+        case 3:
+            v = {a, -1.0, -b};
+            break;
+        case 4:
+            v = {a, -b, 1.0};
+            break;
+        default:
+            v = {-a, -b, -1.0};
+            break;
     }
     return glm::normalize(v);
 }
@@ -346,14 +393,20 @@ void cubeFaceCoords(const glm::dvec3& d, int& face, double& s, double& t) {
     const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
     double a, b;
     if (ax >= ay && ax >= az) {
-        if (d.x >= 0) face = 0, a = -d.z / ax, b = -d.y / ax;
-        else face = 1, a = d.z / ax, b = -d.y / ax;
+        if (d.x >= 0)
+            face = 0, a = -d.z / ax, b = -d.y / ax;
+        else
+            face = 1, a = d.z / ax, b = -d.y / ax;
     } else if (ay >= az) {
-        if (d.y >= 0) face = 2, a = d.x / ay, b = d.z / ay;
-        else face = 3, a = d.x / ay, b = -d.z / ay;
+        if (d.y >= 0)
+            face = 2, a = d.x / ay, b = d.z / ay;
+        else
+            face = 3, a = d.x / ay, b = -d.z / ay;
     } else {
-        if (d.z >= 0) face = 4, a = d.x / az, b = -d.y / az;
-        else face = 5, a = -d.x / az, b = -d.y / az;
+        if (d.z >= 0)
+            face = 4, a = d.x / az, b = -d.y / az;
+        else
+            face = 5, a = -d.x / az, b = -d.y / az;
     }
     s = 0.5 * (a + 1.0);
     t = 0.5 * (b + 1.0);
@@ -411,12 +464,24 @@ TexelGeometry texelGeometry(const EnvLayout& env, int image, int i, int j) {
         const double px = n > 1 ? 2.0 * pif.x / (n - 1) - 1.0 : 0.0, py = n > 1 ? 2.0 * pif.y / (n - 1) - 1.0 : 0.0;
         glm::dvec3 v;
         switch (face) {
-            case kExrPosX: v = {1.0, px, py}; break;
-            case kExrNegX: v = {-1.0, px, py}; break;
-            case kExrPosY: v = {px, 1.0, py}; break;
-            case kExrNegY: v = {px, -1.0, py}; break;
-            case kExrPosZ: v = {px, py, 1.0}; break;
-            default: v = {px, py, -1.0}; break;
+            case kExrPosX:
+                v = {1.0, px, py};
+                break;
+            case kExrNegX:
+                v = {-1.0, px, py};
+                break;
+            case kExrPosY:
+                v = {px, 1.0, py};
+                break;
+            case kExrNegY:
+                v = {px, -1.0, py};
+                break;
+            case kExrPosZ:
+                v = {px, py, 1.0};
+                break;
+            default:
+                v = {px, py, -1.0};
+                break;
         }
         g.dir = glm::normalize(v);
         if (n == 1) {
@@ -439,8 +504,8 @@ TexelGeometryTable::TexelGeometryTable(const EnvLayout& env) : m_env(env) {
     m_cube_solid_angle.resize(size_t(n) * n);
     for (int fj = 0; fj < n; ++fj)
         for (int fi = 0; fi < n; ++fi)  // the expression of texelGeometry, so the same bits
-            m_cube_solid_angle[size_t(fj) * n + fi] = cubeRectSolidAngle(
-                2.0 * fi / n - 1.0, 2.0 * (fi + 1) / n - 1.0, 2.0 * fj / n - 1.0, 2.0 * (fj + 1) / n - 1.0);
+            m_cube_solid_angle[size_t(fj) * n + fi] = cubeRectSolidAngle(2.0 * fi / n - 1.0, 2.0 * (fi + 1) / n - 1.0,
+                                                                         2.0 * fj / n - 1.0, 2.0 * (fj + 1) / n - 1.0);
 }
 
 TexelGeometry TexelGeometryTable::operator()(int image, int i, int j) const {
@@ -470,7 +535,7 @@ bool directionToPixel(const EnvLayout& env, const glm::dvec3& dir, int& image, d
             // latitude -pi/2 (|d| = 1 here).
             const double r = std::hypot(d.z, d.x);
             const double lat = r < std::abs(d.y) ? std::acos(std::min(r, 1.0)) * (d.y > 0 ? 1.0 : -1.0)
-                                                  : std::asin(std::clamp(d.y, -1.0, 1.0));
+                                                 : std::asin(std::clamp(d.y, -1.0, 1.0));
             const double lon = (d.z == 0 && d.x == 0) ? 0.0 : std::atan2(d.x, d.z);
             x = (lon / (-2.0 * kPi) + 0.5) * (env.width - 1.0) + 0.5;
             y = (lat / -kPi + 0.5) * (env.height - 1.0) + 0.5;
@@ -485,11 +550,19 @@ bool directionToPixel(const EnvLayout& env, const glm::dvec3& dir, int& image, d
         double fx = s * n, fy = t * n;
         int col = 0, row = 0;
         switch (env.layout) {
-            case Layout::Faces: image = face; break;
-            case Layout::HStrip: col = face; break;
-            case Layout::VStrip: row = face; break;
+            case Layout::Faces:
+                image = face;
+                break;
+            case Layout::HStrip:
+                col = face;
+                break;
+            case Layout::VStrip:
+                row = face;
+                break;
             default: {
-                const auto& cells = env.layout == Layout::HCross ? kHCross : env.layout == Layout::VCross ? kVCross : kCube3x2;
+                const auto& cells = env.layout == Layout::HCross   ? kHCross
+                                    : env.layout == Layout::VCross ? kVCross
+                                                                   : kCube3x2;
                 col = cells[face].col;
                 row = cells[face].row;
                 if (cells[face].rot180) fx = n - fx, fy = n - fy;
@@ -578,13 +651,14 @@ Result<EnvLayout> detectLayout(const LayoutHints& hints, int width, int height) 
     if (!hints.probe_layout.empty()) {
         auto l = parseLayout(hints.probe_layout);
         if (!l || *l == Layout::Faces)
-            return makeError(ErrorCode::InputInvalid, "unknown probe:layout attribute '" + hints.probe_layout + "'; pass --layout");
+            return makeError(ErrorCode::InputInvalid,
+                             "unknown probe:layout attribute '" + hints.probe_layout + "'; pass --layout");
         env.layout = *l;
         if (!hints.probe_convention.empty()) {
             auto c = parseConvention(hints.probe_convention);
             if (!c)
-                return makeError(ErrorCode::InputInvalid,
-                                 "unknown probe:latlongConvention attribute '" + hints.probe_convention + "'; pass --latlong-convention");
+                return makeError(ErrorCode::InputInvalid, "unknown probe:latlongConvention attribute '" +
+                                                              hints.probe_convention + "'; pass --latlong-convention");
             env.convention = *c;
         }
         return checked(env);
@@ -605,23 +679,36 @@ Result<EnvLayout> detectLayout(const LayoutHints& hints, int width, int height) 
         return checked(env);
     }
     if (hints.dds_cubemap || hints.textureformat == "CubeFace Environment") {
-        if (height == 6 * width) env.layout = Layout::VStrip;
-        else if (2 * width == 3 * height) env.layout = Layout::Cube3x2;
-        else if (width == 6 * height) env.layout = Layout::HStrip;
-        else return makeError(ErrorCode::InputInvalid, "cube map of unexpected shape " + std::to_string(width) + "x" + std::to_string(height) + "; pass --layout");
+        if (height == 6 * width)
+            env.layout = Layout::VStrip;
+        else if (2 * width == 3 * height)
+            env.layout = Layout::Cube3x2;
+        else if (width == 6 * height)
+            env.layout = Layout::HStrip;
+        else
+            return makeError(ErrorCode::InputInvalid, "cube map of unexpected shape " + std::to_string(width) + "x" +
+                                                          std::to_string(height) + "; pass --layout");
         return checked(env);
     }
     const long long w = width, h = height;
-    if (w == 2 * h) env.layout = Layout::LatLong;
-    else if (3 * w == 4 * h) env.layout = Layout::HCross;
-    else if (4 * w == 3 * h) env.layout = Layout::VCross;
-    else if (w == 6 * h) env.layout = Layout::HStrip;
-    else if (h == 6 * w) env.layout = Layout::VStrip;
+    if (w == 2 * h)
+        env.layout = Layout::LatLong;
+    else if (3 * w == 4 * h)
+        env.layout = Layout::HCross;
+    else if (4 * w == 3 * h)
+        env.layout = Layout::VCross;
+    else if (w == 6 * h)
+        env.layout = Layout::HStrip;
+    else if (h == 6 * w)
+        env.layout = Layout::VStrip;
     else if (w == h)
-        return makeError(ErrorCode::InputInvalid, "square image is ambiguous (angular or mirror ball): pass --layout angular or --layout mirrorball");
+        return makeError(
+            ErrorCode::InputInvalid,
+            "square image is ambiguous (angular or mirror ball): pass --layout angular or --layout mirrorball");
     else
-        return makeError(ErrorCode::InputInvalid, "aspect ratio " + std::to_string(width) + "x" + std::to_string(height) +
-                                                      " matches no environment layout (2:1, 4:3, 3:4, 6:1, 1:6); pass --layout");
+        return makeError(ErrorCode::InputInvalid,
+                         "aspect ratio " + std::to_string(width) + "x" + std::to_string(height) +
+                             " matches no environment layout (2:1, 4:3, 3:4, 6:1, 1:6); pass --layout");
     return checked(env);
 }
 

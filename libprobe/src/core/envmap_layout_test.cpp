@@ -43,15 +43,34 @@ EnvLayout make(Layout l, int w, int h, LatLongConvention c = LatLongConvention::
 
 TEST(EnvLayout, SolidAnglesSumTo4PiForAwkwardSizes) {
     const std::vector<EnvLayout> cases = {
-        make(Layout::LatLong, 14, 7), make(Layout::LatLong, 2, 1), make(Layout::LatLong, 512, 256),
-        make(Layout::LatLong, 14, 7, LatLongConvention::OpenExr), make(Layout::LatLong, 2, 1, LatLongConvention::OpenExr),
-        make(Layout::LatLong, 4, 2, LatLongConvention::OpenExr), make(Layout::LatLong, 256, 128, LatLongConvention::OpenExr),
-        make(Layout::Angular, 3, 3), make(Layout::Angular, 1, 1), make(Layout::Angular, 2, 2), make(Layout::Angular, 128, 128),
-        make(Layout::Angular, 101, 101), make(Layout::MirrorBall, 3, 3), make(Layout::MirrorBall, 1, 1),
-        make(Layout::MirrorBall, 2, 2), make(Layout::MirrorBall, 256, 256), make(Layout::HCross, 12, 9),
-        make(Layout::HCross, 4, 3), make(Layout::VCross, 3, 4), make(Layout::VCross, 30, 40), make(Layout::HStrip, 6, 1),
-        make(Layout::VStrip, 5, 30), make(Layout::Cube3x2, 9, 6), make(Layout::Faces, 1, 1), make(Layout::Faces, 7, 7),
-        make(Layout::ExrCube, 1, 6), make(Layout::ExrCube, 2, 12), make(Layout::ExrCube, 9, 54),
+        make(Layout::LatLong, 14, 7),
+        make(Layout::LatLong, 2, 1),
+        make(Layout::LatLong, 512, 256),
+        make(Layout::LatLong, 14, 7, LatLongConvention::OpenExr),
+        make(Layout::LatLong, 2, 1, LatLongConvention::OpenExr),
+        make(Layout::LatLong, 4, 2, LatLongConvention::OpenExr),
+        make(Layout::LatLong, 256, 128, LatLongConvention::OpenExr),
+        make(Layout::Angular, 3, 3),
+        make(Layout::Angular, 1, 1),
+        make(Layout::Angular, 2, 2),
+        make(Layout::Angular, 128, 128),
+        make(Layout::Angular, 101, 101),
+        make(Layout::MirrorBall, 3, 3),
+        make(Layout::MirrorBall, 1, 1),
+        make(Layout::MirrorBall, 2, 2),
+        make(Layout::MirrorBall, 256, 256),
+        make(Layout::HCross, 12, 9),
+        make(Layout::HCross, 4, 3),
+        make(Layout::VCross, 3, 4),
+        make(Layout::VCross, 30, 40),
+        make(Layout::HStrip, 6, 1),
+        make(Layout::VStrip, 5, 30),
+        make(Layout::Cube3x2, 9, 6),
+        make(Layout::Faces, 1, 1),
+        make(Layout::Faces, 7, 7),
+        make(Layout::ExrCube, 1, 6),
+        make(Layout::ExrCube, 2, 12),
+        make(Layout::ExrCube, 9, 54),
     };
     for (const EnvLayout& e : cases) {
         ASSERT_TRUE(validateLayout(e).ok()) << layoutName(e.layout) << " " << e.width << "x" << e.height;
@@ -65,10 +84,12 @@ TEST(EnvLayout, SolidAnglesSumTo4PiForAwkwardSizes) {
 TEST(EnvLayout, TexelGeometryTableEqualsTexelGeometry) {
     const std::vector<EnvLayout> cases = {
         make(Layout::LatLong, 14, 7), make(Layout::LatLong, 14, 7, LatLongConvention::OpenExr),
-        make(Layout::Angular, 9, 9), make(Layout::MirrorBall, 8, 8), make(Layout::HCross, 12, 9),
-        make(Layout::HCross, 20, 15), make(Layout::VCross, 15, 20), make(Layout::HStrip, 30, 5),
-        make(Layout::VStrip, 7, 42), make(Layout::Cube3x2, 9, 6), make(Layout::Faces, 1, 1),
-        make(Layout::Faces, 7, 7), make(Layout::ExrCube, 3, 18),
+        make(Layout::Angular, 9, 9),  make(Layout::MirrorBall, 8, 8),
+        make(Layout::HCross, 12, 9),  make(Layout::HCross, 20, 15),
+        make(Layout::VCross, 15, 20), make(Layout::HStrip, 30, 5),
+        make(Layout::VStrip, 7, 42),  make(Layout::Cube3x2, 9, 6),
+        make(Layout::Faces, 1, 1),    make(Layout::Faces, 7, 7),
+        make(Layout::ExrCube, 3, 18),
     };
     for (const EnvLayout& e : cases) {
         ASSERT_TRUE(validateLayout(e).ok()) << layoutName(e.layout);
@@ -77,7 +98,8 @@ TEST(EnvLayout, TexelGeometryTableEqualsTexelGeometry) {
             for (int j = 0; j < e.height; ++j)
                 for (int i = 0; i < e.width; ++i) {
                     const TexelGeometry a = texelGeometry(e, im, i, j), b = table(im, i, j);
-                    ASSERT_EQ(std::memcmp(&a.dir, &b.dir, sizeof a.dir), 0) << layoutName(e.layout) << " " << i << "," << j;
+                    ASSERT_EQ(std::memcmp(&a.dir, &b.dir, sizeof a.dir), 0)
+                        << layoutName(e.layout) << " " << i << "," << j;
                     ASSERT_EQ(std::memcmp(&a.solid_angle, &b.solid_angle, sizeof a.solid_angle), 0)
                         << layoutName(e.layout) << " " << i << "," << j;
                 }
@@ -156,7 +178,7 @@ TEST(EnvLayout, CubeFaceTableAndInverse) {
 }
 
 TEST(EnvLayout, CrossCells) {
-    const EnvLayout h = make(Layout::HCross, 40, 30);  // face 10
+    const EnvLayout h = make(Layout::HCross, 40, 30);    // face 10
     EXPECT_GT(texelGeometry(h, 0, 15, 5).dir.y, 0.9);    // +Y at (1,0)
     EXPECT_LT(texelGeometry(h, 0, 5, 15).dir.x, -0.9);   // -X at (0,1)
     EXPECT_GT(texelGeometry(h, 0, 15, 15).dir.z, 0.9);   // +Z at (1,1)
@@ -189,9 +211,12 @@ TEST(EnvLayout, DiskLayoutsOrientation) {
 
 TEST(EnvLayout, DirectionToPixelInvertsTexelGeometry) {
     const std::vector<EnvLayout> cases = {
-        make(Layout::LatLong, 64, 32), make(Layout::LatLong, 64, 32, LatLongConvention::OpenExr), make(Layout::HCross, 32, 24),
-        make(Layout::VCross, 24, 32), make(Layout::HStrip, 48, 8), make(Layout::VStrip, 8, 48), make(Layout::Cube3x2, 24, 16),
-        make(Layout::Faces, 8, 8), make(Layout::ExrCube, 8, 48), make(Layout::Angular, 32, 32), make(Layout::MirrorBall, 32, 32)};
+        make(Layout::LatLong, 64, 32),   make(Layout::LatLong, 64, 32, LatLongConvention::OpenExr),
+        make(Layout::HCross, 32, 24),    make(Layout::VCross, 24, 32),
+        make(Layout::HStrip, 48, 8),     make(Layout::VStrip, 8, 48),
+        make(Layout::Cube3x2, 24, 16),   make(Layout::Faces, 8, 8),
+        make(Layout::ExrCube, 8, 48),    make(Layout::Angular, 32, 32),
+        make(Layout::MirrorBall, 32, 32)};
     for (const EnvLayout& e : cases)
         for (int im = 0; im < imageCount(e); ++im)
             for (int j = 0; j < e.height; ++j)
@@ -217,7 +242,8 @@ TEST(EnvLayout, DirectionToPixelInvertsTexelGeometry) {
                     double x, y;
                     ASSERT_TRUE(directionToPixel(e, g.dir, im2, x, y));
                     EXPECT_EQ(im2, im);
-                    EXPECT_EQ(int(std::floor(x)), i) << layoutName(e.layout) << conventionName(e.convention) << " " << i << "," << j;
+                    EXPECT_EQ(int(std::floor(x)), i)
+                        << layoutName(e.layout) << conventionName(e.convention) << " " << i << "," << j;
                     EXPECT_EQ(int(std::floor(y)), j) << layoutName(e.layout) << " " << i << "," << j;
                 }
 }
@@ -286,7 +312,7 @@ TEST(EnvLayout, OpenExrLatLongDirectionToPixelMatchesTheLibrary) {
         const Imath::Box2i dw(Imath::V2i(0, 0), Imath::V2i(w - 1, h - 1));
         for (int k = 0; k < 400; ++k) {
             glm::dvec3 d = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)));
-            if (k == 0) d = {0, 1, 0};   // the poles (longitude 0 by definition)
+            if (k == 0) d = {0, 1, 0};  // the poles (longitude 0 by definition)
             if (k == 1) d = {0, -1, 0};
             // The seam at longitude +-pi (x = 0, z < 0): float and double may land on either side.
             if (d.z < 0 && std::abs(d.x) < 1e-4) continue;

@@ -84,7 +84,8 @@ std::string checkPluginAbi(void* lib, const char* symbol, int expected, const st
 
 std::string checkPluginBuildId(const char* build_id) {
     if (build_id && std::string(build_id) == kPluginBuildId) return {};
-    return std::string("built with another toolchain (") + (build_id ? build_id : "?") + ", expected " + kPluginBuildId + ")";
+    return std::string("built with another toolchain (") + (build_id ? build_id : "?") + ", expected " +
+           kPluginBuildId + ")";
 }
 
 }  // namespace probe::detail

@@ -19,8 +19,9 @@ namespace probe::detail {
 
 /// What a plugin with a C++ seam (probe_ocio) must share with libprobe beyond its ABI version:
 /// the C++ toolchain (compiler version, libstdc++ release date, dual-ABI choice).
-constexpr const char* kPluginBuildId = "compiler " __VERSION__ " libstdc++ " PROBE_PLUGIN_STR(
-    __GLIBCXX__) " cxx11abi " PROBE_PLUGIN_STR(_GLIBCXX_USE_CXX11_ABI);
+constexpr const char* kPluginBuildId =
+    "compiler " __VERSION__
+    " libstdc++ " PROBE_PLUGIN_STR(__GLIBCXX__) " cxx11abi " PROBE_PLUGIN_STR(_GLIBCXX_USE_CXX11_ABI);
 
 /// Where a plugin file named `file_name` ("probe_oiio.so") is looked for, in order: each entry
 /// of $PROBE_PLUGIN_PATH (':'-separated; an entry ending in ".so" is a file, tried for every
@@ -68,7 +69,11 @@ class CppPluginLoader {
 public:
     constexpr CppPluginLoader(const char* file, const char* abi_symbol, const char* entry_symbol, int abi_version,
                               const char* name)
-        : m_file(file), m_abi_symbol(abi_symbol), m_entry_symbol(entry_symbol), m_abi_version(abi_version), m_name(name) {}
+        : m_file(file),
+          m_abi_symbol(abi_symbol),
+          m_entry_symbol(entry_symbol),
+          m_abi_version(abi_version),
+          m_name(name) {}
 
     const CppPlugin<Api>& get() {
         std::lock_guard<std::mutex> lock(m_mutex);

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <string>
 
-
 #include "image/ocio_api.h"
 #include "core/plugin_loader.h"
 
@@ -24,8 +23,8 @@ constexpr double kChromaticityMatchTolerance = 1e-4;
 // Bradford chromatic adaptation from white point (x, y) `from` to `to`.
 glm::dmat3 bradford(double from_x, double from_y, double to_x, double to_y) {
     // Bradford cone response matrix (Lam 1985), rows written as columns for glm.
-    const glm::dmat3 m = glm::transpose(glm::dmat3(0.8951, 0.2664, -0.1614,   //
-                                                   -0.7502, 1.7135, 0.0367,   //
+    const glm::dmat3 m = glm::transpose(glm::dmat3(0.8951, 0.2664, -0.1614,  //
+                                                   -0.7502, 1.7135, 0.0367,  //
                                                    0.0389, -0.0685, 1.0296));
     auto xyz = [](double x, double y) { return glm::dvec3(x / y, 1.0, (1.0 - x - y) / y); };
     const glm::dvec3 src = m * xyz(from_x, from_y);

@@ -105,9 +105,8 @@ TEST(ColorConvert, Rec709ToAcesCgMatchesPublishedMatrix) {
     ScopedOcioEnv env(nullptr);
     // Linear Rec.709 -> ACES AP1 (Bradford D65 -> ACES white), as published with the ACES
     // reference configs (e.g. the ACES 1.x OCIO config's Utility - Linear - sRGB).
-    const double m[3][3] = {{0.613097, 0.339523, 0.047379},
-                            {0.070194, 0.916354, 0.013452},
-                            {0.020616, 0.109570, 0.869815}};
+    const double m[3][3] = {
+        {0.613097, 0.339523, 0.047379}, {0.070194, 0.916354, 0.013452}, {0.020616, 0.109570, 0.869815}};
     expectMatrix("lin_rec709", "ACEScg", m, kPublishedMatrixTol);
 }
 
@@ -124,9 +123,8 @@ TEST(ColorConvert, P3D65ToRec709MatchesPublishedMatrix) {
     ScopedOcioEnv env(nullptr);
     // Both have a D65 white, so the Bradford steps through ACES2065-1 must cancel and leave the
     // plain primaries matrix (SMPTE EG 432-1 primaries, e.g. as tabulated by colour-science).
-    const double m[3][3] = {{1.2249401, -0.2249404, 0.0},
-                            {-0.0420569, 1.0420571, 0.0},
-                            {-0.0196376, -0.0786361, 1.0982735}};
+    const double m[3][3] = {
+        {1.2249401, -0.2249404, 0.0}, {-0.0420569, 1.0420571, 0.0}, {-0.0196376, -0.0786361, 1.0982735}};
     expectMatrix("lin_p3d65", "lin_rec709", m, kPublishedMatrixTol);
 }
 
@@ -362,14 +360,12 @@ TEST(ColorOcioEnv, UnreadableConfigIsInputInvalid) {
     EXPECT_EQ(conv.error().path, path);
 }
 
-
 // --- the probe_ocio plugin (loaded on demand) ---------------------------------------------
 
 // Linear Rec.709 -> ACES AP1 as published with the ACES reference configs (the matrix of
 // Rec709ToAcesCgMatchesPublishedMatrix above).
-constexpr double kRec709ToAp1[3][3] = {{0.613097, 0.339523, 0.047379},
-                                       {0.070194, 0.916354, 0.013452},
-                                       {0.020616, 0.109570, 0.869815}};
+constexpr double kRec709ToAp1[3][3] = {
+    {0.613097, 0.339523, 0.047379}, {0.070194, 0.916354, 0.013452}, {0.020616, 0.109570, 0.869815}};
 
 TEST(ColorPlugin, DefaultWorkingSpaceNeverMapsOpenColorIo) {
     if (detail::ocioPluginLoaded() || test::mapsLibrary("libOpenColorIO")) {

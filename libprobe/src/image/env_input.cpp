@@ -41,8 +41,13 @@ public:
     using ReadFn = std::function<Status(size_t r, size_t n, float* out)>;  // rows [r, r + n), one image
 
     RowPipe(size_t rows, size_t image_rows, size_t row_floats, size_t step, size_t cap, ReadFn read, bool inline_mode)
-        : m_rows(rows), m_image_rows(image_rows), m_row_floats(row_floats), m_step(step),
-          m_cap(inline_mode ? step : cap), m_read(std::move(read)), m_inline(inline_mode) {
+        : m_rows(rows),
+          m_image_rows(image_rows),
+          m_row_floats(row_floats),
+          m_step(step),
+          m_cap(inline_mode ? step : cap),
+          m_read(std::move(read)),
+          m_inline(inline_mode) {
         m_ring.resize(m_cap * m_row_floats);
         if (!m_inline) m_thread = std::thread([this] { run(); });
     }
@@ -132,8 +137,8 @@ private:
     ReadFn m_read;
     bool m_inline;
     std::vector<float> m_ring;
-    Status m_error;                                    // written by the decoder before m_failed
-    std::atomic<size_t> m_decoded{0}, m_consumed{0};   // rows [0, m_decoded) are decoded
+    Status m_error;                                   // written by the decoder before m_failed
+    std::atomic<size_t> m_decoded{0}, m_consumed{0};  // rows [0, m_decoded) are decoded
     std::atomic<bool> m_failed{false}, m_stop{false};
     std::atomic<bool> m_producer_sleeps{false}, m_consumer_sleeps{false};
     std::mutex m_mutex;
@@ -161,12 +166,16 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
         for (size_t k = 0; k < 6; ++k) {
             const ImageInfo& fi = env.readers[k]->info();
             if (fi.width != fi.height)
-                return makeError(ErrorCode::InputInvalid, "cube face is " + std::to_string(fi.width) + "x" +
-                                                              std::to_string(fi.height) + ", faces must be square", fi.path);
+                return makeError(ErrorCode::InputInvalid,
+                                 "cube face is " + std::to_string(fi.width) + "x" + std::to_string(fi.height) +
+                                     ", faces must be square",
+                                 fi.path);
             if (fi.width != info.width)
-                return makeError(ErrorCode::InputInvalid, "cube face is " + std::to_string(fi.width) + "x" + std::to_string(fi.height) +
-                                                              " but the first face is " + std::to_string(info.width) + "x" +
-                                                              std::to_string(info.height) + "; all six faces must be equal", fi.path);
+                return makeError(ErrorCode::InputInvalid,
+                                 "cube face is " + std::to_string(fi.width) + "x" + std::to_string(fi.height) +
+                                     " but the first face is " + std::to_string(info.width) + "x" +
+                                     std::to_string(info.height) + "; all six faces must be equal",
+                                 fi.path);
         }
         env.layout = EnvLayout{Layout::Faces, LatLongConvention::Gltf, info.width, info.height};
     } else if (opt.layout) {
@@ -175,7 +184,8 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
             return makeError(ErrorCode::InvalidArgument, "--layout faces needs --faces with six files", info.path);
         // A file that names its own convention keeps it unless --latlong-convention says otherwise.
         if (*opt.layout == Layout::LatLong) {
-            if (info.hints.probe_convention == "openexr" || (info.hints.probe_convention.empty() && info.hints.exr_envmap == 0))
+            if (info.hints.probe_convention == "openexr" ||
+                (info.hints.probe_convention.empty() && info.hints.exr_envmap == 0))
                 env.layout.convention = LatLongConvention::OpenExr;
         }
     } else {
@@ -213,7 +223,8 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
         if (env.converter->isIdentity()) env.converter.reset();  // nothing to apply per chunk
     }
     if (info.ldr)
-        env.warnings.push_back("8/16-bit " + info.format + " input is display-referred and clips bright sources (the sun): "
+        env.warnings.push_back("8/16-bit " + info.format +
+                               " input is display-referred and clips bright sources (the sun): "
                                "use an HDR file (EXR, .hdr) for lighting");
     return env;
 }
@@ -226,7 +237,8 @@ Result<std::vector<std::string>> expandFaces(const std::string& faces) {
     if (pct != std::string::npos) {
         if (faces.find("%s", pct + 2) != std::string::npos)
             return makeError(ErrorCode::InvalidArgument, "--faces pattern must contain exactly one %s");
-        for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"}) out.push_back(faces.substr(0, pct) + f + faces.substr(pct + 2));
+        for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"})
+            out.push_back(faces.substr(0, pct) + f + faces.substr(pct + 2));
         return out;
     }
     size_t start = 0;
@@ -237,8 +249,9 @@ Result<std::vector<std::string>> expandFaces(const std::string& faces) {
         start = comma + 1;
     }
     if (out.size() != 6)
-        return makeError(ErrorCode::InvalidArgument, "--faces needs six comma-separated files (+X,-X,+Y,-Y,+Z,-Z) or a pattern with %s; got " +
-                                                         std::to_string(out.size()));
+        return makeError(ErrorCode::InvalidArgument,
+                         "--faces needs six comma-separated files (+X,-X,+Y,-Y,+Z,-Z) or a pattern with %s; got " +
+                             std::to_string(out.size()));
     for (const auto& f : out)
         if (f.empty()) return makeError(ErrorCode::InvalidArgument, "--faces has an empty file name");
     return out;
@@ -280,9 +293,10 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     const bool inline_decode = threads == 1 || (!exr && (long long)w * total < kInlinePixels);
     const size_t step = opt.chunk_rows > 0 ? size_t(opt.chunk_rows) : exr ? 64 : inline_decode ? 8 : 2;
     const size_t cap = opt.chunk_rows > 0 || exr ? 2 * step : std::max<size_t>(16, 2 * step);
-    RowPipe pipe(size_t(total), size_t(h), size_t(w) * 3, step, cap, [&](size_t r, size_t n, float* dst) {
-        return env.readers[r / h]->readRows(int(r % h), int(n), dst);
-    }, inline_decode);
+    RowPipe pipe(
+        size_t(total), size_t(h), size_t(w) * 3, step, cap,
+        [&](size_t r, size_t n, float* dst) { return env.readers[r / h]->readRows(int(r % h), int(n), dst); },
+        inline_decode);
     ShProjector proj(env.layout, opt.project);  // its tables are built while the first rows decode
     for (size_t r = 0; r < size_t(total);) {
         float* rows = nullptr;
@@ -308,7 +322,8 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     }
     out.radiance = std::move(*r);
     if (out.stats.negative_pixels > 0)
-        out.warnings.push_back(std::to_string(out.stats.negative_pixels) + " pixel(s) have negative values (kept as they are)");
+        out.warnings.push_back(std::to_string(out.stats.negative_pixels) +
+                               " pixel(s) have negative values (kept as they are)");
     return out;
 }
 

@@ -6,7 +6,6 @@
 
 #include <string>
 
-
 #include "image/exr_plugin.h"
 #include "core/plugin_loader.h"
 
@@ -18,7 +17,8 @@ namespace {
 
 using ExrPlugin = CppPlugin<ExrApi>;
 
-CppPluginLoader<ExrApi> g_exr(kExrPluginName, "probe_exr_abi_version", "probe_exr_api", PROBE_EXR_ABI_VERSION, "probe_exr");
+CppPluginLoader<ExrApi> g_exr(kExrPluginName, "probe_exr_abi_version", "probe_exr_api", PROBE_EXR_ABI_VERSION,
+                              "probe_exr");
 
 const ExrPlugin& exrPlugin() { return g_exr.get(); }
 
@@ -31,18 +31,18 @@ Error notBuilt(const char* what, const std::string& path) {
 
 Status validateExrImage(const ExrImage& image) {
     if (image.width <= 0 || image.height <= 0)
-        return makeError(ErrorCode::InvalidArgument, "cannot write an EXR of " +
-                         std::to_string(image.width) + "x" + std::to_string(image.height) + " pixels");
+        return makeError(ErrorCode::InvalidArgument, "cannot write an EXR of " + std::to_string(image.width) + "x" +
+                                                         std::to_string(image.height) + " pixels");
     if (image.channel_names.empty() || image.channel_names.size() != image.data.size())
-        return makeError(ErrorCode::InvalidArgument,
-                         "EXR image has " + std::to_string(image.channel_names.size()) +
-                         " channel names but " + std::to_string(image.data.size()) + " planes");
+        return makeError(ErrorCode::InvalidArgument, "EXR image has " + std::to_string(image.channel_names.size()) +
+                                                         " channel names but " + std::to_string(image.data.size()) +
+                                                         " planes");
     const size_t n = size_t(image.width) * size_t(image.height);
     for (size_t c = 0; c < image.data.size(); ++c) {
         if (image.data[c].size() != n)
-            return makeError(ErrorCode::InvalidArgument,
-                             "EXR channel '" + image.channel_names[c] + "' has " +
-                             std::to_string(image.data[c].size()) + " values, expected " + std::to_string(n));
+            return makeError(ErrorCode::InvalidArgument, "EXR channel '" + image.channel_names[c] + "' has " +
+                                                             std::to_string(image.data[c].size()) +
+                                                             " values, expected " + std::to_string(n));
         if (image.channel_names[c].empty())
             return makeError(ErrorCode::InvalidArgument, "EXR channel with an empty name");
     }

@@ -230,7 +230,7 @@ TEST(ExrIoWrite, AtomicFileSetCommitFailureNamesTarget) {
     const std::string dir = scratch("fileset_fail");
     AtomicFileSet set;
     std::string a = set.add(dir + "/missing/a.exr");  // its directory does not exist
-    Status st = set.commit();                          // nothing was written: rename fails
+    Status st = set.commit();                         // nothing was written: rename fails
     ASSERT_FALSE(st);
     EXPECT_EQ(st.error().code, ErrorCode::OutputFailed);
     EXPECT_EQ(st.error().path, dir + "/missing/a.exr");
@@ -341,16 +341,16 @@ TEST(ExrIoRead, EveryCompressionScanlineAndTiledHalfAndFloatWithDataWindow) {
     const Imath::Box2i dw(Imath::V2i(-3, 5), Imath::V2i(9, 14));  // 13 x 10
     const std::vector<TestChannel> rgba = {{"R", valR}, {"G", valG}, {"B", valB}, {"A", valY}};
     int n = 0;
-    for (Imf::Compression comp : {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION,
-                                  Imf::ZIP_COMPRESSION, Imf::PIZ_COMPRESSION, Imf::PXR24_COMPRESSION,
-                                  Imf::B44_COMPRESSION, Imf::B44A_COMPRESSION, Imf::DWAA_COMPRESSION}) {
+    for (Imf::Compression comp :
+         {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION, Imf::ZIP_COMPRESSION, Imf::PIZ_COMPRESSION,
+          Imf::PXR24_COMPRESSION, Imf::B44_COMPRESSION, Imf::B44A_COMPRESSION, Imf::DWAA_COMPRESSION}) {
         for (Imf::PixelType type : {Imf::HALF, Imf::FLOAT}) {
             for (bool tiled : {false, true}) {
                 // Lossy codecs: PXR24 rounds float to 24 bits (exact for these small values,
                 // it keeps 15 mantissa bits); B44/DWA are lossy on half data, so only check
                 // that they decode, to a loose bound (values < 1000, B44 error ≪ 1%).
-                const bool lossy = comp == Imf::B44_COMPRESSION || comp == Imf::B44A_COMPRESSION ||
-                                   comp == Imf::DWAA_COMPRESSION;
+                const bool lossy =
+                    comp == Imf::B44_COMPRESSION || comp == Imf::B44A_COMPRESSION || comp == Imf::DWAA_COMPRESSION;
                 const std::string path = dir + "/m" + std::to_string(n++) + ".exr";
                 writeWithOpenExr(path, dw, rgba, type, comp, tiled);
                 auto rows = readChunked(path, 3);
@@ -366,8 +366,13 @@ TEST(ExrIoRead, LayerSelectionAndGrey) {
     const Imath::Box2i dw(Imath::V2i(0, 0), Imath::V2i(4, 3));
     // No root RGB: the default is the first layer alphabetically with R,G,B.
     writeWithOpenExr(dir + "/layers.exr", dw,
-                     {{"diffuse.R", valR}, {"diffuse.G", valG}, {"diffuse.B", valB},
-                      {"spec.R", valB}, {"spec.G", valR}, {"spec.B", valG}, {"depth.Z", valY}},
+                     {{"diffuse.R", valR},
+                      {"diffuse.G", valG},
+                      {"diffuse.B", valB},
+                      {"spec.R", valB},
+                      {"spec.G", valR},
+                      {"spec.B", valG},
+                      {"depth.Z", valY}},
                      Imf::FLOAT, Imf::ZIP_COMPRESSION, false);
     auto def = readChunked(dir + "/layers.exr", 2);
     ASSERT_TRUE(def) << def.error().message;
@@ -463,11 +468,10 @@ TEST(ExrIoRead, MultiPartSelection) {
 TEST(ExrIoRead, ChromaticitiesAndMaxPixels) {
     const std::string dir = scratch("read_chroma");
     const std::string path = dir + "/c.exr";
-    const Imf::Chromaticities ap1(Imath::V2f(0.713f, 0.293f), Imath::V2f(0.165f, 0.830f),
-                                  Imath::V2f(0.128f, 0.044f), Imath::V2f(0.32168f, 0.33767f));
-    writeWithOpenExr(path, Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(6, 4)),
-                     {{"R", valR}, {"G", valG}, {"B", valB}}, Imf::HALF, Imf::ZIP_COMPRESSION, false,
-                     [&](Imf::Header& h) { Imf::addChromaticities(h, ap1); });
+    const Imf::Chromaticities ap1(Imath::V2f(0.713f, 0.293f), Imath::V2f(0.165f, 0.830f), Imath::V2f(0.128f, 0.044f),
+                                  Imath::V2f(0.32168f, 0.33767f));
+    writeWithOpenExr(path, Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(6, 4)), {{"R", valR}, {"G", valG}, {"B", valB}},
+                     Imf::HALF, Imf::ZIP_COMPRESSION, false, [&](Imf::Header& h) { Imf::addChromaticities(h, ap1); });
     auto r = openImage(path);
     ASSERT_TRUE(r) << r.error().message;
     ASSERT_TRUE((*r)->info().chromaticities.has_value());
@@ -525,7 +529,8 @@ TEST(ExrIoRead, BadFilesGiveErrorsNotCrashes) {
 }
 
 TEST(ExrIoRead, SharedDataGraceLatlongMatchesInventory) {
-    const std::string path = std::string(PROBE_SHARED_DATA_DIR) + "/envmaps/debevec-grace-latlong-pbrtv2/grace_latlong.exr";
+    const std::string path =
+        std::string(PROBE_SHARED_DATA_DIR) + "/envmaps/debevec-grace-latlong-pbrtv2/grace_latlong.exr";
     if (!fs::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
     auto img = readChunked(path, 37);  // an odd chunk size on purpose
     ASSERT_TRUE(img) << img.error().message;
@@ -607,9 +612,7 @@ uint32_t adler32(const std::string& s) {
     }
     return (b << 16) | a;
 }
-std::string be32(uint32_t v) {
-    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
-}
+std::string be32(uint32_t v) { return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; }
 std::string pngChunk(const std::string& type, const std::string& data) {
     return be32(uint32_t(data.size())) + type + data + be32(crc32(type + data));
 }
@@ -657,7 +660,8 @@ TEST(ImageIoPlugin, PngThroughThePlugin) {
     auto text = readImage(dir + "/text.exr");
     ASSERT_FALSE(text);
     EXPECT_EQ(text.error().code, ErrorCode::InputUnreadable);
-    EXPECT_EQ(text.error().message.rfind("not an EXR, Radiance HDR or PFM file, and no other reader recognises it", 0), 0u)
+    EXPECT_EQ(text.error().message.rfind("not an EXR, Radiance HDR or PFM file, and no other reader recognises it", 0),
+              0u)
         << text.error().message;
     // A corrupt PNG (IDAT cut): an error, never a crash. Not under LeakSanitizer: OpenImageIO
     // 2.4 leaks its error string when libpng longjmps out of PNGInput's read callback.

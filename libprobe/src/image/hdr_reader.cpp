@@ -35,9 +35,8 @@ constexpr long long kMaxDimension = (1LL << 31) - 1;
 
 // CIE XYZ -> linear Rec.709/sRGB primaries (D65), the standard matrix (IEC 61966-2-1 /
 // Lindbloom). XYZE pixels are converted with it; Radiance's equal-energy white is not adapted.
-constexpr double kXyzToRec709[3][3] = {{3.2404542, -1.5371385, -0.4985314},
-                                        {-0.9692660, 1.8760108, 0.0415560},
-                                        {0.0556434, -0.2040259, 1.0572252}};
+constexpr double kXyzToRec709[3][3] = {
+    {3.2404542, -1.5371385, -0.4985314}, {-0.9692660, 1.8760108, 0.0415560}, {0.0556434, -0.2040259, 1.0572252}};
 
 // A buffered byte reader over a FILE* that reports EOF instead of throwing.
 class ByteSource {
@@ -173,7 +172,7 @@ private:
     int m_next_row = 0;
     bool m_xyze = false;
     float m_inv_exposure = 1.0f;
-    std::array<float, 256> m_scale{};  // 2^(e - 136) / exposure, exact (a product of powers of two)
+    std::array<float, 256> m_scale{};    // 2^(e - 136) / exposure, exact (a product of powers of two)
     std::vector<unsigned char> m_line;   // one scanline of RGBE (streaming)
     std::vector<unsigned char> m_whole;  // every scanline (orientations that need the whole image)
 };
@@ -182,7 +181,8 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
     m_info.path = path;
     m_info.format = "hdr";
     m_info.file_channels = 3;
-    if (!m_src.open(path)) return makeError(ErrorCode::InputUnreadable, std::string("cannot open: ") + std::strerror(errno), path);
+    if (!m_src.open(path))
+        return makeError(ErrorCode::InputUnreadable, std::string("cannot open: ") + std::strerror(errno), path);
 
     // Header: lines up to the first empty line.
     std::string line;
@@ -224,7 +224,8 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
             auto words = splitWords(l.substr(9));
             double e = 0.0;
             if (words.size() != 1 || !parseDouble(words[0], e) || !std::isfinite(e) || e <= 0.0)
-                return makeError(ErrorCode::InputInvalid, "EXPOSURE=" + std::string(l.substr(9)) + " is not a positive number", path);
+                return makeError(ErrorCode::InputInvalid,
+                                 "EXPOSURE=" + std::string(l.substr(9)) + " is not a positive number", path);
             exposure *= e;
         } else if (l.rfind("PRIMARIES=", 0) == 0) {
             // Optional. Radiance's default primaries are (close to) Rec.709; files in the wild
@@ -238,7 +239,8 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
                 ok = parseDouble(words[k], v) && v > 0.0 && v < 1.0;
                 p[k] = float(v);
             }
-            const std::array<float, 8> radiance_default = {0.640f, 0.330f, 0.290f, 0.600f, 0.150f, 0.060f, 0.333f, 0.333f};
+            const std::array<float, 8> radiance_default = {0.640f, 0.330f, 0.290f, 0.600f,
+                                                           0.150f, 0.060f, 0.333f, 0.333f};
             const std::array<float, 8> rec709 = {0.640f, 0.330f, 0.300f, 0.600f, 0.150f, 0.060f, 0.3127f, 0.3290f};
             auto near = [&](const std::array<float, 8>& q) {
                 for (size_t k = 0; k < 8; ++k)
@@ -254,7 +256,8 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
     m_info.exposure = exposure;
     m_inv_exposure = float(1.0 / exposure);
     if (!std::isfinite(m_inv_exposure) || m_inv_exposure <= 0.0f)
-        return makeError(ErrorCode::InputInvalid, "EXPOSURE product " + std::to_string(exposure) + " is out of range", path);
+        return makeError(ErrorCode::InputInvalid, "EXPOSURE product " + std::to_string(exposure) + " is out of range",
+                         path);
     for (int e = 0; e < 256; ++e) m_scale[size_t(e)] = std::ldexp(1.0f, e - (128 + 8)) * m_inv_exposure;
 
     // Resolution string: "[+-][XY] N [+-][XY] M", first axis the major (scanline order) one.
@@ -264,7 +267,8 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
         line.push_back(char(c));
         if (line.size() > 256) return corrupt("resolution line too long");
     }
-    if (c < 0 && line.empty()) return makeError(ErrorCode::InputUnreadable, "truncated Radiance HDR (no resolution line)", path);
+    if (c < 0 && line.empty())
+        return makeError(ErrorCode::InputUnreadable, "truncated Radiance HDR (no resolution line)", path);
     auto words = splitWords(line);
     auto axis = [](std::string_view w, char& name, bool& plus) {
         if (w.size() != 2 || (w[0] != '+' && w[0] != '-') || (w[1] != 'X' && w[1] != 'Y')) return false;
@@ -284,8 +288,10 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
     const long long w = m_orient.major_is_y ? n1 : n0;
     const long long h = m_orient.major_is_y ? n0 : n1;
     if (w <= 0 || h <= 0)
-        return makeError(ErrorCode::InputInvalid, "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels", path);
-    if (w > kMaxDimension || h > kMaxDimension || w * h > opt.max_pixels) return tooManyPixels(w, h, opt.max_pixels, path);
+        return makeError(ErrorCode::InputInvalid, "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels",
+                         path);
+    if (w > kMaxDimension || h > kMaxDimension || w * h > opt.max_pixels)
+        return tooManyPixels(w, h, opt.max_pixels, path);
     m_info.width = int(w);
     m_info.height = int(h);
     m_scanlines = int(n0);
@@ -347,7 +353,9 @@ Status HdrReader::decodeScanline(std::vector<unsigned char>& line) {
     int shift = 0;
     auto reserve = [&](long long pixels) {
         if ((long long)line.size() < pixels * 4)
-            line.resize(size_t(std::min<long long>(len, std::max<long long>(pixels, 2 * (long long)line.size() / 4 + 256))) * 4);
+            line.resize(
+                size_t(std::min<long long>(len, std::max<long long>(pixels, 2 * (long long)line.size() / 4 + 256))) *
+                4);
         return line.data();
     };
     unsigned char* rgbe = reserve(1);
@@ -461,7 +469,8 @@ private:
 Status PfmReader::init(const std::string& path, const ReadOptions& opt) {
     m_info.path = path;
     m_info.format = "pfm";
-    if (!m_src.open(path)) return makeError(ErrorCode::InputUnreadable, std::string("cannot open: ") + std::strerror(errno), path);
+    if (!m_src.open(path))
+        return makeError(ErrorCode::InputUnreadable, std::string("cannot open: ") + std::strerror(errno), path);
     // Tokens: magic, width, height, scale, each separated by whitespace; exactly one whitespace
     // byte follows the scale, then the binary data.
     auto isSpace = [](int c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
@@ -478,15 +487,20 @@ Status PfmReader::init(const std::string& path, const ReadOptions& opt) {
         }
         if (c < 0) return makeError(ErrorCode::InputUnreadable, "truncated PFM header", path);
     }
-    if (tokens[0] != "PF" && tokens[0] != "Pf") return makeError(ErrorCode::InputUnreadable, "corrupt PFM header", path);
+    if (tokens[0] != "PF" && tokens[0] != "Pf")
+        return makeError(ErrorCode::InputUnreadable, "corrupt PFM header", path);
     m_channels = tokens[0] == "PF" ? 3 : 1;
     long long w = 0, h = 0;
     double scale = 0.0;
     if (!parseDimension(tokens[1], w) || !parseDimension(tokens[2], h) || !parseDouble(tokens[3], scale))
-        return makeError(ErrorCode::InputUnreadable, "corrupt PFM header '" + tokens[0] + " " + tokens[1] + " " + tokens[2] + " " + tokens[3] + "'", path);
+        return makeError(ErrorCode::InputUnreadable,
+                         "corrupt PFM header '" + tokens[0] + " " + tokens[1] + " " + tokens[2] + " " + tokens[3] + "'",
+                         path);
     if (w <= 0 || h <= 0)
-        return makeError(ErrorCode::InputInvalid, "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels", path);
-    if (w > kMaxDimension || h > kMaxDimension || w * h > opt.max_pixels) return tooManyPixels(w, h, opt.max_pixels, path);
+        return makeError(ErrorCode::InputInvalid, "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels",
+                         path);
+    if (w > kMaxDimension || h > kMaxDimension || w * h > opt.max_pixels)
+        return tooManyPixels(w, h, opt.max_pixels, path);
     if (!std::isfinite(scale) || scale == 0.0)
         return makeError(ErrorCode::InputInvalid, "PFM scale " + tokens[3] + " must be a non-zero number", path);
     // The sign gives the byte order; the magnitude is not applied (as OpenImageIO and most
@@ -499,8 +513,8 @@ Status PfmReader::init(const std::string& path, const ReadOptions& opt) {
     const long long need = w * h * m_channels * 4;
     if (m_src.size() >= 0 && m_src.size() - m_data_start < need)
         return makeError(ErrorCode::InputUnreadable,
-                         "truncated PFM (" + std::to_string(m_src.size() - m_data_start) + " bytes of pixel data, expected " +
-                             std::to_string(need) + ")",
+                         "truncated PFM (" + std::to_string(m_src.size() - m_data_start) +
+                             " bytes of pixel data, expected " + std::to_string(need) + ")",
                          path);
     m_row.resize(size_t(w) * size_t(m_channels));
     return {};

@@ -39,9 +39,7 @@ void writeFile(const std::string& path, const Bytes& b) {
     f.write(b.data(), std::streamsize(b.size()));
 }
 
-Bytes px(int r, int g, int b, int e) {
-    return Bytes{char(r), char(g), char(b), char(e)};
-}
+Bytes px(int r, int g, int b, int e) { return Bytes{char(r), char(g), char(b), char(e)}; }
 
 // e = 136 makes the value equal to the mantissa: m * 2^(136 - 136).
 constexpr int kUnitExp = 136;
@@ -64,13 +62,9 @@ TEST(HdrReader, AllEightOrientationsDeliverTheStandardImage) {
         int order[6];
     } cases[] = {
         {"-Y 2 +X 3", {0, 1, 2, 3, 4, 5}},  // standard
-        {"-Y 2 -X 3", {2, 1, 0, 5, 4, 3}},
-        {"+Y 2 +X 3", {3, 4, 5, 0, 1, 2}},
-        {"+Y 2 -X 3", {5, 4, 3, 2, 1, 0}},
+        {"-Y 2 -X 3", {2, 1, 0, 5, 4, 3}}, {"+Y 2 +X 3", {3, 4, 5, 0, 1, 2}}, {"+Y 2 -X 3", {5, 4, 3, 2, 1, 0}},
         {"+X 3 -Y 2", {0, 3, 1, 4, 2, 5}},  // columns from the left, each from the top
-        {"+X 3 +Y 2", {3, 0, 4, 1, 5, 2}},
-        {"-X 3 -Y 2", {2, 5, 1, 4, 0, 3}},
-        {"-X 3 +Y 2", {5, 2, 4, 1, 3, 0}},
+        {"+X 3 +Y 2", {3, 0, 4, 1, 5, 2}}, {"-X 3 -Y 2", {2, 5, 1, 4, 0, 3}}, {"-X 3 +Y 2", {5, 2, 4, 1, 3, 0}},
     };
     for (const Case& c : cases) {
         Bytes file = hdrHeader(c.res);
@@ -83,7 +77,8 @@ TEST(HdrReader, AllEightOrientationsDeliverTheStandardImage) {
         EXPECT_EQ(img->height, 2) << c.res;
         EXPECT_EQ(img->info.format, "hdr");
         for (int k = 0; k < 6; ++k)
-            for (int ch = 0; ch < 3; ++ch) EXPECT_EQ(img->rgb[size_t(k) * 3 + ch], labelValue(k, ch)) << c.res << " pixel " << k;
+            for (int ch = 0; ch < 3; ++ch)
+                EXPECT_EQ(img->rgb[size_t(k) * 3 + ch], labelValue(k, ch)) << c.res << " pixel " << k;
         // Streaming, one row at a time, gives the same.
         auto r = openImage(path);
         ASSERT_TRUE(r);
@@ -99,10 +94,10 @@ TEST(HdrReader, NewStyleRleHandWritten) {
     // One 8-pixel scanline: marker 2,2,0,8 then four planes (count > 128 = run of count-128).
     Bytes file = hdrHeader("-Y 1 +X 8");
     file += Bytes{2, 2, 0, 8};
-    file += Bytes{char(136), 5};                                     // R: run of 8 fives
-    file += Bytes{8, 1, 2, 3, 4, 5, 6, 7, 8};                        // G: literal of 8
-    file += Bytes{char(130), 7, char(134), 9};                       // B: 2 sevens, 6 nines
-    file += Bytes{char(136), char(kUnitExp)};                        // E
+    file += Bytes{char(136), 5};                // R: run of 8 fives
+    file += Bytes{8, 1, 2, 3, 4, 5, 6, 7, 8};   // G: literal of 8
+    file += Bytes{char(130), 7, char(134), 9};  // B: 2 sevens, 6 nines
+    file += Bytes{char(136), char(kUnitExp)};   // E
     const std::string dir = scratch("rle");
     writeFile(dir + "/r.hdr", file);
     auto img = readImage(dir + "/r.hdr");
@@ -229,7 +224,8 @@ TEST(HdrReader, StreamedFacesThreadedAndInlineAgree) {
     for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"}) {
         Bytes file = hdrHeader("-Y 419 +X 419");
         for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) file += px(100 + int(rng() % 150), 100 + (i + j) % 150, 110, 120 + int(rng() % 16));
+            for (int i = 0; i < n; ++i)
+                file += px(100 + int(rng() % 150), 100 + (i + j) % 150, 110, 120 + int(rng() % 16));
         paths.push_back(dir + "/" + f + ".hdr");
         writeFile(paths.back(), file);
     }
@@ -242,11 +238,13 @@ TEST(HdrReader, StreamedFacesThreadedAndInlineAgree) {
     };
     auto ref = project(1, 0);
     ASSERT_TRUE(ref) << ref.error().message;
-    for (auto [threads, chunk] : {std::pair{2, 0}, std::pair{2, 1}, std::pair{2, 3}, std::pair{2, 64}, std::pair{1, 7}}) {
+    for (auto [threads, chunk] :
+         {std::pair{2, 0}, std::pair{2, 1}, std::pair{2, 3}, std::pair{2, 64}, std::pair{1, 7}}) {
         auto got = project(threads, chunk);
         ASSERT_TRUE(got) << got.error().message;
         ASSERT_EQ(ref->radiance.rgb.size(), got->radiance.rgb.size());
-        EXPECT_EQ(std::memcmp(ref->radiance.rgb.data(), got->radiance.rgb.data(), ref->radiance.rgb.size() * sizeof(ref->radiance.rgb[0])),
+        EXPECT_EQ(std::memcmp(ref->radiance.rgb.data(), got->radiance.rgb.data(),
+                              ref->radiance.rgb.size() * sizeof(ref->radiance.rgb[0])),
                   0)
             << "threads " << threads << " chunk " << chunk;
         EXPECT_EQ(ref->stats.max, got->stats.max);
@@ -286,15 +284,14 @@ TEST(HdrReader, ExposureLinesMultiplyAndAreDividedOut) {
 TEST(HdrReader, XyzeConvertedToRec709) {
     // X = 1 (mantissa 128, e = 129: 128 * 2^-7), then Y = 1, then Z = 1. Each gives one column
     // of the standard XYZ -> linear sRGB (D65) matrix (IEC 61966-2-1, Lindbloom's 7 digits).
-    Bytes file = hdrHeader("-Y 1 +X 3", "", "32-bit_rle_xyze") + px(128, 0, 0, 129) + px(0, 128, 0, 129) +
-                 px(0, 0, 128, 129);
+    Bytes file =
+        hdrHeader("-Y 1 +X 3", "", "32-bit_rle_xyze") + px(128, 0, 0, 129) + px(0, 128, 0, 129) + px(0, 0, 128, 129);
     const std::string dir = scratch("xyze");
     writeFile(dir + "/x.hdr", file);
     auto img = readImage(dir + "/x.hdr");
     ASSERT_TRUE(img) << img.error().message;
-    const double m[3][3] = {{3.2404542, -1.5371385, -0.4985314},
-                            {-0.9692660, 1.8760108, 0.0415560},
-                            {0.0556434, -0.2040259, 1.0572252}};
+    const double m[3][3] = {
+        {3.2404542, -1.5371385, -0.4985314}, {-0.9692660, 1.8760108, 0.0415560}, {0.0556434, -0.2040259, 1.0572252}};
     constexpr double kFloatRounding = 1e-6;  // the result is stored as float
     for (int col = 0; col < 3; ++col)
         for (int row = 0; row < 3; ++row) EXPECT_NEAR(img->rgb[col * 3 + row], m[row][col], kFloatRounding);
@@ -309,9 +306,9 @@ TEST(HdrReader, PrimariesRecordedOnlyWhenMeaningful) {
         EXPECT_TRUE(r) << line;
         return r ? (*r)->info().chromaticities : std::nullopt;
     };
-    EXPECT_FALSE(chroma("PRIMARIES=0 0 0 0 0 0 0 0\n"));  // Photoshop's placeholder
+    EXPECT_FALSE(chroma("PRIMARIES=0 0 0 0 0 0 0 0\n"));                                  // Photoshop's placeholder
     EXPECT_FALSE(chroma("PRIMARIES=0.640 0.330 0.290 0.600 0.150 0.060 0.333 0.333\n"));  // Radiance default
-    auto p3 = chroma("PRIMARIES=0.680 0.320 0.265 0.690 0.150 0.060 0.3127 0.3290\n");  // Display P3
+    auto p3 = chroma("PRIMARIES=0.680 0.320 0.265 0.690 0.150 0.060 0.3127 0.3290\n");    // Display P3
     ASSERT_TRUE(p3);
     EXPECT_FLOAT_EQ((*p3)[0], 0.680f);
     EXPECT_FLOAT_EQ((*p3)[3], 0.690f);
@@ -324,8 +321,8 @@ TEST(HdrReader, MalformedFilesAreErrors) {
         Bytes bytes;
         ErrorCode code;
     };
-    Bytes good_rle = hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, char(136), 5, char(136), 5, char(136), 5,
-                                                         char(136), char(kUnitExp)};
+    Bytes good_rle =
+        hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, char(136), 5, char(136), 5, char(136), 5, char(136), char(kUnitExp)};
     const Case cases[] = {
         {"no header end", "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n", ErrorCode::InputUnreadable},
         {"no resolution", "#?RADIANCE\n\n", ErrorCode::InputUnreadable},
@@ -336,15 +333,19 @@ TEST(HdrReader, MalformedFilesAreErrors) {
         {"huge number", hdrHeader("-Y 99999999999999999999 +X 3"), ErrorCode::InputUnreadable},
         {"unknown format", hdrHeader("-Y 1 +X 1", "", "16-bit_something") + px(1, 2, 3, 4), ErrorCode::Unsupported},
         {"bad exposure", hdrHeader("-Y 1 +X 1", "EXPOSURE=-1\n") + px(1, 2, 3, 4), ErrorCode::InputInvalid},
-        {"truncated flat", hdrHeader("-Y 2 +X 3") + px(1, 2, 3, 130) + px(1, 2, 3, 130) + px(1, 2, 3, 130) + px(1, 2, 3, 130),
+        {"truncated flat",
+         hdrHeader("-Y 2 +X 3") + px(1, 2, 3, 130) + px(1, 2, 3, 130) + px(1, 2, 3, 130) + px(1, 2, 3, 130),
          ErrorCode::InputUnreadable},
         {"truncated rle", good_rle.substr(0, good_rle.size() - 1), ErrorCode::InputUnreadable},
-        {"run past end", hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, char(137), 5, char(136), 5, char(136), 5, char(136), 1},
+        {"run past end",
+         hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, char(137), 5, char(136), 5, char(136), 5, char(136), 1},
          ErrorCode::InputUnreadable},
-        {"literal past end", hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, 9, 1, 2, 3, 4, 5, 6, 7, 8, 9, char(136), 5, char(136), 5, char(136), 1},
+        {"literal past end", hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, 9,         1, 2,         3, 4,         5,
+                                                            6, 7, 8, 9, char(136), 5, char(136), 5, char(136), 1},
          ErrorCode::InputUnreadable},
         {"zero literal", hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 8, 0, 0, 0, 0}, ErrorCode::InputUnreadable},
-        {"length mismatch", hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 9, char(136), 5, char(136), 5, char(136), 5, char(136), 1},
+        {"length mismatch",
+         hdrHeader("-Y 1 +X 8") + Bytes{2, 2, 0, 9, char(136), 5, char(136), 5, char(136), 5, char(136), 1},
          ErrorCode::InputUnreadable},
         {"old repeat first", hdrHeader("-Y 1 +X 4") + px(1, 1, 1, 3) + px(1, 2, 3, 4), ErrorCode::InputUnreadable},
         {"old repeat past end", hdrHeader("-Y 1 +X 4") + px(5, 5, 5, 5) + px(1, 1, 1, 4), ErrorCode::InputUnreadable},
@@ -386,9 +387,15 @@ TEST(HdrReader, RandomMutationsNeverCrash) {
         for (int e = 0; e < edits; ++e) {
             const size_t pos = rng() % b.size();
             switch (rng() % 3) {
-                case 0: b[pos] = char(rng() % 256); break;
-                case 1: b.resize(pos); break;
-                default: b.insert(pos, 1, char(rng() % 256)); break;
+                case 0:
+                    b[pos] = char(rng() % 256);
+                    break;
+                case 1:
+                    b.resize(pos);
+                    break;
+                default:
+                    b.insert(pos, 1, char(rng() % 256));
+                    break;
             }
             if (b.empty()) b = "#";
         }
@@ -516,17 +523,29 @@ TEST(HdrReader, SharedDataMapsMatchInventory) {
         int w, h;
         Stats s;
     } wants[] = {
-        {"usc-ict-lowres-probulator/ennis.hdr", 256, 128,
+        {"usc-ict-lowres-probulator/ennis.hdr",
+         256,
+         128,
          {{0, 0, 0}, {103.5, 78.5, 71.5}, {0.873980, 0.827019, 0.872859}}},
-        {"usc-ict-lowres-probulator/grace.hdr", 256, 128,
+        {"usc-ict-lowres-probulator/grace.hdr",
+         256,
+         128,
          {{0, 0, 0}, {3504, 2080, 1488}, {0.588299, 0.386739, 0.275851}}},
-        {"usc-ict-lowres-probulator/pisa.hdr", 256, 128,
+        {"usc-ict-lowres-probulator/pisa.hdr",
+         256,
+         128,
          {{0, 0, 0}, {3.718750, 3.937500, 3.703125}, {0.185270, 0.152428, 0.149556}}},
-        {"usc-ict-lowres-probulator/uffizi.hdr", 256, 128,
+        {"usc-ict-lowres-probulator/uffizi.hdr",
+         256,
+         128,
          {{0, 0, 0}, {13.75, 13.5625, 15.875}, {1.785362, 1.755812, 2.033847}}},
-        {"usc-ict-lowres-probulator/wells.hdr", 256, 128,
+        {"usc-ict-lowres-probulator/wells.hdr",
+         256,
+         128,
          {{0, 0, 0}, {8.25, 4.5625, 4.25}, {0.221033, 0.175790, 0.154494}}},
-        {"polyhaven-bevy/spiaggia_di_mondello_1k.hdr", 1024, 512,
+        {"polyhaven-bevy/spiaggia_di_mondello_1k.hdr",
+         1024,
+         512,
          {{0.007019, 0.008850, 0.009888}, {68096, 72704, 61952}, {0.659542, 0.679132, 0.720520}}},
     };
     constexpr double kPrinted = 0.5e-6 + 1e-9;  // half a unit in the 6th printed decimal

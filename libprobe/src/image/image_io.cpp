@@ -25,8 +25,7 @@ namespace detail {
 std::string temporaryPathFor(const std::string& target) {
     // A per-process generator seeded from the OS; the name only has to be unlikely to clash
     // (the temporary is created with O_EXCL where we create it ourselves).
-    static thread_local std::mt19937_64 rng{std::random_device{}() ^
-                                            (uint64_t(::getpid()) << 32)};
+    static thread_local std::mt19937_64 rng{std::random_device{}() ^ (uint64_t(::getpid()) << 32)};
     static const char kHex[] = "0123456789abcdef";
     std::string suffix(12, '0');
     // The pid is mixed into every draw: a forked child inherits the generator's state.
@@ -142,14 +141,13 @@ Status AtomicFileSet::commit() {
 Result<std::unique_ptr<ImageReader>> openImage(const std::string& path, const ReadOptions& opt) {
     // Dispatch on the first bytes, never on the name: a text file called x.exr must get a clear
     // error, and a .hdr renamed .png still reads.
-    if (opt.max_pixels <= 0)
-        return makeError(ErrorCode::InvalidArgument, "--max-pixels must be positive", path);
+    if (opt.max_pixels <= 0) return makeError(ErrorCode::InvalidArgument, "--max-pixels must be positive", path);
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) {
         const int err = errno;
-        return makeError(ErrorCode::InputUnreadable,
-                         err == ENOENT ? std::string("no such file") : std::string("cannot open: ") + std::strerror(err),
-                         path);
+        return makeError(
+            ErrorCode::InputUnreadable,
+            err == ENOENT ? std::string("no such file") : std::string("cannot open: ") + std::strerror(err), path);
     }
     if (S_ISDIR(st.st_mode)) return makeError(ErrorCode::InputUnreadable, "is a directory, not an image", path);
     unsigned char magic[16] = {};
@@ -161,7 +159,8 @@ Result<std::unique_ptr<ImageReader>> openImage(const std::string& path, const Re
         const bool read_error = std::ferror(f) != 0;
         const int err = errno;
         std::fclose(f);
-        if (read_error) return makeError(ErrorCode::InputUnreadable, std::string("cannot read: ") + std::strerror(err), path);
+        if (read_error)
+            return makeError(ErrorCode::InputUnreadable, std::string("cannot read: ") + std::strerror(err), path);
     }
     if (got == 0) return makeError(ErrorCode::InputUnreadable, "file is empty", path);
 

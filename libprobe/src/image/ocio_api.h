@@ -50,7 +50,7 @@ struct OcioApi {
     /// Rec.709, then the active config's lin_rec709 -> `to` (makeChromaticitiesConverter of
     /// color.h for non-named primaries; the matrix is computed and validated by libprobe).
     Result<std::unique_ptr<ColorConverter>> (*make_matrix_converter)(const glm::dmat3& rec709_from_rgb,
-                                                                      const std::string& to);
+                                                                     const std::string& to);
 };
 
 /// The plugin's entry points (extern "C", default visibility).
@@ -62,8 +62,8 @@ typedef const OcioApi* (*ProbeOcioApiFn)(void);
 /// Canonical names of the built-in config for which makeColorConverter(name, name) is answered
 /// in libprobe (the identity) while $OCIO is unset or empty, without loading the plugin; a unit
 /// test checks each is a space of the built-in config whose OpenColorIO processor is a no-op.
-constexpr const char* kBuiltinIdentitySpaces[] = {"lin_rec709", "ACEScg",   "ACES2065-1",   "lin_p3d65",
-                                                   "CIE-XYZ-D65", "ACEScct", "srgb_texture", "raw"};
+constexpr const char* kBuiltinIdentitySpaces[] = {"lin_rec709",  "ACEScg",  "ACES2065-1",   "lin_p3d65",
+                                                  "CIE-XYZ-D65", "ACEScct", "srgb_texture", "raw"};
 
 /// Loads the plugin if needed; nullptr when it cannot be loaded (for tests and color.cpp).
 const OcioApi* ocioApi();

@@ -81,7 +81,9 @@ constexpr const char* kUnrecognised = "not an EXR, Radiance HDR or PFM file, and
 
 class OiioReader final : public ImageReader {
 public:
-    OiioReader(const Plugin& pl, void* handle, ImageInfo info) : m_pl(pl), m_handle(handle) { m_info = std::move(info); }
+    OiioReader(const Plugin& pl, void* handle, ImageInfo info) : m_pl(pl), m_handle(handle) {
+        m_info = std::move(info);
+    }
     ~OiioReader() override { m_pl.close(m_handle); }
     OiioReader(const OiioReader&) = delete;
     OiioReader& operator=(const OiioReader&) = delete;
@@ -92,7 +94,8 @@ public:
         char err[512] = {};
         if (m_pl.read_rows(m_handle, y0, count, out, err, sizeof(err)) != 0)
             return makeError(ErrorCode::InputUnreadable,
-                             std::string("truncated or corrupt ") + m_info.format.substr(5) + " (" + err + ")", m_info.path);
+                             std::string("truncated or corrupt ") + m_info.format.substr(5) + " (" + err + ")",
+                             m_info.path);
         return {};
     }
 
@@ -124,13 +127,15 @@ Result<std::unique_ptr<ImageReader>> openOiioReader(const std::string& path, con
     void* handle = pl.open(path.c_str(), &oi, err, sizeof(err));
     if (!handle) {
         std::string e(err);
-        return makeError(ErrorCode::InputUnreadable, e.empty() ? std::string(kUnrecognised) : std::string(kUnrecognised) + " (" + e + ")", path);
+        return makeError(ErrorCode::InputUnreadable,
+                         e.empty() ? std::string(kUnrecognised) : std::string(kUnrecognised) + " (" + e + ")", path);
     }
     const long long w = oi.width, h = oi.height;
     if (w <= 0 || h <= 0 || w * h > opt.max_pixels) {
         pl.close(handle);
         if (w <= 0 || h <= 0)
-            return makeError(ErrorCode::InputInvalid, "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels", path);
+            return makeError(ErrorCode::InputInvalid,
+                             "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels", path);
         return makeError(ErrorCode::InputInvalid,
                          "image is " + std::to_string(w) + "x" + std::to_string(h) + " = " + std::to_string(w * h) +
                              " pixels, more than --max-pixels " + std::to_string(opt.max_pixels),

@@ -22,10 +22,10 @@ struct ProbeOiioInfo {
     int width;
     int height;
     int file_channels;
-    int ldr;                  ///< 1 for integer-coded (display-referred) files
-    int dds_cubemap;          ///< 1 for a DDS cube map (6 faces stacked +x -x +y -y +z -z)
-    char format[32];          ///< OIIO format name ("png", "dds", ...)
-    char textureformat[64];   ///< OIIO "textureformat" attribute ("" if absent)
+    int ldr;                 ///< 1 for integer-coded (display-referred) files
+    int dds_cubemap;         ///< 1 for a DDS cube map (6 faces stacked +x -x +y -y +z -z)
+    char format[32];         ///< OIIO format name ("png", "dds", ...)
+    char textureformat[64];  ///< OIIO "textureformat" attribute ("" if absent)
 };
 
 typedef int (*ProbeOiioAbiVersionFn)(void);

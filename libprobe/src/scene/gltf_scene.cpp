@@ -43,32 +43,52 @@ bool kindOk(const json& v, Kind k) {
         return false;
     };
     switch (k) {
-        case Kind::Uint: return isUint(v);
-        case Kind::Num: return v.is_number();
-        case Kind::Bool: return v.is_boolean();
-        case Kind::Str: return v.is_string();
-        case Kind::Obj: return v.is_object();
-        case Kind::Arr: return v.is_array();
-        case Kind::NumArr: return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); });
-        case Kind::UintArr: return v.is_array() && std::all_of(v.begin(), v.end(), isUint);
-        case Kind::ObjArr: return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_object(); });
-        case Kind::StrArr: return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_string(); });
+        case Kind::Uint:
+            return isUint(v);
+        case Kind::Num:
+            return v.is_number();
+        case Kind::Bool:
+            return v.is_boolean();
+        case Kind::Str:
+            return v.is_string();
+        case Kind::Obj:
+            return v.is_object();
+        case Kind::Arr:
+            return v.is_array();
+        case Kind::NumArr:
+            return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); });
+        case Kind::UintArr:
+            return v.is_array() && std::all_of(v.begin(), v.end(), isUint);
+        case Kind::ObjArr:
+            return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_object(); });
+        case Kind::StrArr:
+            return v.is_array() && std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_string(); });
     }
     return false;
 }
 
 const char* kindName(Kind k) {
     switch (k) {
-        case Kind::Uint: return "a non-negative integer";
-        case Kind::Num: return "a number";
-        case Kind::Bool: return "a boolean";
-        case Kind::Str: return "a string";
-        case Kind::Obj: return "an object";
-        case Kind::Arr: return "an array";
-        case Kind::NumArr: return "an array of numbers";
-        case Kind::UintArr: return "an array of non-negative integers";
-        case Kind::ObjArr: return "an array of objects";
-        case Kind::StrArr: return "an array of strings";
+        case Kind::Uint:
+            return "a non-negative integer";
+        case Kind::Num:
+            return "a number";
+        case Kind::Bool:
+            return "a boolean";
+        case Kind::Str:
+            return "a string";
+        case Kind::Obj:
+            return "an object";
+        case Kind::Arr:
+            return "an array";
+        case Kind::NumArr:
+            return "an array of numbers";
+        case Kind::UintArr:
+            return "an array of non-negative integers";
+        case Kind::ObjArr:
+            return "an array of objects";
+        case Kind::StrArr:
+            return "an array of strings";
     }
     return "?";
 }
@@ -86,8 +106,7 @@ Status checkObject(const json& o, std::initializer_list<Check> checks, const std
         auto it = o.find(c.key);
         if (it == o.end()) continue;
         if (!kindOk(*it, c.kind))
-            return makeError(ErrorCode::InputInvalid,
-                             where + "." + c.key + " must be " + kindName(c.kind), path);
+            return makeError(ErrorCode::InputInvalid, where + "." + c.key + " must be " + kindName(c.kind), path);
         if (c.length >= 0 && int(it->size()) != c.length)
             return makeError(ErrorCode::InputInvalid,
                              where + "." + c.key + " must have " + std::to_string(c.length) + " elements", path);
@@ -97,20 +116,32 @@ Status checkObject(const json& o, std::initializer_list<Check> checks, const std
 
 #define PROBE_CAT2(a, b) a##b
 #define PROBE_CAT(a, b) PROBE_CAT2(a, b)
-#define PROBE_TRY_IMPL(expr, var)         \
-    do {                                  \
-        Status var = (expr);              \
-        if (!var) return var.error();     \
+#define PROBE_TRY_IMPL(expr, var)     \
+    do {                              \
+        Status var = (expr);          \
+        if (!var) return var.error(); \
     } while (0)
 #define PROBE_TRY(expr) PROBE_TRY_IMPL(expr, PROBE_CAT(probe_try_, __COUNTER__))
 
 Status checkGltfJson(const json& j, const std::string& path) {
-    PROBE_TRY(checkObject(j, {{"scene", Kind::Uint}, {"scenes", Kind::ObjArr}, {"nodes", Kind::ObjArr},
-                              {"meshes", Kind::ObjArr}, {"accessors", Kind::ObjArr}, {"bufferViews", Kind::ObjArr},
-                              {"buffers", Kind::ObjArr}, {"materials", Kind::ObjArr}, {"skins", Kind::ObjArr},
-                              {"cameras", Kind::ObjArr}, {"textures", Kind::ObjArr}, {"images", Kind::ObjArr},
-                              {"samplers", Kind::ObjArr}, {"extensionsRequired", Kind::StrArr},
-                              {"extensionsUsed", Kind::StrArr}, {"extensions", Kind::Obj}, {"asset", Kind::Obj}},
+    PROBE_TRY(checkObject(j,
+                          {{"scene", Kind::Uint},
+                           {"scenes", Kind::ObjArr},
+                           {"nodes", Kind::ObjArr},
+                           {"meshes", Kind::ObjArr},
+                           {"accessors", Kind::ObjArr},
+                           {"bufferViews", Kind::ObjArr},
+                           {"buffers", Kind::ObjArr},
+                           {"materials", Kind::ObjArr},
+                           {"skins", Kind::ObjArr},
+                           {"cameras", Kind::ObjArr},
+                           {"textures", Kind::ObjArr},
+                           {"images", Kind::ObjArr},
+                           {"samplers", Kind::ObjArr},
+                           {"extensionsRequired", Kind::StrArr},
+                           {"extensionsUsed", Kind::StrArr},
+                           {"extensions", Kind::Obj},
+                           {"asset", Kind::Obj}},
                           "glTF", path));
     auto each = [&](const char* name, const std::function<Status(const json&, const std::string&)>& f) -> Status {
         auto it = j.find(name);
@@ -125,10 +156,18 @@ Status checkGltfJson(const json& j, const std::string& path) {
         return checkObject(o, {{"nodes", Kind::UintArr}}, w, path);
     }));
     PROBE_TRY(each("nodes", [&](const json& o, const std::string& w) -> Status {
-        PROBE_TRY(checkObject(o, {{"children", Kind::UintArr}, {"mesh", Kind::Uint}, {"skin", Kind::Uint},
-                                  {"camera", Kind::Uint}, {"matrix", Kind::NumArr, 16}, {"translation", Kind::NumArr, 3},
-                                  {"rotation", Kind::NumArr, 4}, {"scale", Kind::NumArr, 3}, {"weights", Kind::NumArr},
-                                  {"name", Kind::Str}, {"extensions", Kind::Obj}},
+        PROBE_TRY(checkObject(o,
+                              {{"children", Kind::UintArr},
+                               {"mesh", Kind::Uint},
+                               {"skin", Kind::Uint},
+                               {"camera", Kind::Uint},
+                               {"matrix", Kind::NumArr, 16},
+                               {"translation", Kind::NumArr, 3},
+                               {"rotation", Kind::NumArr, 4},
+                               {"scale", Kind::NumArr, 3},
+                               {"weights", Kind::NumArr},
+                               {"name", Kind::Str},
+                               {"extensions", Kind::Obj}},
                               w, path));
         if (o.contains("extensions") && o["extensions"].contains("KHR_lights_punctual"))
             PROBE_TRY(checkObject(o["extensions"]["KHR_lights_punctual"], {{"light", Kind::Uint}},
@@ -141,48 +180,73 @@ Status checkGltfJson(const json& j, const std::string& path) {
         for (std::size_t i = 0; i < o["primitives"].size(); ++i) {
             const json& p = o["primitives"][i];
             std::string pw = w + ".primitives[" + std::to_string(i) + "]";
-            PROBE_TRY(checkObject(p, {{"attributes", Kind::Obj}, {"indices", Kind::Uint}, {"mode", Kind::Uint},
-                                      {"material", Kind::Uint}, {"targets", Kind::ObjArr}, {"extensions", Kind::Obj}},
+            PROBE_TRY(checkObject(p,
+                                  {{"attributes", Kind::Obj},
+                                   {"indices", Kind::Uint},
+                                   {"mode", Kind::Uint},
+                                   {"material", Kind::Uint},
+                                   {"targets", Kind::ObjArr},
+                                   {"extensions", Kind::Obj}},
                                   pw, path));
             if (p.contains("attributes"))
                 for (auto& [k, v] : p["attributes"].items())
                     if (!kindOk(v, Kind::Uint))
-                        return makeError(ErrorCode::InputInvalid, pw + ".attributes." + k + " must be a non-negative integer", path);
+                        return makeError(ErrorCode::InputInvalid,
+                                         pw + ".attributes." + k + " must be a non-negative integer", path);
             if (p.contains("targets"))
                 for (const json& t : p["targets"])
                     for (auto& [k, v] : t.items())
                         if (!kindOk(v, Kind::Uint))
-                            return makeError(ErrorCode::InputInvalid, pw + ".targets." + k + " must be a non-negative integer", path);
+                            return makeError(ErrorCode::InputInvalid,
+                                             pw + ".targets." + k + " must be a non-negative integer", path);
         }
         return {};
     }));
     PROBE_TRY(each("accessors", [&](const json& o, const std::string& w) -> Status {
-        PROBE_TRY(checkObject(o, {{"bufferView", Kind::Uint}, {"byteOffset", Kind::Uint}, {"componentType", Kind::Uint},
-                                  {"count", Kind::Uint}, {"type", Kind::Str}, {"normalized", Kind::Bool},
-                                  {"sparse", Kind::Obj}, {"min", Kind::NumArr}, {"max", Kind::NumArr}},
+        PROBE_TRY(checkObject(o,
+                              {{"bufferView", Kind::Uint},
+                               {"byteOffset", Kind::Uint},
+                               {"componentType", Kind::Uint},
+                               {"count", Kind::Uint},
+                               {"type", Kind::Str},
+                               {"normalized", Kind::Bool},
+                               {"sparse", Kind::Obj},
+                               {"min", Kind::NumArr},
+                               {"max", Kind::NumArr}},
                               w, path));
         if (o.contains("sparse")) {
             const json& s = o["sparse"];
-            PROBE_TRY(checkObject(s, {{"count", Kind::Uint}, {"indices", Kind::Obj}, {"values", Kind::Obj}}, w + ".sparse", path));
+            PROBE_TRY(checkObject(s, {{"count", Kind::Uint}, {"indices", Kind::Obj}, {"values", Kind::Obj}},
+                                  w + ".sparse", path));
             if (s.contains("indices"))
-                PROBE_TRY(checkObject(s["indices"], {{"bufferView", Kind::Uint}, {"byteOffset", Kind::Uint}, {"componentType", Kind::Uint}},
-                                      w + ".sparse.indices", path));
+                PROBE_TRY(
+                    checkObject(s["indices"],
+                                {{"bufferView", Kind::Uint}, {"byteOffset", Kind::Uint}, {"componentType", Kind::Uint}},
+                                w + ".sparse.indices", path));
             if (s.contains("values"))
-                PROBE_TRY(checkObject(s["values"], {{"bufferView", Kind::Uint}, {"byteOffset", Kind::Uint}}, w + ".sparse.values", path));
+                PROBE_TRY(checkObject(s["values"], {{"bufferView", Kind::Uint}, {"byteOffset", Kind::Uint}},
+                                      w + ".sparse.values", path));
         }
         return {};
     }));
     PROBE_TRY(each("bufferViews", [&](const json& o, const std::string& w) {
-        return checkObject(o, {{"buffer", Kind::Uint}, {"byteOffset", Kind::Uint}, {"byteLength", Kind::Uint},
-                               {"byteStride", Kind::Uint}, {"target", Kind::Uint}},
+        return checkObject(o,
+                           {{"buffer", Kind::Uint},
+                            {"byteOffset", Kind::Uint},
+                            {"byteLength", Kind::Uint},
+                            {"byteStride", Kind::Uint},
+                            {"target", Kind::Uint}},
                            w, path);
     }));
     PROBE_TRY(each("buffers", [&](const json& o, const std::string& w) {
         return checkObject(o, {{"byteLength", Kind::Uint}, {"uri", Kind::Str}}, w, path);
     }));
     PROBE_TRY(each("materials", [&](const json& o, const std::string& w) -> Status {
-        PROBE_TRY(checkObject(o, {{"alphaMode", Kind::Str}, {"alphaCutoff", Kind::Num}, {"doubleSided", Kind::Bool},
-                                  {"pbrMetallicRoughness", Kind::Obj}},
+        PROBE_TRY(checkObject(o,
+                              {{"alphaMode", Kind::Str},
+                               {"alphaCutoff", Kind::Num},
+                               {"doubleSided", Kind::Bool},
+                               {"pbrMetallicRoughness", Kind::Obj}},
                               w, path));
         if (o.contains("pbrMetallicRoughness")) {
             const json& pbr = o["pbrMetallicRoughness"];
@@ -195,14 +259,21 @@ Status checkGltfJson(const json& j, const std::string& path) {
         return {};
     }));
     PROBE_TRY(each("skins", [&](const json& o, const std::string& w) {
-        return checkObject(o, {{"joints", Kind::UintArr}, {"inverseBindMatrices", Kind::Uint}, {"skeleton", Kind::Uint}}, w, path);
+        return checkObject(
+            o, {{"joints", Kind::UintArr}, {"inverseBindMatrices", Kind::Uint}, {"skeleton", Kind::Uint}}, w, path);
     }));
     PROBE_TRY(each("cameras", [&](const json& o, const std::string& w) -> Status {
-        PROBE_TRY(checkObject(o, {{"type", Kind::Str}, {"perspective", Kind::Obj}, {"orthographic", Kind::Obj}}, w, path));
+        PROBE_TRY(
+            checkObject(o, {{"type", Kind::Str}, {"perspective", Kind::Obj}, {"orthographic", Kind::Obj}}, w, path));
         for (const char* k : {"perspective", "orthographic"})
             if (o.contains(k))
-                PROBE_TRY(checkObject(o[k], {{"yfov", Kind::Num}, {"aspectRatio", Kind::Num}, {"znear", Kind::Num},
-                                             {"zfar", Kind::Num}, {"xmag", Kind::Num}, {"ymag", Kind::Num}},
+                PROBE_TRY(checkObject(o[k],
+                                      {{"yfov", Kind::Num},
+                                       {"aspectRatio", Kind::Num},
+                                       {"znear", Kind::Num},
+                                       {"zfar", Kind::Num},
+                                       {"xmag", Kind::Num},
+                                       {"ymag", Kind::Num}},
                                       w + "." + k, path));
         return {};
     }));
@@ -210,7 +281,9 @@ Status checkGltfJson(const json& j, const std::string& path) {
         return checkObject(o, {{"source", Kind::Uint}, {"sampler", Kind::Uint}}, w, path);
     }));
     PROBE_TRY(each("samplers", [&](const json& o, const std::string& w) {
-        return checkObject(o, {{"magFilter", Kind::Uint}, {"minFilter", Kind::Uint}, {"wrapS", Kind::Uint}, {"wrapT", Kind::Uint}}, w, path);
+        return checkObject(
+            o, {{"magFilter", Kind::Uint}, {"minFilter", Kind::Uint}, {"wrapS", Kind::Uint}, {"wrapT", Kind::Uint}}, w,
+            path);
     }));
     PROBE_TRY(each("images", [&](const json& o, const std::string& w) {
         return checkObject(o, {{"uri", Kind::Str}, {"bufferView", Kind::Uint}, {"mimeType", Kind::Str}}, w, path);
@@ -222,15 +295,22 @@ Status checkGltfJson(const json& j, const std::string& path) {
             for (std::size_t i = 0; i < e["lights"].size(); ++i) {
                 const json& l = e["lights"][i];
                 std::string w = "KHR_lights_punctual.lights[" + std::to_string(i) + "]";
-                PROBE_TRY(checkObject(l, {{"type", Kind::Str}, {"color", Kind::NumArr, 3}, {"intensity", Kind::Num},
-                                          {"range", Kind::Num}, {"spot", Kind::Obj}, {"name", Kind::Str}},
+                PROBE_TRY(checkObject(l,
+                                      {{"type", Kind::Str},
+                                       {"color", Kind::NumArr, 3},
+                                       {"intensity", Kind::Num},
+                                       {"range", Kind::Num},
+                                       {"spot", Kind::Obj},
+                                       {"name", Kind::Str}},
                                       w, path));
                 if (!l.contains("type")) return makeError(ErrorCode::InputInvalid, w + ".type is missing", path);
                 std::string t = l["type"];
                 if (t != "directional" && t != "point" && t != "spot")
-                    return makeError(ErrorCode::InputInvalid, w + ".type '" + t + "' is not directional, point or spot", path);
+                    return makeError(ErrorCode::InputInvalid, w + ".type '" + t + "' is not directional, point or spot",
+                                     path);
                 if (l.contains("spot"))
-                    PROBE_TRY(checkObject(l["spot"], {{"innerConeAngle", Kind::Num}, {"outerConeAngle", Kind::Num}}, w + ".spot", path));
+                    PROBE_TRY(checkObject(l["spot"], {{"innerConeAngle", Kind::Num}, {"outerConeAngle", Kind::Num}},
+                                          w + ".spot", path));
             }
     }
     return {};
@@ -245,10 +325,13 @@ Result<std::string> gltfJsonText(const std::string& bytes, const std::string& pa
             return v;
         };
         if (bytes.size() < 20) return makeError(ErrorCode::InputUnreadable, "truncated GLB header", path);
-        if (u32(4) != 2) return makeError(ErrorCode::Unsupported, "GLB version " + std::to_string(u32(4)) + " (only 2 is supported)", path);
+        if (u32(4) != 2)
+            return makeError(ErrorCode::Unsupported, "GLB version " + std::to_string(u32(4)) + " (only 2 is supported)",
+                             path);
         std::uint32_t chunk_len = u32(12);
         if (u32(16) != 0x4E4F534Au) return makeError(ErrorCode::InputUnreadable, "first GLB chunk is not JSON", path);
-        if (std::uint64_t(chunk_len) + 20 > bytes.size()) return makeError(ErrorCode::InputUnreadable, "truncated GLB JSON chunk", path);
+        if (std::uint64_t(chunk_len) + 20 > bytes.size())
+            return makeError(ErrorCode::InputUnreadable, "truncated GLB JSON chunk", path);
         return bytes.substr(20, chunk_len);
     }
     return bytes;
@@ -280,12 +363,16 @@ bool noWrite(std::string* err, const std::string&, const std::vector<unsigned ch
 int componentSize(int ct) {
     switch (ct) {
         case TINYGLTF_COMPONENT_TYPE_BYTE:
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return 1;
         case TINYGLTF_COMPONENT_TYPE_SHORT:
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+            return 2;
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-        default: return 0;
+        case TINYGLTF_COMPONENT_TYPE_FLOAT:
+            return 4;
+        default:
+            return 0;
     }
 }
 
@@ -296,7 +383,8 @@ double readComponent(const unsigned char* p, int ct, bool normalized) {
             std::memcpy(&v, p, 1);
             return normalized ? std::max(v / 127.0, -1.0) : double(v);
         }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : double(p[0]);
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return normalized ? p[0] / 255.0 : double(p[0]);
         case TINYGLTF_COMPONENT_TYPE_SHORT: {
             std::int16_t v;
             std::memcpy(&v, p, 2);
@@ -327,16 +415,18 @@ public:
     Error invalid(const std::string& msg) const { return makeError(ErrorCode::InputInvalid, msg, m_path); }
 
     // A byte range [offset, offset + length) inside buffer view `bv`, bound-checked against its buffer.
-    Result<const unsigned char*> viewBytes(int bv, std::size_t offset, std::size_t length, const std::string& what) const {
+    Result<const unsigned char*> viewBytes(int bv, std::size_t offset, std::size_t length,
+                                           const std::string& what) const {
         if (bv < 0 || std::size_t(bv) >= m_model.bufferViews.size())
             return invalid(what + ": bufferView " + std::to_string(bv) + " does not exist");
         const tinygltf::BufferView& view = m_model.bufferViews[bv];
         if (view.buffer < 0 || std::size_t(view.buffer) >= m_model.buffers.size())
-            return invalid("bufferViews[" + std::to_string(bv) + "]: buffer " + std::to_string(view.buffer) + " does not exist");
+            return invalid("bufferViews[" + std::to_string(bv) + "]: buffer " + std::to_string(view.buffer) +
+                           " does not exist");
         const tinygltf::Buffer& buf = m_model.buffers[view.buffer];
         if (view.byteOffset > buf.data.size() || view.byteLength > buf.data.size() - view.byteOffset)
-            return invalid("bufferViews[" + std::to_string(bv) + "] lies past the end of buffer " + std::to_string(view.buffer) +
-                           " (" + std::to_string(buf.data.size()) + " bytes)");
+            return invalid("bufferViews[" + std::to_string(bv) + "] lies past the end of buffer " +
+                           std::to_string(view.buffer) + " (" + std::to_string(buf.data.size()) + " bytes)");
         if (offset > view.byteLength || length > view.byteLength - offset)
             return invalid(what + " lies past the end of bufferViews[" + std::to_string(bv) + "]");
         return buf.data.data() + view.byteOffset + offset;
@@ -351,7 +441,8 @@ public:
             return invalid(what + ": accessor " + std::to_string(index) + " does not exist");
         const tinygltf::Accessor& a = m_model.accessors[index];
         int nc = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
-        if (nc != components) return invalid(w + " has " + std::to_string(nc) + " components, expected " + std::to_string(components));
+        if (nc != components)
+            return invalid(w + " has " + std::to_string(nc) + " components, expected " + std::to_string(components));
         if (std::find(allowed.begin(), allowed.end(), a.componentType) == allowed.end())
             return invalid(w + " has unsupported componentType " + std::to_string(a.componentType));
         const std::size_t count = a.count;
@@ -363,31 +454,38 @@ public:
             const tinygltf::BufferView* view =
                 std::size_t(a.bufferView) < m_model.bufferViews.size() ? &m_model.bufferViews[a.bufferView] : nullptr;
             std::size_t stride = view && view->byteStride ? view->byteStride : elem;
-            if (stride < elem) return invalid(w + ": byteStride " + std::to_string(stride) + " is smaller than the element");
+            if (stride < elem)
+                return invalid(w + ": byteStride " + std::to_string(stride) + " is smaller than the element");
             auto bytes = viewBytes(a.bufferView, a.byteOffset, (count - 1) * stride + elem, w);
             if (!bytes) return bytes.error();
             const unsigned char* base = *bytes;
             for (std::size_t i = 0; i < count; ++i)
                 for (int c = 0; c < components; ++c)
-                    out[i * components + c] = readComponent(base + i * stride + std::size_t(c) * cs, a.componentType, a.normalized);
+                    out[i * components + c] =
+                        readComponent(base + i * stride + std::size_t(c) * cs, a.componentType, a.normalized);
         }
         if (a.sparse.isSparse) {
             const auto& s = a.sparse;
-            if (s.count < 0 || std::size_t(s.count) > count) return invalid(w + ": sparse count exceeds the accessor count");
+            if (s.count < 0 || std::size_t(s.count) > count)
+                return invalid(w + ": sparse count exceeds the accessor count");
             int ics = componentSize(s.indices.componentType);
-            if (s.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || s.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT ||
+            if (s.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                s.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT ||
                 s.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT || ics == 0)
                 return invalid(w + ": sparse indices must be unsigned integers");
-            auto ib = viewBytes(s.indices.bufferView, std::size_t(s.indices.byteOffset), std::size_t(s.count) * ics, w + " sparse indices");
+            auto ib = viewBytes(s.indices.bufferView, std::size_t(s.indices.byteOffset), std::size_t(s.count) * ics,
+                                w + " sparse indices");
             if (!ib) return ib.error();
-            auto vb = viewBytes(s.values.bufferView, std::size_t(s.values.byteOffset), std::size_t(s.count) * elem, w + " sparse values");
+            auto vb = viewBytes(s.values.bufferView, std::size_t(s.values.byteOffset), std::size_t(s.count) * elem,
+                                w + " sparse values");
             if (!vb) return vb.error();
             for (int k = 0; k < s.count; ++k) {
                 double di = readComponent(*ib + std::size_t(k) * ics, s.indices.componentType, false);
                 std::size_t idx = std::size_t(di);
                 if (idx >= count) return invalid(w + ": sparse index " + std::to_string(idx) + " is out of range");
                 for (int c = 0; c < components; ++c)
-                    out[idx * components + c] = readComponent(*vb + std::size_t(k) * elem + std::size_t(c) * cs, a.componentType, a.normalized);
+                    out[idx * components + c] =
+                        readComponent(*vb + std::size_t(k) * elem + std::size_t(c) * cs, a.componentType, a.normalized);
             }
         }
         return out;
@@ -408,7 +506,8 @@ bool finite(const glm::dmat4& m) {
 glm::dmat4 localMatrix(const tinygltf::Node& n) {
     if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());
     glm::dmat4 t(1.0), r(1.0), s(1.0);
-    if (n.translation.size() == 3) t = glm::translate(glm::dmat4(1.0), glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+    if (n.translation.size() == 3)
+        t = glm::translate(glm::dmat4(1.0), glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
     if (n.rotation.size() == 4) {
         glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
         double len = glm::length(q);
@@ -445,7 +544,8 @@ double sampleAlpha(const AlphaTexture& t, double u, double v) {
     auto at = [&](long long i, long long j) {
         return double(t.alpha[std::size_t(wrap(j, t.height, t.wrap_t)) * t.width + wrap(i, t.width, t.wrap_s)]);
     };
-    return (1 - ay) * ((1 - ax) * at(i0, j0) + ax * at(i0 + 1, j0)) + ay * ((1 - ax) * at(i0, j0 + 1) + ax * at(i0 + 1, j0 + 1));
+    return (1 - ay) * ((1 - ax) * at(i0, j0) + ax * at(i0 + 1, j0)) +
+           ay * ((1 - ax) * at(i0, j0 + 1) + ax * at(i0 + 1, j0 + 1));
 }
 
 bool alphaCovers(const Scene& scene, std::size_t tri, double b0, double b1, double b2) {
@@ -478,14 +578,16 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
     if (j.contains("extensionsRequired")) {
         for (const auto& e : j["extensionsRequired"]) {
             std::string name = e.get<std::string>();
-            if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression" || name == "KHR_meshopt_compression" ||
-                name == "EXT_mesh_gpu_instancing")
+            if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression" ||
+                name == "KHR_meshopt_compression" || name == "EXT_mesh_gpu_instancing")
                 return makeError(ErrorCode::Unsupported,
-                                 "requires the extension " + name + ", which shadowbake does not support (decompress the file first, e.g. gltfpack or gltf-transform)",
+                                 "requires the extension " + name +
+                                     ", which shadowbake does not support (decompress the file first, e.g. gltfpack or "
+                                     "gltf-transform)",
                                  path);
-            static const std::set<std::string> kKnown = {"KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform",
-                                                         "KHR_materials_unlit", "KHR_texture_basisu", "EXT_texture_webp",
-                                                         "KHR_materials_emissive_strength"};
+            static const std::set<std::string> kKnown = {
+                "KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform",          "KHR_materials_unlit",
+                "KHR_texture_basisu",  "EXT_texture_webp",      "KHR_materials_emissive_strength"};
             if (!kKnown.count(name) && name.rfind("KHR_materials_", 0) != 0)
                 scene.notes.push_back("required extension " + name + " is not known; geometry is read as plain glTF");
         }
@@ -519,7 +621,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
     }
     scene.files_read.push_back(path);
     for (const std::string& p : record.files)
-        if (std::find(scene.files_read.begin(), scene.files_read.end(), p) == scene.files_read.end()) scene.files_read.push_back(p);
+        if (std::find(scene.files_read.begin(), scene.files_read.end(), p) == scene.files_read.end())
+            scene.files_read.push_back(p);
 
     Loader L(model, j, path);
     const std::size_t node_count = model.nodes.size();
@@ -529,11 +632,12 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
     for (std::size_t i = 0; i < node_count; ++i)
         for (int c : model.nodes[i].children) {
             if (c < 0 || std::size_t(c) >= node_count)
-                return L.invalid("nodes[" + std::to_string(i) + "].children: node " + std::to_string(c) + " does not exist");
+                return L.invalid("nodes[" + std::to_string(i) + "].children: node " + std::to_string(c) +
+                                 " does not exist");
             if (std::size_t(c) == i) return L.invalid("node cycle: nodes[" + std::to_string(i) + "] is its own child");
             if (parent[c] >= 0)
-                return L.invalid("nodes[" + std::to_string(c) + "] has two parents (" + std::to_string(parent[c]) + " and " +
-                                 std::to_string(i) + "); the node graph must be a forest");
+                return L.invalid("nodes[" + std::to_string(c) + "] has two parents (" + std::to_string(parent[c]) +
+                                 " and " + std::to_string(i) + "); the node graph must be a forest");
             parent[c] = int(i);
         }
     std::vector<glm::dmat4> world(node_count);
@@ -562,15 +666,17 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
     int scene_index = options.scene >= 0 ? options.scene : (model.defaultScene >= 0 ? model.defaultScene : 0);
     if (std::size_t(scene_index) >= model.scenes.size())
         return makeError(ErrorCode::InvalidArgument,
-                         "scene " + std::to_string(scene_index) + " does not exist (the file has " + std::to_string(model.scenes.size()) +
-                             "; use --scene 0.." + std::to_string(model.scenes.size() - 1) + ")",
+                         "scene " + std::to_string(scene_index) + " does not exist (the file has " +
+                             std::to_string(model.scenes.size()) + "; use --scene 0.." +
+                             std::to_string(model.scenes.size() - 1) + ")",
                          path);
     std::vector<int> instanced;
     {
         std::vector<int> stack;
         for (int r : model.scenes[scene_index].nodes) {
             if (r < 0 || std::size_t(r) >= node_count)
-                return L.invalid("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) + " does not exist");
+                return L.invalid("scenes[" + std::to_string(scene_index) + "].nodes: node " + std::to_string(r) +
+                                 " does not exist");
         }
         const auto& roots = model.scenes[scene_index].nodes;
         for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back(*it);
@@ -595,15 +701,21 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
         const json& jm = j["materials"][mi];
         SceneMaterial sm;
         std::string mode = jm.value("alphaMode", std::string("OPAQUE"));
-        if (mode == "MASK") sm.alpha_mode = AlphaMode::Mask;
-        else if (mode == "BLEND") sm.alpha_mode = AlphaMode::Blend;
-        else if (mode != "OPAQUE") return L.invalid("materials[" + std::to_string(mi) + "].alphaMode '" + mode + "' is not OPAQUE, MASK or BLEND");
+        if (mode == "MASK")
+            sm.alpha_mode = AlphaMode::Mask;
+        else if (mode == "BLEND")
+            sm.alpha_mode = AlphaMode::Blend;
+        else if (mode != "OPAQUE")
+            return L.invalid("materials[" + std::to_string(mi) + "].alphaMode '" + mode +
+                             "' is not OPAQUE, MASK or BLEND");
         sm.alpha_cutoff = jm.value("alphaCutoff", 0.5);
         sm.double_sided = jm.value("doubleSided", false);
-        if (gm.pbrMetallicRoughness.baseColorFactor.size() == 4) sm.base_alpha = gm.pbrMetallicRoughness.baseColorFactor[3];
         if (gm.pbrMetallicRoughness.baseColorFactor.size() == 4)
-            sm.base_color = glm::dvec4(gm.pbrMetallicRoughness.baseColorFactor[0], gm.pbrMetallicRoughness.baseColorFactor[1],
-                                       gm.pbrMetallicRoughness.baseColorFactor[2], gm.pbrMetallicRoughness.baseColorFactor[3]);
+            sm.base_alpha = gm.pbrMetallicRoughness.baseColorFactor[3];
+        if (gm.pbrMetallicRoughness.baseColorFactor.size() == 4)
+            sm.base_color =
+                glm::dvec4(gm.pbrMetallicRoughness.baseColorFactor[0], gm.pbrMetallicRoughness.baseColorFactor[1],
+                           gm.pbrMetallicRoughness.baseColorFactor[2], gm.pbrMetallicRoughness.baseColorFactor[3]);
         int tex = gm.pbrMetallicRoughness.baseColorTexture.index;
         sm.tex_coord = std::max(0, gm.pbrMetallicRoughness.baseColorTexture.texCoord);
         if (tex >= 0) {
@@ -620,8 +732,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 const tinygltf::Image empty_image;
                 const tinygltf::Image& img = refs_ok ? model.images[gt.source] : empty_image;
                 const int bpc = img.bits == 16 ? 2 : 1;
-                const bool decoded = refs_ok && !img.image.empty() && img.width > 0 && img.height > 0 && img.component >= 1 &&
-                                     img.component <= 4 &&
+                const bool decoded = refs_ok && !img.image.empty() && img.width > 0 && img.height > 0 &&
+                                     img.component >= 1 && img.component <= 4 &&
                                      img.image.size() >= std::size_t(img.width) * img.height * img.component * bpc;
                 int slot = -1;
                 if (decoded) {
@@ -662,19 +774,21 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
         }
         if (sm.alpha_mode == AlphaMode::Mask && tex >= 0) {
             if (std::size_t(tex) >= model.textures.size())
-                return L.invalid("materials[" + std::to_string(mi) + "]: texture " + std::to_string(tex) + " does not exist");
+                return L.invalid("materials[" + std::to_string(mi) + "]: texture " + std::to_string(tex) +
+                                 " does not exist");
             auto found = texture_slot.find(tex);
             if (found != texture_slot.end()) {
                 sm.texture = found->second;
             } else {
                 const tinygltf::Texture& gt = model.textures[tex];
                 if (gt.source < 0 || std::size_t(gt.source) >= model.images.size())
-                    return L.invalid("textures[" + std::to_string(tex) + "]: image " + std::to_string(gt.source) + " does not exist");
+                    return L.invalid("textures[" + std::to_string(tex) + "]: image " + std::to_string(gt.source) +
+                                     " does not exist");
                 const tinygltf::Image& img = model.images[gt.source];
                 if (img.image.empty() || img.width <= 0 || img.height <= 0 || img.component <= 0)
                     return makeError(ErrorCode::InputUnreadable,
-                                     "images[" + std::to_string(gt.source) + "] (the alpha mask of materials[" + std::to_string(mi) +
-                                         "]) could not be loaded or decoded",
+                                     "images[" + std::to_string(gt.source) + "] (the alpha mask of materials[" +
+                                         std::to_string(mi) + "]) could not be loaded or decoded",
                                      path);
                 AlphaTexture at;
                 at.width = img.width;
@@ -692,7 +806,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 }
                 if (gt.sampler >= 0) {
                     if (std::size_t(gt.sampler) >= model.samplers.size())
-                        return L.invalid("textures[" + std::to_string(tex) + "]: sampler " + std::to_string(gt.sampler) + " does not exist");
+                        return L.invalid("textures[" + std::to_string(tex) + "]: sampler " +
+                                         std::to_string(gt.sampler) + " does not exist");
                     const tinygltf::Sampler& s = model.samplers[gt.sampler];
                     at.wrap_s = s.wrapS;
                     at.wrap_t = s.wrapT;
@@ -719,14 +834,17 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 j["extensions"]["KHR_lights_punctual"].contains("lights"))
                 lights = &j["extensions"]["KHR_lights_punctual"]["lights"];
             if (!lights || li >= lights->size())
-                return L.invalid("nodes[" + std::to_string(n) + "]: KHR_lights_punctual light " + std::to_string(li) + " does not exist");
+                return L.invalid("nodes[" + std::to_string(n) + "]: KHR_lights_punctual light " + std::to_string(li) +
+                                 " does not exist");
             const json& jl = (*lights)[li];
             SceneLight sl;
             sl.name = jl.value("name", std::string());
             sl.light_index = int(li);
             sl.node = n;
             sl.type = jl["type"].get<std::string>();
-            if (jl.contains("color")) sl.color = glm::dvec3(jl["color"][0].get<double>(), jl["color"][1].get<double>(), jl["color"][2].get<double>());
+            if (jl.contains("color"))
+                sl.color = glm::dvec3(jl["color"][0].get<double>(), jl["color"][1].get<double>(),
+                                      jl["color"][2].get<double>());
             sl.intensity = jl.value("intensity", 1.0);
             sl.range = jl.value("range", 0.0);
             if (jl.contains("spot")) {
@@ -734,13 +852,15 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 sl.outer_cone = jl["spot"].value("outerConeAngle", 0.7853981633974483);
             }
             if (sl.type == "spot" && !(sl.outer_cone > 0.0 && sl.outer_cone <= 1.5707963267948966))
-                return L.invalid("KHR_lights_punctual.lights[" + std::to_string(li) + "].spot.outerConeAngle must be in (0, pi/2]");
+                return L.invalid("KHR_lights_punctual.lights[" + std::to_string(li) +
+                                 "].spot.outerConeAngle must be in (0, pi/2]");
             sl.world = world[n];
             scene.lights.push_back(sl);
         }
         if (node.camera >= 0) {
             if (std::size_t(node.camera) >= model.cameras.size())
-                return L.invalid("nodes[" + std::to_string(n) + "]: camera " + std::to_string(node.camera) + " does not exist");
+                return L.invalid("nodes[" + std::to_string(n) + "]: camera " + std::to_string(node.camera) +
+                                 " does not exist");
             const json& jc = j["cameras"][node.camera];
             SceneCamera sc;
             sc.name = jc.value("name", std::string());
@@ -773,7 +893,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
         std::vector<glm::dmat4> joint_mats;
         if (node.skin >= 0) {
             if (std::size_t(node.skin) >= model.skins.size())
-                return L.invalid("nodes[" + std::to_string(n) + "]: skin " + std::to_string(node.skin) + " does not exist");
+                return L.invalid("nodes[" + std::to_string(n) + "]: skin " + std::to_string(node.skin) +
+                                 " does not exist");
             const tinygltf::Skin& skin = model.skins[node.skin];
             std::vector<double> ibm;
             if (skin.inverseBindMatrices >= 0) {
@@ -787,7 +908,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
             for (std::size_t k = 0; k < skin.joints.size(); ++k) {
                 int jn_ = skin.joints[k];
                 if (jn_ < 0 || std::size_t(jn_) >= node_count)
-                    return L.invalid("skins[" + std::to_string(node.skin) + "].joints: node " + std::to_string(jn_) + " does not exist");
+                    return L.invalid("skins[" + std::to_string(node.skin) + "].joints: node " + std::to_string(jn_) +
+                                     " does not exist");
                 glm::dmat4 inv = ibm.empty() ? glm::dmat4(1.0) : glm::make_mat4(ibm.data() + 16 * k);
                 joint_mats.push_back(world[jn_] * inv);
             }
@@ -798,18 +920,20 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
             std::string pw = mw + ".primitives[" + std::to_string(pi) + "]";
             int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
             if (mode <= TINYGLTF_MODE_LINE_STRIP) {
-                scene.notes.push_back(pw + ": " + (mode == 0 ? "POINTS" : "LINES") + " primitive skipped (casts no shadow)");
+                scene.notes.push_back(pw + ": " + (mode == 0 ? "POINTS" : "LINES") +
+                                      " primitive skipped (casts no shadow)");
                 continue;
             }
-            if (mode > TINYGLTF_MODE_TRIANGLE_FAN) return L.invalid(pw + ".mode " + std::to_string(mode) + " is not a glTF primitive mode");
+            if (mode > TINYGLTF_MODE_TRIANGLE_FAN)
+                return L.invalid(pw + ".mode " + std::to_string(mode) + " is not a glTF primitive mode");
             auto pos_it = prim.attributes.find("POSITION");
             if (pos_it == prim.attributes.end()) {
                 scene.notes.push_back(pw + ": no POSITION attribute, skipped");
                 continue;
             }
-            const std::initializer_list<int> kPosTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
-                                                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
-                                                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+            const std::initializer_list<int> kPosTypes = {
+                TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
             auto pos = L.readAccessor(pos_it->second, 3, kPosTypes, pw + " POSITION");
             if (!pos) return pos.error();
             std::vector<double>& P = *pos;
@@ -823,9 +947,11 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                     if (weights[t] == 0.0) continue;
                     auto ti = prim.targets[t].find("POSITION");
                     if (ti == prim.targets[t].end()) continue;
-                    auto d = L.readAccessor(ti->second, 3, kPosTypes, pw + " morph target " + std::to_string(t) + " POSITION");
+                    auto d = L.readAccessor(ti->second, 3, kPosTypes,
+                                            pw + " morph target " + std::to_string(t) + " POSITION");
                     if (!d) return d.error();
-                    if (d->size() != P.size()) return L.invalid(pw + ": morph target " + std::to_string(t) + " has a different vertex count");
+                    if (d->size() != P.size())
+                        return L.invalid(pw + ": morph target " + std::to_string(t) + " has a different vertex count");
                     for (std::size_t k = 0; k < P.size(); ++k) P[k] += weights[t] * (*d)[k];
                 }
             }
@@ -839,20 +965,24 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                     auto ji = prim.attributes.find("JOINTS_" + std::to_string(set));
                     auto wi = prim.attributes.find("WEIGHTS_" + std::to_string(set));
                     if (ji == prim.attributes.end() || wi == prim.attributes.end()) break;
-                    auto J = L.readAccessor(ji->second, 4, {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                                            pw + " JOINTS_" + std::to_string(set));
+                    auto J = L.readAccessor(
+                        ji->second, 4, {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                        pw + " JOINTS_" + std::to_string(set));
                     if (!J) return J.error();
-                    auto W = L.readAccessor(wi->second, 4, {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                                                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                    auto W = L.readAccessor(wi->second, 4,
+                                            {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
                                             pw + " WEIGHTS_" + std::to_string(set));
                     if (!W) return W.error();
-                    if (J->size() != vcount * 4 || W->size() != vcount * 4) return L.invalid(pw + ": JOINTS/WEIGHTS count differs from POSITION");
+                    if (J->size() != vcount * 4 || W->size() != vcount * 4)
+                        return L.invalid(pw + ": JOINTS/WEIGHTS count differs from POSITION");
                     for (std::size_t v = 0; v < vcount; ++v)
                         for (int c = 0; c < 4; ++c) {
                             double w = (*W)[v * 4 + c];
                             if (w == 0.0) continue;
                             std::size_t jj = std::size_t((*J)[v * 4 + c]);
-                            if (jj >= joint_mats.size()) return L.invalid(pw + ": joint index " + std::to_string(jj) + " is out of range");
+                            if (jj >= joint_mats.size())
+                                return L.invalid(pw + ": joint index " + std::to_string(jj) + " is out of range");
                             vmat[v] += w * joint_mats[jj];
                         }
                 }
@@ -863,22 +993,25 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 glm::dvec4 p(P[3 * v], P[3 * v + 1], P[3 * v + 2], 1.0);
                 glm::dvec4 q = (use_skin ? vmat[v] : world[n]) * p;
                 if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
-                    return makeError(ErrorCode::InputInvalid, pw + ": vertex " + std::to_string(v) + " has a NaN/Inf position", path);
+                    return makeError(ErrorCode::InputInvalid,
+                                     pw + ": vertex " + std::to_string(v) + " has a NaN/Inf position", path);
                 wp[v] = glm::dvec3(q);
             }
             // indices
             std::vector<std::uint32_t> idx;
             if (prim.indices >= 0) {
-                auto I = L.readAccessor(prim.indices, 1, {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
+                auto I = L.readAccessor(prim.indices, 1,
+                                        {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                         TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
                                         pw + " indices");
                 if (!I) return I.error();
                 idx.resize(I->size());
                 for (std::size_t k = 0; k < I->size(); ++k) {
                     double v = (*I)[k];
                     if (v >= double(vcount))
-                        return L.invalid(pw + ": index " + std::to_string(std::uint64_t(v)) + " at position " + std::to_string(k) +
-                                         " is out of range (" + std::to_string(vcount) + " vertices)");
+                        return L.invalid(pw + ": index " + std::to_string(std::uint64_t(v)) + " at position " +
+                                         std::to_string(k) + " is out of range (" + std::to_string(vcount) +
+                                         " vertices)");
                     idx[k] = std::uint32_t(v);
                 }
             } else {
@@ -894,16 +1027,18 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
             }
             const SceneMaterial& sm = scene.materials[mat];
             if (sm.alpha_mode == AlphaMode::Blend && options.skip_blend) continue;
-            if (sm.alpha_mode == AlphaMode::Mask && sm.texture < 0 && sm.base_alpha < sm.alpha_cutoff) continue;  // never covers
+            if (sm.alpha_mode == AlphaMode::Mask && sm.texture < 0 && sm.base_alpha < sm.alpha_cutoff)
+                continue;  // never covers
             std::vector<double> uv;
             const bool mask_uv = sm.alpha_mode == AlphaMode::Mask && sm.texture >= 0;
             if (prim.material >= 0 && model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.index >= 0) {
                 int tc = model.materials[prim.material].pbrMetallicRoughness.baseColorTexture.texCoord;
                 auto ui = prim.attributes.find("TEXCOORD_" + std::to_string(tc));
                 if (ui != prim.attributes.end()) {
-                    auto U = L.readAccessor(ui->second, 2, {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                                                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_COMPONENT_TYPE_BYTE,
-                                                            TINYGLTF_COMPONENT_TYPE_SHORT},
+                    auto U = L.readAccessor(ui->second, 2,
+                                            {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                             TINYGLTF_COMPONENT_TYPE_SHORT},
                                             pw + " TEXCOORD_" + std::to_string(tc));
                     // MASK coordinates decide coverage: errors as before. For other materials they
                     // only colour a render, and a bad accessor must not change the shadow geometry:
@@ -921,8 +1056,8 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
             // non-MASK texture coordinates, an unreadable NORMAL is dropped, never an error.
             std::vector<glm::dvec3> wn;
             if (auto ni_ = prim.attributes.find("NORMAL"); ni_ != prim.attributes.end()) {
-                const std::initializer_list<int> kNormalTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
-                                                                 TINYGLTF_COMPONENT_TYPE_SHORT};
+                const std::initializer_list<int> kNormalTypes = {
+                    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT};
                 auto N = L.readAccessor(ni_->second, 3, kNormalTypes, pw + " NORMAL");
                 if (N && N->size() == vcount * 3) {
                     std::vector<double>& NV = *N;
@@ -964,7 +1099,9 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 t.material = mat;
                 double det = glm::determinant(glm::dmat3(use_skin ? vmat[a] : world[n]));
                 std::array<glm::dvec2, 3> tuv{};
-                if (!uv.empty()) tuv = {glm::dvec2(uv[2 * a], uv[2 * a + 1]), glm::dvec2(uv[2 * b], uv[2 * b + 1]), glm::dvec2(uv[2 * c], uv[2 * c + 1])};
+                if (!uv.empty())
+                    tuv = {glm::dvec2(uv[2 * a], uv[2 * a + 1]), glm::dvec2(uv[2 * b], uv[2 * b + 1]),
+                           glm::dvec2(uv[2 * c], uv[2 * c + 1])};
                 std::array<glm::dvec3, 3> tn{};
                 if (!wn.empty()) tn = {wn[a], wn[b], wn[c]};
                 if (det < 0) {
@@ -992,8 +1129,10 @@ Result<Scene> loadGltfScene(const std::string& path, const GltfLoadOptions& opti
                 for (std::size_t k = 0; k + 2 < ni; k += 3) emit(idx[k], idx[k + 1], idx[k + 2]);
             } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
                 for (std::size_t k = 0; k + 2 < ni; ++k) {
-                    if (k % 2 == 0) emit(idx[k], idx[k + 1], idx[k + 2]);
-                    else emit(idx[k + 1], idx[k], idx[k + 2]);
+                    if (k % 2 == 0)
+                        emit(idx[k], idx[k + 1], idx[k + 2]);
+                    else
+                        emit(idx[k + 1], idx[k], idx[k + 2]);
                 }
             } else {
                 for (std::size_t k = 1; k + 1 < ni; ++k) emit(idx[k], idx[k + 1], idx[0]);

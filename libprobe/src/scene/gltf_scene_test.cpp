@@ -21,7 +21,9 @@ using nlohmann::json;
 // Positions go through float32 in the file and double in the loader.
 constexpr double kPosTol = 1e-6;
 
-std::string scratch(const std::string& name) { return std::string(PROBE_BUILD_DIR) + "/test_scratch/gltf_scene/" + name; }
+std::string scratch(const std::string& name) {
+    return std::string(PROBE_BUILD_DIR) + "/test_scratch/gltf_scene/" + name;
+}
 std::string sharedGltf(const std::string& rel) { return std::string(PROBE_SHARED_DATA_DIR) + "/gltf/" + rel; }
 
 void expectVec(const glm::dvec3& a, const glm::dvec3& b) {
@@ -35,7 +37,8 @@ const std::vector<glm::vec3> kTri = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
 TEST(GltfScene, HierarchyTrsAndMatrix) {
     test::GltfBuilder b;
     int mesh = b.addTriangles(kTri, {});
-    int child = b.addNode({{"mesh", mesh}, {"rotation", {0, 0, std::sqrt(0.5), std::sqrt(0.5)}}, {"scale", {2, 2, 2}}}, false);
+    int child =
+        b.addNode({{"mesh", mesh}, {"rotation", {0, 0, std::sqrt(0.5), std::sqrt(0.5)}}, {"scale", {2, 2, 2}}}, false);
     json m = json::array({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, 0, 0, 1});
     b.addNode({{"matrix", m}, {"children", {child}}});
     auto s = loadGltfScene(b.write(scratch("hier"), "s"));
@@ -92,7 +95,8 @@ TEST(GltfScene, SparseAccessorWithoutBufferView) {
     std::vector<glm::vec3> sval = {{5, 0, 0}, {0, 7, 0}};
     int ib = b.addBufferView(sidx.data(), 4), vb = b.addBufferView(sval.data(), sizeof(glm::vec3) * 2);
     int acc = b.addAccessor(-1, 5126, 3, "VEC3");
-    b.doc["accessors"][acc]["sparse"] = {{"count", 2}, {"indices", {{"bufferView", ib}, {"componentType", 5123}}}, {"values", {{"bufferView", vb}}}};
+    b.doc["accessors"][acc]["sparse"] = {
+        {"count", 2}, {"indices", {{"bufferView", ib}, {"componentType", 5123}}}, {"values", {{"bufferView", vb}}}};
     b.addNode({{"mesh", b.addMesh({{"attributes", {{"POSITION", acc}}}})}});
     auto s = loadGltfScene(b.write(scratch("sparse"), "s"));
     ASSERT_TRUE(s.ok()) << s.error().message;
@@ -154,7 +158,8 @@ TEST(GltfScene, SkinningUsesJointsAndInverseBindIgnoringNodeTransform) {
     int ja = b.addAccessor(b.addBufferView(joints.data(), joints.size()), 5121, 3, "VEC4");
     int wa = b.addAccessor(b.addBufferView(weights.data(), weights.size() * 4), 5126, 3, "VEC4");
     // joint 0 at translation (0,0,5), joint 1 at (0,0,5) + (3,0,0); inverse binds undo (1,0,0)
-    std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, 0, 0, 1};
+    std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0,  0, 0, 1,
+                              1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, 0, 0, 1};
     int ia = b.addAccessor(b.addBufferView(ibm.data(), ibm.size() * 4), 5126, 2, "MAT4");
     int mesh = b.addMesh({{"attributes", {{"POSITION", pa}, {"JOINTS_0", ja}, {"WEIGHTS_0", wa}}}});
     int j1 = b.addNode({{"translation", {3, 0, 0}}}, false);
@@ -172,8 +177,9 @@ TEST(GltfScene, SkinningUsesJointsAndInverseBindIgnoringNodeTransform) {
 TEST(GltfScene, AlphaMaskConstantAndTexture) {
     // constant alpha below the cutoff: the primitive never covers and is dropped
     test::GltfBuilder b;
-    b.doc["materials"] = {{{"alphaMode", "MASK"}, {"alphaCutoff", 0.5}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.4}}}}},
-                          {{"alphaMode", "BLEND"}}};
+    b.doc["materials"] = {
+        {{"alphaMode", "MASK"}, {"alphaCutoff", 0.5}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.4}}}}},
+        {{"alphaMode", "BLEND"}}};
     b.addNode({{"mesh", b.addTriangles(kTri, {}, 0)}});
     b.addNode({{"mesh", b.addTriangles(kTri, {}, 1)}});
     b.addNode({{"mesh", b.addTriangles(kTri, {}, -1)}});
@@ -210,7 +216,9 @@ TEST(GltfScene, LightsAndCameras) {
     test::GltfBuilder b;
     b.addNode({{"mesh", b.addTriangles(kTri, {})}});
     int l = b.addLight({{"type", "spot"}, {"name", "Lamp"}, {"intensity", 5.0}, {"spot", {{"outerConeAngle", 0.5}}}});
-    b.addNode({{"translation", {1, 2, 3}}, {"rotation", {0, std::sqrt(0.5), 0, std::sqrt(0.5)}}, {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
+    b.addNode({{"translation", {1, 2, 3}},
+               {"rotation", {0, std::sqrt(0.5), 0, std::sqrt(0.5)}},
+               {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
     b.doc["cameras"] = {{{"type", "perspective"}, {"name", "Cam"}, {"perspective", {{"yfov", 0.7}, {"znear", 0.05}}}}};
     b.addNode({{"camera", 0}});
     auto s = loadGltfScene(b.write(scratch("lights"), "s"));
@@ -246,21 +254,96 @@ TEST(GltfSceneErrors, BadInputsFailWithOneLineMessages) {
     };
     auto base = [](test::GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles(kTri, {0, 1, 2})}}); };
     std::vector<Case> cases = {
-        {"index_range", [&](test::GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles(kTri, {0, 1, 7})}}); }, ErrorCode::InputInvalid, "out of range"},
-        {"accessor_past", [&](test::GltfBuilder& b) { base(b); b.doc["accessors"][0]["count"] = 50; }, ErrorCode::InputInvalid, "past the end"},
-        {"view_past", [&](test::GltfBuilder& b) { base(b); b.doc["bufferViews"][0]["byteLength"] = 4000; }, ErrorCode::InputInvalid, "past the end"},
-        {"wrong_type_mesh", [&](test::GltfBuilder& b) { base(b); b.doc["nodes"][0]["mesh"] = "zero"; }, ErrorCode::InputInvalid, "nodes[0].mesh must be"},
-        {"wrong_type_translation", [&](test::GltfBuilder& b) { base(b); b.doc["nodes"][0]["translation"] = {1, "a", 2}; }, ErrorCode::InputInvalid, "translation"},
-        {"wrong_type_nodes", [&](test::GltfBuilder& b) { base(b); b.doc["nodes"] = 3; }, ErrorCode::InputInvalid, "nodes must be"},
-        {"cycle", [&](test::GltfBuilder& b) { base(b); b.addNode({{"children", {2}}}, false); b.addNode({{"children", {1}}}, false); }, ErrorCode::InputInvalid, "cycle"},
-        {"two_parents", [&](test::GltfBuilder& b) { base(b); b.addNode({{"children", {0}}}, false); b.addNode({{"children", {0}}}, false); }, ErrorCode::InputInvalid, "two parents"},
-        {"nan", [&](test::GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {std::numeric_limits<float>::quiet_NaN(), 0, 0}, {0, 1, 0}}, {})}}); b.doc["accessors"][0].erase("min"); b.doc["accessors"][0].erase("max"); }, ErrorCode::InputInvalid, "NaN/Inf"},
-        {"inf", [&](test::GltfBuilder& b) { b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {std::numeric_limits<float>::infinity(), 0, 0}, {0, 1, 0}}, {})}}); b.doc["accessors"][0].erase("min"); b.doc["accessors"][0].erase("max"); }, ErrorCode::InputInvalid, "NaN/Inf"},
+        {"index_range",
+         [&](test::GltfBuilder& b) {
+             b.addNode({{"mesh", b.addTriangles(kTri, {0, 1, 7})}});
+         },
+         ErrorCode::InputInvalid, "out of range"},
+        {"accessor_past",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["accessors"][0]["count"] = 50;
+         },
+         ErrorCode::InputInvalid, "past the end"},
+        {"view_past",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["bufferViews"][0]["byteLength"] = 4000;
+         },
+         ErrorCode::InputInvalid, "past the end"},
+        {"wrong_type_mesh",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["nodes"][0]["mesh"] = "zero";
+         },
+         ErrorCode::InputInvalid, "nodes[0].mesh must be"},
+        {"wrong_type_translation",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["nodes"][0]["translation"] = {1, "a", 2};
+         },
+         ErrorCode::InputInvalid, "translation"},
+        {"wrong_type_nodes",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["nodes"] = 3;
+         },
+         ErrorCode::InputInvalid, "nodes must be"},
+        {"cycle",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.addNode({{"children", {2}}}, false);
+             b.addNode({{"children", {1}}}, false);
+         },
+         ErrorCode::InputInvalid, "cycle"},
+        {"two_parents",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.addNode({{"children", {0}}}, false);
+             b.addNode({{"children", {0}}}, false);
+         },
+         ErrorCode::InputInvalid, "two parents"},
+        {"nan",
+         [&](test::GltfBuilder& b) {
+             b.addNode({{"mesh",
+                         b.addTriangles({{0, 0, 0}, {std::numeric_limits<float>::quiet_NaN(), 0, 0}, {0, 1, 0}}, {})}});
+             b.doc["accessors"][0].erase("min");
+             b.doc["accessors"][0].erase("max");
+         },
+         ErrorCode::InputInvalid, "NaN/Inf"},
+        {"inf",
+         [&](test::GltfBuilder& b) {
+             b.addNode({{"mesh",
+                         b.addTriangles({{0, 0, 0}, {std::numeric_limits<float>::infinity(), 0, 0}, {0, 1, 0}}, {})}});
+             b.doc["accessors"][0].erase("min");
+             b.doc["accessors"][0].erase("max");
+         },
+         ErrorCode::InputInvalid, "NaN/Inf"},
         {"empty_scene", [&](test::GltfBuilder&) {}, ErrorCode::InputInvalid, "no triangles"},
-        {"no_scenes", [&](test::GltfBuilder& b) { base(b); b.doc.erase("scenes"); b.doc.erase("scene"); }, ErrorCode::InputInvalid, "no scenes"},
-        {"missing_mesh", [&](test::GltfBuilder& b) { b.addNode({{"mesh", 3}}); }, ErrorCode::InputInvalid, "does not exist"},
-        {"draco", [&](test::GltfBuilder& b) { base(b); b.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"}; }, ErrorCode::Unsupported, "KHR_draco_mesh_compression"},
-        {"meshopt", [&](test::GltfBuilder& b) { base(b); b.doc["extensionsRequired"] = {"EXT_meshopt_compression"}; }, ErrorCode::Unsupported, "EXT_meshopt_compression"},
+        {"no_scenes",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc.erase("scenes");
+             b.doc.erase("scene");
+         },
+         ErrorCode::InputInvalid, "no scenes"},
+        {"missing_mesh",
+         [&](test::GltfBuilder& b) {
+             b.addNode({{"mesh", 3}});
+         },
+         ErrorCode::InputInvalid, "does not exist"},
+        {"draco",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+         },
+         ErrorCode::Unsupported, "KHR_draco_mesh_compression"},
+        {"meshopt",
+         [&](test::GltfBuilder& b) {
+             base(b);
+             b.doc["extensionsRequired"] = {"EXT_meshopt_compression"};
+         },
+         ErrorCode::Unsupported, "EXT_meshopt_compression"},
     };
     for (auto& c : cases) {
         test::GltfBuilder b;
@@ -302,21 +385,35 @@ TEST(GltfSamples, LoadOrFailAsDocumented) {
         const char* file;
         long long triangles;  // -1: any positive count
     };
-    const S ok[] = {{"Box/glTF/Box.gltf", 12}, {"Box/glTF-Binary/Box.glb", 12}, {"Box/glTF-Embedded/Box.gltf", 12},
-                    {"BoxInterleaved/glTF/BoxInterleaved.gltf", 12}, {"BoxInterleaved/glTF-Binary/BoxInterleaved.glb", 12},
-                    {"BoxTextured/glTF/BoxTextured.gltf", 12}, {"SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf", 12},
-                    {"SimpleSparseAccessor/glTF-Embedded/SimpleSparseAccessor.gltf", 12}, {"SimpleMeshes/glTF/SimpleMeshes.gltf", -1},
-                    {"2CylinderEngine/glTF-Binary/2CylinderEngine.glb", -1}, {"Fox/glTF-Binary/Fox.glb", 576},
-                    {"AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb", 12}, {"SimpleMorph/glTF/SimpleMorph.gltf", 1},
-                    {"BevyLights/DepthOfFieldExample.glb", -1}, {"BevyLights/Cubes.glb", -1}, {"RiggedSimple/glTF-Binary/RiggedSimple.glb", -1},
-                    {"RiggedFigure/glTF-Binary/RiggedFigure.glb", -1}, {"CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb", -1},
-                    {"Duck/glTF-Binary/Duck.glb", -1}, {"Cameras/glTF/Cameras.gltf", -1}, {"OrientationTest/glTF-Binary/OrientationTest.glb", -1},
+    const S ok[] = {{"Box/glTF/Box.gltf", 12},
+                    {"Box/glTF-Binary/Box.glb", 12},
+                    {"Box/glTF-Embedded/Box.gltf", 12},
+                    {"BoxInterleaved/glTF/BoxInterleaved.gltf", 12},
+                    {"BoxInterleaved/glTF-Binary/BoxInterleaved.glb", 12},
+                    {"BoxTextured/glTF/BoxTextured.gltf", 12},
+                    {"SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf", 12},
+                    {"SimpleSparseAccessor/glTF-Embedded/SimpleSparseAccessor.gltf", 12},
+                    {"SimpleMeshes/glTF/SimpleMeshes.gltf", -1},
+                    {"2CylinderEngine/glTF-Binary/2CylinderEngine.glb", -1},
+                    {"Fox/glTF-Binary/Fox.glb", 576},
+                    {"AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb", 12},
+                    {"SimpleMorph/glTF/SimpleMorph.gltf", 1},
+                    {"BevyLights/DepthOfFieldExample.glb", -1},
+                    {"BevyLights/Cubes.glb", -1},
+                    {"RiggedSimple/glTF-Binary/RiggedSimple.glb", -1},
+                    {"RiggedFigure/glTF-Binary/RiggedFigure.glb", -1},
+                    {"CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb", -1},
+                    {"Duck/glTF-Binary/Duck.glb", -1},
+                    {"Cameras/glTF/Cameras.gltf", -1},
+                    {"OrientationTest/glTF-Binary/OrientationTest.glb", -1},
                     {"TextureCoordinateTest/glTF/TextureCoordinateTest.gltf", -1}};
     for (const S& s : ok) {
         auto r = loadGltfScene(sharedGltf(s.file));
         ASSERT_TRUE(r.ok()) << s.file << ": " << r.error().message;
-        if (s.triangles >= 0) EXPECT_EQ((long long)r->triangles.size(), s.triangles) << s.file;
-        else EXPECT_GT(r->triangles.size(), 0u) << s.file;
+        if (s.triangles >= 0)
+            EXPECT_EQ((long long)r->triangles.size(), s.triangles) << s.file;
+        else
+            EXPECT_GT(r->triangles.size(), 0u) << s.file;
     }
     for (int k = 0; k <= 12; ++k) {
         char name[96];

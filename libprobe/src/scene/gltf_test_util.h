@@ -99,7 +99,8 @@ public:
 };
 
 /// Quad corners (two triangles, counter-clockwise seen from +normal) centred at c spanning u, v.
-inline void appendQuad(std::vector<glm::vec3>& p, std::vector<std::uint32_t>& idx, glm::vec3 c, glm::vec3 u, glm::vec3 v) {
+inline void appendQuad(std::vector<glm::vec3>& p, std::vector<std::uint32_t>& idx, glm::vec3 c, glm::vec3 u,
+                       glm::vec3 v) {
     std::uint32_t b = std::uint32_t(p.size());
     p.push_back(c - u - v);
     p.push_back(c + u - v);

@@ -23,8 +23,8 @@ namespace probe {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kLanes = 16;     // normals per kernel block (two AVX registers of float)
-constexpr int kChunk = 128;    // samples per float partial sum
+constexpr int kLanes = 16;   // normals per kernel block (two AVX registers of float)
+constexpr int kChunk = 128;  // samples per float partial sum
 constexpr int kBlocksPerProgressStep = 32;
 
 double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
@@ -164,12 +164,12 @@ void kernelBlock(const float* __restrict nx, const float* __restrict ny, const f
 
 Status checkCoeffs(const ShCoeffs& c) {
     if (c.order < 0 || c.order > kMaxShOrder)
-        return makeError(ErrorCode::InvalidArgument, "SH order " + std::to_string(c.order) + " outside 0.." +
-                                                         std::to_string(kMaxShOrder));
-    if (c.rgb.size() != size_t(shCoeffCount(c.order)))
         return makeError(ErrorCode::InvalidArgument,
-                         "expected " + std::to_string(shCoeffCount(c.order)) + " SH coefficients for order " +
-                             std::to_string(c.order) + ", got " + std::to_string(c.rgb.size()));
+                         "SH order " + std::to_string(c.order) + " outside 0.." + std::to_string(kMaxShOrder));
+    if (c.rgb.size() != size_t(shCoeffCount(c.order)))
+        return makeError(ErrorCode::InvalidArgument, "expected " + std::to_string(shCoeffCount(c.order)) +
+                                                         " SH coefficients for order " + std::to_string(c.order) +
+                                                         ", got " + std::to_string(c.rgb.size()));
     for (size_t i = 0; i < c.rgb.size(); ++i)
         for (int ch = 0; ch < 3; ++ch)
             if (!std::isfinite(c.rgb[i][ch]))
@@ -180,9 +180,7 @@ Status checkCoeffs(const ShCoeffs& c) {
 
 }  // namespace
 
-std::string_view normalizationName(IrradianceNormalization n) {
-    return n == IrradianceNormalization::E ? "E" : "E/pi";
-}
+std::string_view normalizationName(IrradianceNormalization n) { return n == IrradianceNormalization::E ? "E" : "E/pi"; }
 
 std::optional<IrradianceNormalization> parseNormalization(std::string_view name) {
     if (name == "E") return IrradianceNormalization::E;
@@ -246,9 +244,10 @@ Result<ShJson> parseShJson(std::string_view text) {
     nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
     if (j.is_discarded()) {
         bool nan = text.find("NaN") != std::string_view::npos || text.find("Infinity") != std::string_view::npos;
-        return makeError(ErrorCode::InputInvalid,
-                         nan ? "coefficients contain NaN or Infinity (not valid JSON; the producer had non-finite values)"
-                             : "malformed JSON (expected shproject's --format json output)");
+        return makeError(
+            ErrorCode::InputInvalid,
+            nan ? "coefficients contain NaN or Infinity (not valid JSON; the producer had non-finite values)"
+                : "malformed JSON (expected shproject's --format json output)");
     }
     if (!j.is_object() || !j.contains("radiance") || !j["radiance"].is_array())
         return makeError(ErrorCode::InputInvalid, "no \"radiance\" array (expected shproject's --format json output)");
@@ -263,8 +262,8 @@ Result<ShJson> parseShJson(std::string_view text) {
     if (j.contains("convention") && j["convention"].is_object()) {
         const nlohmann::json& c = j["convention"];
         if (c.contains("order") && !(c["order"].is_number_integer() && c["order"].get<int>() == order))
-            return makeError(ErrorCode::InputInvalid, "convention.order does not match the " + std::to_string(n) +
-                                                          " radiance coefficients");
+            return makeError(ErrorCode::InputInvalid,
+                             "convention.order does not match the " + std::to_string(n) + " radiance coefficients");
     }
     ShJson in;
     if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("window") &&
@@ -278,7 +277,8 @@ Result<ShJson> parseShJson(std::string_view text) {
             const nlohmann::json& v = r[i][c];
             if (!v.is_number())
                 return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "][" + std::to_string(c) +
-                                                              "] is not a number" + (v.is_null() ? " (null: NaN/Inf in the producer?)" : ""));
+                                                              "] is not a number" +
+                                                              (v.is_null() ? " (null: NaN/Inf in the producer?)" : ""));
             double d = v.get<double>();
             if (!std::isfinite(d))
                 return makeError(ErrorCode::NonFinite, "radiance[" + std::to_string(i) + "] is not finite");

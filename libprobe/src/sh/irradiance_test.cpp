@@ -275,8 +275,7 @@ TEST_P(IrradianceCap, BothMethodsMatchClosedForm) {
 // Measured values are in docs/irradiance.md; the bound is h^2 / 4 with h = 1 degree = 7.6e-5.
 INSTANTIATE_TEST_SUITE_P(Alphas, IrradianceCap,
                          ::testing::Values(CapCase{10.0, 0.060849232476036706, 7.6e-5},
-                                           CapCase{45.0, 0.013864087934248684, 7.6e-5},
-                                           CapCase{90.0, 0.0, 7.6e-5}));
+                                           CapCase{45.0, 0.013864087934248684, 7.6e-5}, CapCase{90.0, 0.0, 7.6e-5}));
 
 TEST(IrradianceSh, EqualsMatricesAtEveryTexelCentre) {
     // E(n) from sum A_l L_lm Y_lm equals n^T M n (Ramamoorthi-Hanrahan), 1e-12 relative to max.
@@ -345,7 +344,8 @@ TEST(IrradianceExact, BitIdenticalForAnyThreadCount) {
     for (int t : {1, 2, 3, 8}) {
         ExecOptions ex;
         ex.threads = t;
-        Result<IrradianceMap> m = exactIrradianceMap(in, rgb.data(), latlong(40, 20), IrradianceNormalization::E, {}, ex);
+        Result<IrradianceMap> m =
+            exactIrradianceMap(in, rgb.data(), latlong(40, 20), IrradianceNormalization::E, {}, ex);
         ASSERT_TRUE(m);
         maps.push_back(std::move(*m));
     }
@@ -448,7 +448,6 @@ TEST(IrradianceErrors, BadCoefficientsAndPixels) {
     EXPECT_FALSE(cosineSamples(in, rgb.data(), bad));
 }
 
-
 TEST(IrradianceBothMethods, LinearRadianceInEveryOutputLayout) {
     // L(w) = a + b.w gives E(n) = a pi + (2 pi / 3) b.n exactly (both methods, bands 0..1 only).
     // The map samples L at texel centres and both methods treat it as piecewise constant, so each
@@ -496,7 +495,8 @@ TEST(IrradianceBothMethods, LinearRadianceInEveryOutputLayout) {
 
 TEST(IrradianceJson, ParsesShprojectOutputAndRefusesBadCoefficients) {
     const std::string nine = "[[1,2,3],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0.5,0,0]]";
-    Result<ShJson> ok = parseShJson("{\"radiance\": " + nine + ", \"convention\": {\"order\": 2, \"window\": \"hann\"}}");
+    Result<ShJson> ok =
+        parseShJson("{\"radiance\": " + nine + ", \"convention\": {\"order\": 2, \"window\": \"hann\"}}");
     ASSERT_TRUE(ok) << ok.error().message;
     EXPECT_EQ(ok->radiance.order, 2);
     EXPECT_EQ(ok->radiance.rgb[0], glm::dvec3(1, 2, 3));
@@ -507,15 +507,16 @@ TEST(IrradianceJson, ParsesShprojectOutputAndRefusesBadCoefficients) {
         std::string text, needle;
         ErrorCode code;
     };
-    for (const Bad& b : {Bad{"{\"radiance\": [[1,2,3],", "malformed", ErrorCode::InputInvalid},
-                         Bad{"{\"radiance\": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}",
-                             "has 8 coefficients", ErrorCode::InputInvalid},
-                         Bad{"{\"radiance\": [[NaN,1,1]" + nine.substr(8) + "}", "NaN", ErrorCode::InputInvalid},
-                         Bad{"{\"radiance\": [[null,1,1]" + nine.substr(8) + "}", "radiance[0][0]", ErrorCode::InputInvalid},
-                         Bad{"{\"radiance\": [[1e999,1,1]" + nine.substr(8) + "}", "", ErrorCode::InputInvalid},
-                         Bad{"{\"radiance\": [[1,1]" + nine.substr(8) + "}", "radiance[0]", ErrorCode::InputInvalid},
-                         Bad{"{\"radiance\": " + nine + ", \"convention\": {\"order\": 3}}", "order", ErrorCode::InputInvalid},
-                         Bad{"[1, 2]", "radiance", ErrorCode::InputInvalid}}) {
+    for (const Bad& b :
+         {Bad{"{\"radiance\": [[1,2,3],", "malformed", ErrorCode::InputInvalid},
+          Bad{"{\"radiance\": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}", "has 8 coefficients",
+              ErrorCode::InputInvalid},
+          Bad{"{\"radiance\": [[NaN,1,1]" + nine.substr(8) + "}", "NaN", ErrorCode::InputInvalid},
+          Bad{"{\"radiance\": [[null,1,1]" + nine.substr(8) + "}", "radiance[0][0]", ErrorCode::InputInvalid},
+          Bad{"{\"radiance\": [[1e999,1,1]" + nine.substr(8) + "}", "", ErrorCode::InputInvalid},
+          Bad{"{\"radiance\": [[1,1]" + nine.substr(8) + "}", "radiance[0]", ErrorCode::InputInvalid},
+          Bad{"{\"radiance\": " + nine + ", \"convention\": {\"order\": 3}}", "order", ErrorCode::InputInvalid},
+          Bad{"[1, 2]", "radiance", ErrorCode::InputInvalid}}) {
         Result<ShJson> r = parseShJson(b.text);
         ASSERT_FALSE(r) << b.text;
         // 1e999 overflows: nlohmann refuses it as malformed or yields Inf (NonFinite); both are exit 2

@@ -46,11 +46,11 @@ const KTable& kTable() {
 }
 
 // The l <= 2 constants at full precision.
-const double kY00 = 0.5 * std::sqrt(1.0 / kPi);     // 0.282095
-const double kY1 = std::sqrt(3.0 / (4.0 * kPi));     // 0.488603
-const double kY2a = 0.5 * std::sqrt(15.0 / kPi);     // 1.092548 (xy, yz, xz)
-const double kY20 = 0.25 * std::sqrt(5.0 / kPi);     // 0.315392 (3z^2 - 1)
-const double kY22 = 0.25 * std::sqrt(15.0 / kPi);    // 0.546274 (x^2 - y^2)
+const double kY00 = 0.5 * std::sqrt(1.0 / kPi);    // 0.282095
+const double kY1 = std::sqrt(3.0 / (4.0 * kPi));   // 0.488603
+const double kY2a = 0.5 * std::sqrt(15.0 / kPi);   // 1.092548 (xy, yz, xz)
+const double kY20 = 0.25 * std::sqrt(5.0 / kPi);   // 0.315392 (3z^2 - 1)
+const double kY22 = 0.25 * std::sqrt(15.0 / kPi);  // 0.546274 (x^2 - y^2)
 
 double sinc(double x) { return std::abs(x) < 1e-12 ? 1.0 : std::sin(x) / x; }
 
@@ -91,12 +91,13 @@ void symmetricEigen3(double a[3][3], double lambda[3], double q[3][3]) {
 const std::vector<glm::dvec3>& icosphere() {
     static const std::vector<glm::dvec3> verts = [] {
         const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-        std::vector<glm::dvec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+        std::vector<glm::dvec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
         for (auto& p : v) p = glm::normalize(p);
-        std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                                             {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                                             {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+        std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                             {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                             {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                             {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
         for (int level = 0; level < 5; ++level) {
             std::map<std::pair<int, int>, int> mid;
             auto midpoint = [&](int a, int b) {
@@ -142,9 +143,12 @@ void shBasis(int order, const glm::dvec3& d, double* out) {
         double p_lm2 = 0.0, p_lm1 = pmm;  // Pbar_{l-2}^m, Pbar_{l-1}^m
         for (int l = m; l <= order; ++l) {
             double p;
-            if (l == m) p = pmm;
-            else if (l == m + 1) p = z * (2.0 * m + 1.0) * pmm;
-            else p = ((2.0 * l - 1.0) * z * p_lm1 - (l + m - 1.0) * p_lm2) / (l - m);
+            if (l == m)
+                p = pmm;
+            else if (l == m + 1)
+                p = z * (2.0 * m + 1.0) * pmm;
+            else
+                p = ((2.0 * l - 1.0) * z * p_lm1 - (l + m - 1.0) * p_lm2) / (l - m);
             if (l > m) {
                 p_lm2 = p_lm1;
                 p_lm1 = p;
@@ -201,11 +205,16 @@ ShCoeffs irradianceFromRadiance(const ShCoeffs& radiance) {
 
 std::string_view windowName(Window w) {
     switch (w) {
-        case Window::None: return "none";
-        case Window::Hann: return "hann";
-        case Window::Lanczos: return "lanczos";
-        case Window::Sinc4: return "sinc4";
-        case Window::Auto: return "auto";
+        case Window::None:
+            return "none";
+        case Window::Hann:
+            return "hann";
+        case Window::Lanczos:
+            return "lanczos";
+        case Window::Sinc4:
+            return "sinc4";
+        case Window::Auto:
+            return "auto";
     }
     return "none";
 }
@@ -221,14 +230,17 @@ double windowFactor(Window window, int l, double cutoff) {
     if (l >= cutoff) return 0.0;
     const double x = kPi * l / cutoff;
     switch (window) {
-        case Window::Hann: return 0.5 * (1.0 + std::cos(x));
-        case Window::Lanczos: return sinc(x);
+        case Window::Hann:
+            return 0.5 * (1.0 + std::cos(x));
+        case Window::Lanczos:
+            return sinc(x);
         case Window::Sinc4:
         case Window::Auto: {
             const double s = sinc(x);
             return s * s * s * s;
         }
-        default: return 1.0;
+        default:
+            return 1.0;
     }
 }
 
@@ -286,8 +298,8 @@ double quadricMinOnSphere(const glm::dmat4& m) {
     double beta[3];
     for (int i = 0; i < 3; ++i) beta[i] = q[0][i] * b[0] + q[1][i] * b[1] + q[2][i] * b[2];
     const double lmin = std::min({lambda[0], lambda[1], lambda[2]});
-    const double scale = std::max({std::abs(lambda[0]), std::abs(lambda[1]), std::abs(lambda[2]),
-                                   std::abs(beta[0]), std::abs(beta[1]), std::abs(beta[2]), 1e-300});
+    const double scale = std::max({std::abs(lambda[0]), std::abs(lambda[1]), std::abs(lambda[2]), std::abs(beta[0]),
+                                   std::abs(beta[1]), std::abs(beta[2]), 1e-300});
     const double tol = 1e-12 * scale;
     auto fAt = [&](const double y[3]) {
         double f = c;

@@ -27,12 +27,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-constexpr std::array<std::string_view, 8> kProfileNames = {
-    "json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"};
+constexpr std::array<std::string_view, 8> kProfileNames = {"json",     "threejs", "gltf", "babylon",
+                                                           "filament", "unity",   "glsl", "hlsl"};
 
 // cmgen's outputSh names: "L" + l + m, so the negative orders read "L1-1", "L2-2", "L2-1".
-constexpr std::array<std::string_view, 9> kFilamentNames = {
-    "L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22"};
+constexpr std::array<std::string_view, 9> kFilamentNames = {"L00",  "L1-1", "L10", "L11", "L2-2",
+                                                            "L2-1", "L20",  "L21", "L22"};
 
 constexpr int bandOf(int i) { return i == 0 ? 0 : (i < 4 ? 1 : 2); }
 
@@ -164,9 +164,7 @@ std::optional<ShProfile> parseShProfile(std::string_view name) {
 
 std::string_view shProfileName(ShProfile p) { return kProfileNames[static_cast<size_t>(p)]; }
 
-bool shProfileIsJson(ShProfile p) {
-    return p != ShProfile::Filament && p != ShProfile::Glsl && p != ShProfile::Hlsl;
-}
+bool shProfileIsJson(ShProfile p) { return p != ShProfile::Filament && p != ShProfile::Glsl && p != ShProfile::Hlsl; }
 
 std::optional<UnityFrame> parseUnityFrame(std::string_view name) {
     if (name == "gltf-import") return UnityFrame::GltfImport;
@@ -183,15 +181,25 @@ std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame) {
         const double a = irradianceFactor(bandOf(i));
         switch (p) {
             case ShProfile::Json:
-            case ShProfile::ThreeJs: f[i] = 1.0; break;
-            case ShProfile::Gltf: f[i] = a * condonShortleySign(i); break;
-            case ShProfile::Babylon: f[i] = a / kPi * condonShortleySign(i) * mirrorXSign(i); break;
-            case ShProfile::Filament: f[i] = k[i] * a / kPi; break;
+            case ShProfile::ThreeJs:
+                f[i] = 1.0;
+                break;
+            case ShProfile::Gltf:
+                f[i] = a * condonShortleySign(i);
+                break;
+            case ShProfile::Babylon:
+                f[i] = a / kPi * condonShortleySign(i) * mirrorXSign(i);
+                break;
+            case ShProfile::Filament:
+                f[i] = k[i] * a / kPi;
+                break;
             case ShProfile::Unity:
                 f[i] = k[i] * a / kPi * (frame == UnityFrame::Skybox ? mirrorZSign(i) : mirrorXSign(i));
                 break;
             case ShProfile::Glsl:
-            case ShProfile::Hlsl: f[i] = 0.0; break;
+            case ShProfile::Hlsl:
+                f[i] = 0.0;
+                break;
         }
     }
     return f;
@@ -199,21 +207,21 @@ std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame) {
 
 Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame) {
     if (radiance.order < 2)
-        return makeError(ErrorCode::InvalidArgument,
-                         "--format " + std::string(shProfileName(p)) + " needs --order 2 or higher (got " +
-                             std::to_string(radiance.order) + ")");
+        return makeError(ErrorCode::InvalidArgument, "--format " + std::string(shProfileName(p)) +
+                                                         " needs --order 2 or higher (got " +
+                                                         std::to_string(radiance.order) + ")");
     if (radiance.rgb.size() < static_cast<size_t>(shCoeffCount(radiance.order)))
         return makeError(ErrorCode::InvalidArgument, "SH coefficient set has fewer entries than its order needs");
     for (int i = 0; i < 9; ++i)
         for (int c = 0; c < 3; ++c)
             if (!std::isfinite(radiance.rgb[i][c]))
-                return makeError(ErrorCode::InvalidArgument,
-                                 "SH coefficient " + std::to_string(i) + " is not finite");
+                return makeError(ErrorCode::InvalidArgument, "SH coefficient " + std::to_string(i) + " is not finite");
 
     const std::array<glm::dvec3, 9> c = scaled(radiance, shProfileFactors(p, frame));
     switch (p) {
         case ShProfile::Json:
-        case ShProfile::Babylon: return coefficientList(c).dump();
+        case ShProfile::Babylon:
+            return coefficientList(c).dump();
         case ShProfile::ThreeJs: {
             nlohmann::ordered_json a = nlohmann::ordered_json::array();
             for (const auto& v : c) {
@@ -230,10 +238,14 @@ Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, Unity
             d["rotation"] = nlohmann::ordered_json::array({0.0, 0.0, 0.0, 1.0});
             return d.dump();
         }
-        case ShProfile::Unity: return unityData(c).dump();
-        case ShProfile::Filament: return filamentText(c);
-        case ShProfile::Glsl: return shaderText(radiance, true);
-        case ShProfile::Hlsl: return shaderText(radiance, false);
+        case ShProfile::Unity:
+            return unityData(c).dump();
+        case ShProfile::Filament:
+            return filamentText(c);
+        case ShProfile::Glsl:
+            return shaderText(radiance, true);
+        case ShProfile::Hlsl:
+            return shaderText(radiance, false);
     }
     return makeError(ErrorCode::InvalidArgument, "unknown SH profile");
 }

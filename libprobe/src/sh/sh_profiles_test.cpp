@@ -102,7 +102,9 @@ double parseNumber(const std::string& s) {
     return v;
 }
 
-glm::dvec3 rgbOf(const nlohmann::json& a) { return {a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()}; }
+glm::dvec3 rgbOf(const nlohmann::json& a) {
+    return {a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()};
+}
 
 // The oracle, checked once per set against the independent evaluation.
 struct Expected {
@@ -146,9 +148,8 @@ std::array<glm::dvec3, 9> parseFilament(const std::string& text) {
 
 // Filament's Irradiance_SphericalHarmonics (light_indirect.fs), SPHERICAL_HARMONICS_BANDS = 3.
 glm::dvec3 filamentIrradianceSh(const std::array<glm::dvec3, 9>& sh, const glm::dvec3& n) {
-    return glm::max(sh[0] + sh[1] * (n.y) + sh[2] * (n.z) + sh[3] * (n.x) + sh[4] * (n.y * n.x) +
-                        sh[5] * (n.y * n.z) + sh[6] * (3.0 * n.z * n.z - 1.0) + sh[7] * (n.z * n.x) +
-                        sh[8] * (n.x * n.x - n.y * n.y),
+    return glm::max(sh[0] + sh[1] * (n.y) + sh[2] * (n.z) + sh[3] * (n.x) + sh[4] * (n.y * n.x) + sh[5] * (n.y * n.z) +
+                        sh[6] * (3.0 * n.z * n.z - 1.0) + sh[7] * (n.z * n.x) + sh[8] * (n.x * n.x - n.y * n.y),
                     glm::dvec3(0.0));
 }
 
@@ -258,7 +259,8 @@ TEST(ShProfiles, FactorsMatchSpecTable) {
     constexpr double kSixDigits = 5e-7;  // the table's filament column is rounded to 6 digits
     constexpr double kExact = 1e-15;
     const auto gltf = shProfileFactors(ShProfile::Gltf, UnityFrame::GltfImport);
-    const double gltf_spec[9] = {kPi, -2 * kPi / 3, 2 * kPi / 3, -2 * kPi / 3, kPi / 4, -kPi / 4, kPi / 4, -kPi / 4, kPi / 4};
+    const double gltf_spec[9] = {kPi,      -2 * kPi / 3, 2 * kPi / 3, -2 * kPi / 3, kPi / 4,
+                                 -kPi / 4, kPi / 4,      -kPi / 4,    kPi / 4};
     const auto fil = shProfileFactors(ShProfile::Filament, UnityFrame::GltfImport);
     const double fil_spec[9] = {.282095, .325735, .325735, .325735, .273137, .273137, .078848, .273137, .136569};
     const auto three = shProfileFactors(ShProfile::ThreeJs, UnityFrame::GltfImport);
@@ -355,8 +357,10 @@ void checkUnity(UnityFrame frame, uint64_t seed) {
     double worst = 0.0;
     for (int k = 0; k < kNormals; ++k) {
         glm::dvec3 nu = x.normals[k];
-        if (frame == UnityFrame::GltfImport) nu.x = -nu.x;
-        else nu.z = -nu.z;
+        if (frame == UnityFrame::GltfImport)
+            nu.x = -nu.x;
+        else
+            nu.z = -nu.z;
         worst = std::max(worst, maxDiff(unityShadeSH9(u, glm::dvec4(nu, 1.0)) * kPi, x.e[k]));
     }
     EXPECT_LE(worst, kRoundTripTol * x.max_e);

@@ -56,10 +56,10 @@ struct ShProjector::Impl {
     ProjectOptions opt;
     int n = 9;
     bool exact_latlong = false;
-    bool openexr = false;         // the openexr lat-long convention (else gltf)
+    bool openexr = false;  // the openexr lat-long convention (else gltf)
     // exact lat-long tables
-    double dphi = 0.0;            // the width of a cell in phi (the m = 0 column integral)
-    bool half_edge_columns = false;  // openexr, w > 1: columns 0 and w-1 are dphi / 2 wide
+    double dphi = 0.0;                              // the width of a cell in phi (the m = 0 column integral)
+    bool half_edge_columns = false;                 // openexr, w > 1: columns 0 and w-1 are dphi / 2 wide
     std::unique_ptr<detail::RowTables> row_tables;  // the same for k >= 1, as the row loop reads them
     detail::RowPolicy policy;
     std::unique_ptr<TexelGeometryTable> geometry;  // the other layouts: texel directions and solid angles
@@ -168,7 +168,8 @@ struct ShProjector::Impl {
             // 2 sin((t0 + t1)/2) sin((t1 - t0)/2) (no cancellation near the poles).
             double omega;
             if (!openexr) {
-                omega = (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
+                omega =
+                    (2.0 * kPi / w) * 2.0 * std::sin(kPi * (j + 0.5) / env.height) * std::sin(0.5 * kPi / env.height);
             } else {
                 double t0, t1;
                 rowTheta(j, t0, t1);
@@ -206,11 +207,14 @@ struct ShProjector::Impl {
             const TexelGeometry g = (*geometry)(image, i, j);
             if (g.solid_angle <= 0.0) continue;
             bool nf = false;
-            const glm::dvec3 L(detail::sanitizeRadiance(row[3 * i], policy, nf), detail::sanitizeRadiance(row[3 * i + 1], policy, nf),
+            const glm::dvec3 L(detail::sanitizeRadiance(row[3 * i], policy, nf),
+                               detail::sanitizeRadiance(row[3 * i + 1], policy, nf),
                                detail::sanitizeRadiance(row[3 * i + 2], policy, nf));
             accountTexel(st, L, g.solid_angle, nf, i);
-            if (opt.order == 2) shBasisOrder2(g.dir, y);
-            else shBasis(opt.order, g.dir, y);
+            if (opt.order == 2)
+                shBasisOrder2(g.dir, y);
+            else
+                shBasis(opt.order, g.dir, y);
             const glm::dvec3 lw = L * g.solid_angle;
             for (int k = 0; k < n; ++k) out[k] += lw * y[k];
         }
@@ -237,8 +241,10 @@ ShProjector::ShProjector(const EnvLayout& env, const ProjectOptions& opt) : m_im
     m_impl->policy = detail::RowPolicy{opt.nonfinite, opt.clamp_max};
     m_impl->exact_latlong = env.layout == Layout::LatLong;
     m_impl->openexr = env.convention == LatLongConvention::OpenExr;
-    if (m_impl->exact_latlong) m_impl->buildLatLongTables();
-    else m_impl->geometry = std::make_unique<TexelGeometryTable>(env);
+    if (m_impl->exact_latlong)
+        m_impl->buildLatLongTables();
+    else
+        m_impl->geometry = std::make_unique<TexelGeometryTable>(env);
     m_impl->blocks_per_image = (env.height + kBlockRows - 1) / kBlockRows;
     m_impl->block_acc.assign(size_t(imageCount(env)) * m_impl->blocks_per_image * m_impl->n, glm::dvec3(0.0));
     m_impl->stats.min = glm::dvec3(std::numeric_limits<double>::infinity());
@@ -282,10 +288,12 @@ Result<ShCoeffs> ShProjector::finish(const glm::dmat3& transform) {
     if (s.solid_angle > 0) s.mean_radiance /= s.solid_angle;
     if (!(s.min.x <= s.max.x)) s.min = s.max = glm::dvec3(0.0);
     if (im.opt.nonfinite == NonfinitePolicy::Error && s.nonfinite_pixels > 0) {
-        std::string where = "(" + std::to_string(s.first_nonfinite_x) + ", " + std::to_string(s.first_nonfinite_y) + ")";
+        std::string where =
+            "(" + std::to_string(s.first_nonfinite_x) + ", " + std::to_string(s.first_nonfinite_y) + ")";
         if (im.env.layout == Layout::Faces) where += " of face " + std::to_string(s.first_nonfinite_image);
-        return makeError(ErrorCode::NonFinite, std::to_string(s.nonfinite_pixels) + " pixel(s) are NaN or infinite, the first at " +
-                                                   where + "; use --nonfinite zero or --nonfinite clamp to accept them");
+        return makeError(ErrorCode::NonFinite, std::to_string(s.nonfinite_pixels) +
+                                                   " pixel(s) are NaN or infinite, the first at " + where +
+                                                   "; use --nonfinite zero or --nonfinite clamp to accept them");
     }
     ShCoeffs c = ShCoeffs::zero(im.opt.order);
     const size_t nblocks = im.block_acc.size() / im.n;
@@ -304,8 +312,8 @@ void ShProjector::setThreads(int threads) { m_impl->opt.exec.threads = threads; 
 
 const ProjectionStats& ShProjector::stats() const { return m_impl->stats; }
 
-Result<ShCoeffs> projectSh(const EnvLayout& env, const float* rgb, const ProjectOptions& opt, const glm::dmat3& transform,
-                           ProjectionStats* stats) {
+Result<ShCoeffs> projectSh(const EnvLayout& env, const float* rgb, const ProjectOptions& opt,
+                           const glm::dmat3& transform, ProjectionStats* stats) {
     Status st = validateLayout(env);
     if (!st) return st.error();
     ShProjector proj(env, opt);

@@ -54,18 +54,18 @@ ShCoeffs project(const EnvLayout& env, const std::vector<float>& img, int order,
 
 TEST(ShProjection, WhiteFurnaceLatLongIsExactAtEverySize) {
     for (int h : {1, 2, 3, 7, 32, 100, 512})
-      for (LatLongConvention conv : {LatLongConvention::Gltf, LatLongConvention::OpenExr}) {
-        const EnvLayout env = make(Layout::LatLong, 2 * h, h, conv);
-        const auto img = render(env, [](const glm::dvec3&) { return glm::dvec3(1.0); });
-        const ShCoeffs L = project(env, img, 4);
-        EXPECT_NEAR(L.rgb[0].x / (2.0 * std::sqrt(kPi)), 1.0, kExactTol) << h;
-        for (size_t i = 1; i < L.rgb.size(); ++i) EXPECT_LE(std::abs(L.rgb[i].y), kExactTol) << h << " coeff " << i;
-        const ShCoeffs E = irradianceFromRadiance(L);
-        EXPECT_NEAR(E.rgb[0].z / (2.0 * kPi * std::sqrt(kPi)), 1.0, kExactTol);
-        const IrradianceMatrices m = irradianceMatrices(L);
-        for (glm::dvec3 n : {glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, -2, 3))})
-            EXPECT_NEAR(evalMatrices(m, n).x / kPi, 1.0, kExactTol);
-      }
+        for (LatLongConvention conv : {LatLongConvention::Gltf, LatLongConvention::OpenExr}) {
+            const EnvLayout env = make(Layout::LatLong, 2 * h, h, conv);
+            const auto img = render(env, [](const glm::dvec3&) { return glm::dvec3(1.0); });
+            const ShCoeffs L = project(env, img, 4);
+            EXPECT_NEAR(L.rgb[0].x / (2.0 * std::sqrt(kPi)), 1.0, kExactTol) << h;
+            for (size_t i = 1; i < L.rgb.size(); ++i) EXPECT_LE(std::abs(L.rgb[i].y), kExactTol) << h << " coeff " << i;
+            const ShCoeffs E = irradianceFromRadiance(L);
+            EXPECT_NEAR(E.rgb[0].z / (2.0 * kPi * std::sqrt(kPi)), 1.0, kExactTol);
+            const IrradianceMatrices m = irradianceMatrices(L);
+            for (glm::dvec3 n : {glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::normalize(glm::dvec3(1, -2, 3))})
+                EXPECT_NEAR(evalMatrices(m, n).x / kPi, 1.0, kExactTol);
+        }
 }
 
 // The exact lat-long projection of a piecewise-constant map (random texel values) against an
@@ -116,7 +116,8 @@ TEST(ShProjection, LatLongCellIntegralsMatchADirectOracle) {
                         a0 = std::max(-kPi, lc - lh), a1 = std::min(kPi, lc + lh);
                         dir = [](double t, double lon) {
                             const double lat = 0.5 * kPi - t;
-                            return glm::dvec3(std::sin(lon) * std::cos(lat), std::sin(lat), std::cos(lon) * std::cos(lat));
+                            return glm::dvec3(std::sin(lon) * std::cos(lat), std::sin(lat),
+                                              std::cos(lon) * std::cos(lat));
                         };
                     }
                     if (c.w > 1 && c.h > 1) {  // the oracle's cell centre is the layout's texel direction
@@ -166,15 +167,23 @@ TEST(ShProjection, WhiteFurnaceCubeLayoutsBands1To3VanishBySymmetry) {
         for (int i = 16; i < 25; ++i) b4 = std::max(b4, std::abs(L.rgb[i].x));
         return b4 / L.rgb[0].x;
     };
-    for (Layout l : {Layout::HCross, Layout::VCross, Layout::HStrip, Layout::VStrip, Layout::Faces, Layout::Cube3x2, Layout::ExrCube}) {
+    for (Layout l : {Layout::HCross, Layout::VCross, Layout::HStrip, Layout::VStrip, Layout::Faces, Layout::Cube3x2,
+                     Layout::ExrCube}) {
         auto sized = [&](int n) {
             switch (l) {
-                case Layout::HCross: return make(l, 4 * n, 3 * n);
-                case Layout::VCross: return make(l, 3 * n, 4 * n);
-                case Layout::HStrip: return make(l, 6 * n, n);
-                case Layout::VStrip: case Layout::ExrCube: return make(l, n, 6 * n);
-                case Layout::Cube3x2: return make(l, 3 * n, 2 * n);
-                default: return make(l, n, n);
+                case Layout::HCross:
+                    return make(l, 4 * n, 3 * n);
+                case Layout::VCross:
+                    return make(l, 3 * n, 4 * n);
+                case Layout::HStrip:
+                    return make(l, 6 * n, n);
+                case Layout::VStrip:
+                case Layout::ExrCube:
+                    return make(l, n, 6 * n);
+                case Layout::Cube3x2:
+                    return make(l, 3 * n, 2 * n);
+                default:
+                    return make(l, n, n);
             }
         };
         const double leak32 = band4(sized(32)), leak64 = band4(sized(64));
@@ -192,7 +201,8 @@ TEST(ShProjection, WhiteFurnaceOtherLayoutsLeakAtSecondOrder) {
         LatLongConvention conv;
         int n;  // height (lat-long) or size
     };
-    for (Case c : {Case{Layout::Angular, LatLongConvention::Gltf, 128}, Case{Layout::MirrorBall, LatLongConvention::Gltf, 128}}) {
+    for (Case c : {Case{Layout::Angular, LatLongConvention::Gltf, 128},
+                   Case{Layout::MirrorBall, LatLongConvention::Gltf, 128}}) {
         double leak[2];
         for (int k = 0; k < 2; ++k) {
             const int n = c.n << k;
@@ -205,16 +215,18 @@ TEST(ShProjection, WhiteFurnaceOtherLayoutsLeakAtSecondOrder) {
         }
         EXPECT_LT(leak[0], 5e-3) << layoutName(c.layout);
         // Second order: the ratio is ~4 (allow 2.5 for rounding at the finer size).
-        EXPECT_TRUE(leak[1] < 1e-9 || leak[0] / leak[1] > 2.5) << layoutName(c.layout) << " " << leak[0] << " " << leak[1];
+        EXPECT_TRUE(leak[1] < 1e-9 || leak[0] / leak[1] > 2.5)
+            << layoutName(c.layout) << " " << leak[0] << " " << leak[1];
     }
 }
 
 TEST(ShProjection, OrthonormalityOverEachLayout) {
     // Project Y_j (sampled at texel centres) and compare with delta_ij.
     constexpr double kOrthoTol = 1e-3;
-    for (const EnvLayout& env : {make(Layout::LatLong, 128, 64), make(Layout::LatLong, 128, 64, LatLongConvention::OpenExr),
-                                 make(Layout::Faces, 32, 32), make(Layout::HCross, 128, 96), make(Layout::ExrCube, 32, 192),
-                                 make(Layout::Angular, 128, 128), make(Layout::MirrorBall, 256, 256)}) {
+    for (const EnvLayout& env :
+         {make(Layout::LatLong, 128, 64), make(Layout::LatLong, 128, 64, LatLongConvention::OpenExr),
+          make(Layout::Faces, 32, 32), make(Layout::HCross, 128, 96), make(Layout::ExrCube, 32, 192),
+          make(Layout::Angular, 128, 128), make(Layout::MirrorBall, 256, 256)}) {
         for (int j = 0; j < 9; ++j) {
             const auto img = render(env, [&](const glm::dvec3& d) {
                 double y[9];
@@ -223,7 +235,8 @@ TEST(ShProjection, OrthonormalityOverEachLayout) {
             });
             const ShCoeffs L = project(env, img, 2);
             for (int i = 0; i < 9; ++i)
-                EXPECT_NEAR(L.rgb[i].x, i == j ? 1.0 : 0.0, kOrthoTol) << layoutName(env.layout) << " " << i << "," << j;
+                EXPECT_NEAR(L.rgb[i].x, i == j ? 1.0 : 0.0, kOrthoTol)
+                    << layoutName(env.layout) << " " << i << "," << j;
         }
     }
 }
@@ -236,9 +249,11 @@ ShCoeffs capCoefficients(int order, double alpha, const glm::dvec3& axis) {
     shBasis(order, axis, y);
     const double t = std::cos(alpha);
     for (int l = 0; l <= order; ++l) {
-        const double integral = l == 0 ? 1.0 - t : (std::legendre(l - 1, t) - std::legendre(l + 1, t)) / (2.0 * l + 1.0);
+        const double integral =
+            l == 0 ? 1.0 - t : (std::legendre(l - 1, t) - std::legendre(l + 1, t)) / (2.0 * l + 1.0);
         const double zl = 2.0 * kPi * std::sqrt((2.0 * l + 1.0) / (4.0 * kPi)) * integral;
-        for (int m = -l; m <= l; ++m) c.rgb[shIndex(l, m)] = glm::dvec3(std::sqrt(4.0 * kPi / (2.0 * l + 1.0)) * zl * y[shIndex(l, m)]);
+        for (int m = -l; m <= l; ++m)
+            c.rgb[shIndex(l, m)] = glm::dvec3(std::sqrt(4.0 * kPi / (2.0 * l + 1.0)) * zl * y[shIndex(l, m)]);
     }
     return c;
 }
@@ -260,13 +275,15 @@ TEST(ShProjection, SmallBrightCapAnyDirection) {
     const double alpha = 3.0 * kPi / 180.0;
     const glm::dvec3 axis = glm::normalize(glm::dvec3(0.4, 0.5, -0.7));
     const EnvLayout env = make(Layout::LatLong, 2048, 1024);
-    const auto img = render(env, [&](const glm::dvec3& d) { return glm::dvec3(glm::dot(d, axis) >= std::cos(alpha) ? 1000.0 : 0.0); });
+    const auto img = render(
+        env, [&](const glm::dvec3& d) { return glm::dvec3(glm::dot(d, axis) >= std::cos(alpha) ? 1000.0 : 0.0); });
     const ShCoeffs L = project(env, img, 2);
     const ShCoeffs ref = capCoefficients(2, alpha, axis);
     // Rim error estimate: 2 pi alpha * (pi/1024) / (pi alpha^2) ~ 4% ... averaged over the rim
     // it cancels to well under 1%.
     constexpr double kCapRelTol = 1e-2;
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(L.rgb[i].x / 1000.0, ref.rgb[i].x, kCapRelTol * std::abs(ref.rgb[0].x)) << i;
+    for (int i = 0; i < 9; ++i)
+        EXPECT_NEAR(L.rgb[i].x / 1000.0, ref.rgb[i].x, kCapRelTol * std::abs(ref.rgb[0].x)) << i;
 }
 
 TEST(ShProjection, SameEnvironmentInEveryLayout) {
@@ -280,14 +297,16 @@ TEST(ShProjection, SameEnvironmentInEveryLayout) {
     };
     const EnvLayout ref_env = make(Layout::LatLong, 1024, 512);
     const ShCoeffs ref = project(ref_env, render(ref_env, f), 2);
-    for (const EnvLayout& env : {make(Layout::LatLong, 256, 128, LatLongConvention::OpenExr), make(Layout::HCross, 256, 192),
-                                 make(Layout::VCross, 192, 256), make(Layout::HStrip, 384, 64), make(Layout::VStrip, 64, 384),
-                                 make(Layout::Faces, 64, 64), make(Layout::ExrCube, 64, 384), make(Layout::Angular, 256, 256),
-                                 make(Layout::MirrorBall, 512, 512)}) {
+    for (const EnvLayout& env :
+         {make(Layout::LatLong, 256, 128, LatLongConvention::OpenExr), make(Layout::HCross, 256, 192),
+          make(Layout::VCross, 192, 256), make(Layout::HStrip, 384, 64), make(Layout::VStrip, 64, 384),
+          make(Layout::Faces, 64, 64), make(Layout::ExrCube, 64, 384), make(Layout::Angular, 256, 256),
+          make(Layout::MirrorBall, 512, 512)}) {
         const ShCoeffs L = project(env, render(env, f), 2);
         for (int i = 0; i < 9; ++i)
             for (int ch = 0; ch < 3; ++ch)
-                EXPECT_NEAR(L.rgb[i][ch], ref.rgb[i][ch], kLayoutTol * ref.rgb[0][ch]) << layoutName(env.layout) << " " << i;
+                EXPECT_NEAR(L.rgb[i][ch], ref.rgb[i][ch], kLayoutTol * ref.rgb[0][ch])
+                    << layoutName(env.layout) << " " << i;
     }
 }
 
@@ -394,8 +413,10 @@ TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
     // The kernel sums in 4 lanes, the oracle in one: they differ by rounding only. |terms| <= 4 x
     // 2 pi / w and w <= 1029 terms, so 1e-13 of the absolute-sum scale is well above rounding.
     constexpr double kSumTol = 1e-13;
-    const detail::RowPolicy policies[] = {{NonfinitePolicy::Zero, 0.0}, {NonfinitePolicy::Clamp, 0.0},
-                                          {NonfinitePolicy::Clamp, 3.5}, {NonfinitePolicy::Error, 2.0}};
+    const detail::RowPolicy policies[] = {{NonfinitePolicy::Zero, 0.0},
+                                          {NonfinitePolicy::Clamp, 0.0},
+                                          {NonfinitePolicy::Clamp, 3.5},
+                                          {NonfinitePolicy::Error, 2.0}};
     for (int order = 0; order <= kMaxShOrder; ++order)
         for (int w : {1, 2, 3, 4, 5, 6, 7, 8, 13, 64, 1029}) {
             const int k = 2 * order;
@@ -435,7 +456,8 @@ TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
                     detail::limitRowKernel(detail::RowKernelIsa::Baseline);
                     detail::latlongRowSums(row.data(), tables, pol, base);
                     for (int q = 0; q <= k; ++q)
-                        for (int c = 0; c < 3; ++c) EXPECT_NEAR(base.s[q][c], s[q][c], kSumTol * std::max(1.0, abs_s[q][c]));
+                        for (int c = 0; c < 3; ++c)
+                            EXPECT_NEAR(base.s[q][c], s[q][c], kSumTol * std::max(1.0, abs_s[q][c]));
                     for (auto isa : kRowKernelIsas) {
                         detail::limitRowKernel(isa);
                         if (detail::activeRowKernel() != isa) continue;  // this CPU does not have it
@@ -444,7 +466,8 @@ TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
                         detail::latlongRowSums(row.data(), tables, pol, fast);
                         for (int q = 0; q <= k; ++q)
                             for (int c = 0; c < 3; ++c)
-                                EXPECT_EQ(std::memcmp(&base.s[q][c], &fast.s[q][c], sizeof(double)), 0) << q << " " << c;
+                                EXPECT_EQ(std::memcmp(&base.s[q][c], &fast.s[q][c], sizeof(double)), 0)
+                                    << q << " " << c;
                         for (int c = 0; c < 3; ++c) {
                             EXPECT_EQ(fast.min[c], mn[c]);
                             EXPECT_EQ(fast.max[c], mx[c]);
@@ -464,9 +487,8 @@ TEST(ShRowKernel, MatchesPlainLoopAndBuildsAgreeBitForBit) {
 // Whole projections are bit-identical whichever build of the row loop runs.
 TEST(ShRowKernel, ProjectionIdenticalForEveryBuild) {
     const EnvLayout env = make(Layout::LatLong, 206, 103);  // 2:1, with a 2-column tail
-    std::vector<float> img = render(env, [](const glm::dvec3& d) {
-        return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, std::exp(3.0 * d.z));
-    });
+    std::vector<float> img =
+        render(env, [](const glm::dvec3& d) { return glm::dvec3(1.0 + d.x, 2.0 + d.y * d.z, std::exp(3.0 * d.z)); });
     for (int order : {2, 5}) {
         ProjectOptions opt;
         opt.order = order;

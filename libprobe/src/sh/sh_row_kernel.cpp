@@ -144,18 +144,37 @@ __attribute__((always_inline)) inline void rowBody(const float* row, const RowTa
     }
 }
 
-#define PROBE_ROW_KERNEL_SWITCH                                         \
-    switch (tab.tables()) {                                             \
-        case 0: rowBody<0>(row, tab, policy, out); break;               \
-        case 2: rowBody<2>(row, tab, policy, out); break;               \
-        case 4: rowBody<4>(row, tab, policy, out); break;               \
-        case 6: rowBody<6>(row, tab, policy, out); break;               \
-        case 8: rowBody<8>(row, tab, policy, out); break;               \
-        case 10: rowBody<10>(row, tab, policy, out); break;             \
-        case 12: rowBody<12>(row, tab, policy, out); break;             \
-        case 14: rowBody<14>(row, tab, policy, out); break;             \
-        case 16: rowBody<16>(row, tab, policy, out); break;             \
-        default: PROBE_ASSERT(false, "row kernel: unsupported order"); \
+#define PROBE_ROW_KERNEL_SWITCH                                   \
+    switch (tab.tables()) {                                       \
+        case 0:                                                   \
+            rowBody<0>(row, tab, policy, out);                    \
+            break;                                                \
+        case 2:                                                   \
+            rowBody<2>(row, tab, policy, out);                    \
+            break;                                                \
+        case 4:                                                   \
+            rowBody<4>(row, tab, policy, out);                    \
+            break;                                                \
+        case 6:                                                   \
+            rowBody<6>(row, tab, policy, out);                    \
+            break;                                                \
+        case 8:                                                   \
+            rowBody<8>(row, tab, policy, out);                    \
+            break;                                                \
+        case 10:                                                  \
+            rowBody<10>(row, tab, policy, out);                   \
+            break;                                                \
+        case 12:                                                  \
+            rowBody<12>(row, tab, policy, out);                   \
+            break;                                                \
+        case 14:                                                  \
+            rowBody<14>(row, tab, policy, out);                   \
+            break;                                                \
+        case 16:                                                  \
+            rowBody<16>(row, tab, policy, out);                   \
+            break;                                                \
+        default:                                                  \
+            PROBE_ASSERT(false, "row kernel: unsupported order"); \
     }
 
 void rowSumsBaseline(const float* row, const RowTables& tab, const RowPolicy& policy, RowSums& out) {
@@ -170,9 +189,8 @@ __attribute__((target("avx2"))) void rowSumsAvx2(const float* row, const RowTabl
 }
 
 __attribute__((target("avx2,avx512f,avx512vl"))) void rowSumsAvx512(const float* row, const RowTables& tab,
-                                                                   const RowPolicy& policy, RowSums& out) {
-    PROBE_ROW_KERNEL_SWITCH
-}
+                                                                    const RowPolicy& policy,
+                                                                    RowSums& out){PROBE_ROW_KERNEL_SWITCH}
 
 RowKernelIsa cpuWidest() {
     static const RowKernelIsa isa = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
@@ -195,7 +213,8 @@ float sanitizeRadiance(float v, const RowPolicy& policy, bool& nonfinite) {
         nonfinite = true;
         switch (policy.nonfinite) {
             case NonfinitePolicy::Error:
-            case NonfinitePolicy::Zero: return 0.0f;
+            case NonfinitePolicy::Zero:
+                return 0.0f;
             case NonfinitePolicy::Clamp: {
                 if (std::isnan(v)) return 0.0f;
                 const float lim = policy.clamp_max > 0 ? float(policy.clamp_max) : kDefaultInfClamp;
@@ -212,10 +231,16 @@ void latlongRowSums(const float* row, const RowTables& tab, const RowPolicy& pol
     out.first_nonfinite_x = -1;
     switch (activeRowKernel()) {
 #ifdef PROBE_HAVE_X86_ROW_KERNELS
-        case RowKernelIsa::Avx512: rowSumsAvx512(row, tab, policy, out); return;
-        case RowKernelIsa::Avx2: rowSumsAvx2(row, tab, policy, out); return;
+        case RowKernelIsa::Avx512:
+            rowSumsAvx512(row, tab, policy, out);
+            return;
+        case RowKernelIsa::Avx2:
+            rowSumsAvx2(row, tab, policy, out);
+            return;
 #endif
-        default: rowSumsBaseline(row, tab, policy, out); return;
+        default:
+            rowSumsBaseline(row, tab, policy, out);
+            return;
     }
 }
 

@@ -157,7 +157,7 @@ TEST(Sh, AutoWindowIsNonNegativeAndMaximal) {
     double y[9];
     shBasisOrder2(sun, y);
     for (int i = 0; i < 9; ++i) L.rgb[i] = glm::dvec3(10.0 * y[i]);  // a delta of power 10
-    L.rgb[0] += glm::dvec3(0.05 * 2 * std::sqrt(kPi));  // faint sky
+    L.rgb[0] += glm::dvec3(0.05 * 2 * std::sqrt(kPi));               // faint sky
     const IrradianceMatrices raw = irradianceMatrices(L);
     ASSERT_LT(quadricMinOnSphere(raw.m[0]), 0.0);
     const WindowChoice w = resolveWindow(L, Window::Auto, std::nullopt);
@@ -182,7 +182,7 @@ TEST(Sh, BandRotationsAreExact) {
     const ShCoeffs c = randomCoeffs(kMaxShOrder, rng);
     const glm::dmat3 rots[] = {
         glm::mat3_cast(glm::normalize(glm::dquat(0.3, -0.5, 0.7, 0.2))),
-        glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, 1), glm::dvec3(0, 1, 0)),  // reflection y <-> z
+        glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, 1), glm::dvec3(0, 1, 0)),   // reflection y <-> z
         glm::dmat3(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1)),  // flip x
     };
     for (const glm::dmat3& r : rots) {

@@ -11,7 +11,8 @@ namespace {
 
 constexpr std::uint32_t kLeafSize = 4;
 
-bool rayBox(const glm::dvec3& lo, const glm::dvec3& hi, const glm::dvec3& o, const glm::dvec3& inv_d, double t0, double t1) {
+bool rayBox(const glm::dvec3& lo, const glm::dvec3& hi, const glm::dvec3& o, const glm::dvec3& inv_d, double t0,
+            double t1) {
     for (int a = 0; a < 3; ++a) {
         double ta = (lo[a] - o[a]) * inv_d[a], tb = (hi[a] - o[a]) * inv_d[a];
         if (ta > tb) std::swap(ta, tb);
@@ -107,7 +108,8 @@ void traverse(const Bvh& bvh, const glm::dvec3& o, const glm::dvec3& d, double t
 }
 
 // Möller–Trumbore, closed on the edges; returns t or NaN.
-bool hitTriangle(const SceneTriangle& tri, const glm::dvec3& o, const glm::dvec3& d, double& t, double& u, double& v, double& det) {
+bool hitTriangle(const SceneTriangle& tri, const glm::dvec3& o, const glm::dvec3& d, double& t, double& u, double& v,
+                 double& det) {
     glm::dvec3 e1 = tri.p[1] - tri.p[0], e2 = tri.p[2] - tri.p[0];
     glm::dvec3 pv = glm::cross(d, e2);
     det = glm::dot(e1, pv);
@@ -125,8 +127,8 @@ bool hitTriangle(const SceneTriangle& tri, const glm::dvec3& o, const glm::dvec3
 
 }  // namespace
 
-std::optional<RayHit> intersectRay(const Bvh& bvh, const Scene& scene, const glm::dvec3& origin, const glm::dvec3& direction,
-                                   double t_min, double t_max, CullMode cull) {
+std::optional<RayHit> intersectRay(const Bvh& bvh, const Scene& scene, const glm::dvec3& origin,
+                                   const glm::dvec3& direction, double t_min, double t_max, CullMode cull) {
     std::optional<RayHit> best;
     double limit = t_max;
     traverse(bvh, origin, direction, t_min, limit, [&](std::uint32_t ti) {

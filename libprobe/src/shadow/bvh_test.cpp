@@ -35,7 +35,8 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
     s.materials.push_back({});
     for (int k = 0; k < 2000; ++k) {
         glm::dvec3 c(U(rng), U(rng), U(rng));
-        s.triangles.push_back({{c, c + 0.1 * glm::dvec3(U(rng), U(rng), U(rng)), c + 0.1 * glm::dvec3(U(rng), U(rng), U(rng))}, 0, -1});
+        s.triangles.push_back(
+            {{c, c + 0.1 * glm::dvec3(U(rng), U(rng), U(rng)), c + 0.1 * glm::dvec3(U(rng), U(rng), U(rng))}, 0, -1});
     }
     Bvh bvh = buildBvh(s);
     int hits = 0;
@@ -50,7 +51,8 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
             double tt = glm::dot(n, t.p[0] - o) / den;
             if (tt <= 0) continue;
             glm::dvec3 p = o + tt * d;
-            bool in = glm::dot(glm::cross(t.p[1] - t.p[0], p - t.p[0]), n) >= 0 && glm::dot(glm::cross(t.p[2] - t.p[1], p - t.p[1]), n) >= 0 &&
+            bool in = glm::dot(glm::cross(t.p[1] - t.p[0], p - t.p[0]), n) >= 0 &&
+                      glm::dot(glm::cross(t.p[2] - t.p[1], p - t.p[1]), n) >= 0 &&
                       glm::dot(glm::cross(t.p[0] - t.p[2], p - t.p[2]), n) >= 0;
             if (in) best = std::min(best, tt);
         }
@@ -154,11 +156,12 @@ TEST(ShadowOracle, SamplesMatchRayCastPerTexel) {
             glm::dvec3 lo = scene->bounds_min, hi = scene->bounds_max, ctr = 0.5 * (lo + hi);
             double r = 0.5 * glm::length(hi - lo);
             lights.push_back(commandLineLight("directional", {}, {0.3, -1.0, 0.2}));
-            lights.push_back(commandLineLight("spot", ctr + glm::dvec3(0.4, 2.0, 0.7) * r, -glm::dvec3(0.4, 2.0, 0.7), 0.5));
+            lights.push_back(
+                commandLineLight("spot", ctr + glm::dvec3(0.4, 2.0, 0.7) * r, -glm::dvec3(0.4, 2.0, 0.7), 0.5));
             lights.push_back(commandLineLight("point", ctr + glm::dvec3(0.1, 1.3, -0.2) * r, {0, 0, -1}));
         }
         BakeOptions o;
-        o.size = 128;  // every texel is compared: 128² keeps the Debug+ASan job near a minute
+        o.size = 128;     // every texel is compared: 128² keeps the Debug+ASan job near a minute
         o.cull = c.cull;  // odd negative-scale cases with back-face culling (mirrored winding)
         auto plans = planShadowMaps(*scene, lights, o);
         ASSERT_TRUE(plans.ok()) << c.file;
@@ -175,7 +178,8 @@ TEST(ShadowOracle, SamplesMatchRayCastPerTexel) {
         EXPECT_EQ(total.unexplained, 0) << c.file;
         EXPECT_LE(double(total.mismatches), kOracleMismatchFraction * double(total.texels)) << c.file;
         EXPECT_GT(total.hits, total.texels / 50) << c.file;
-        RecordProperty(std::string("mismatch_") + c.file, std::to_string(total.mismatches) + "/" + std::to_string(total.texels));
+        RecordProperty(std::string("mismatch_") + c.file,
+                       std::to_string(total.mismatches) + "/" + std::to_string(total.texels));
     }
 }
 
@@ -194,7 +198,8 @@ double shadowAgreement(const Scene& scene, const SceneLight& light, int* counted
     glm::dvec3 lo = scene.bounds_min, hi = scene.bounds_max, ctr = 0.5 * (lo + hi);
     double r = 0.5 * glm::length(hi - lo);
     glm::dvec3 eye = ctr + glm::normalize(glm::dvec3(1.0, 0.8, 1.2)) * (2.2 * r);
-    glm::dvec3 f = glm::normalize(ctr - eye), x = glm::normalize(glm::cross(f, glm::dvec3(0, 1, 0))), y = glm::cross(x, f);
+    glm::dvec3 f = glm::normalize(ctr - eye), x = glm::normalize(glm::cross(f, glm::dvec3(0, 1, 0))),
+               y = glm::cross(x, f);
     const glm::dvec3 to_light = glm::normalize(glm::dvec3(light.world[2]));  // the light looks down its −Z
     std::mt19937 rng(2024);
     std::uniform_real_distribution<double> U(-0.45, 0.45);
@@ -219,7 +224,8 @@ double shadowAgreement(const Scene& scene, const SceneLight& light, int* counted
         if (u >= 0 && u < 1 && v >= 0 && v < 1) {
             int i = int(u * o.size), j = int(v * o.size);
             double tan_t = std::sqrt(std::max(0.0, 1 - cos_t * cos_t)) / cos_t;
-            map = q.z - (m.bias_constant + m.bias_slope * s * std::min(tan_t, 10.0)) > (*z)[std::size_t(j) * o.size + i];
+            map =
+                q.z - (m.bias_constant + m.bias_slope * s * std::min(tan_t, 10.0)) > (*z)[std::size_t(j) * o.size + i];
         }
         agree += map == ray;
     }
@@ -228,7 +234,8 @@ double shadowAgreement(const Scene& scene, const SceneLight& light, int* counted
 }
 
 TEST(ShadowOracle, ShadowTestAgreementAt2048) {
-    if (!std::filesystem::exists(sharedGltf("BevyLights/DepthOfFieldExample.glb"))) GTEST_SKIP() << "shared glTF samples absent";
+    if (!std::filesystem::exists(sharedGltf("BevyLights/DepthOfFieldExample.glb")))
+        GTEST_SKIP() << "shared glTF samples absent";
     {
         auto scene = loadGltfScene(sharedGltf("BevyLights/DepthOfFieldExample.glb"));
         ASSERT_TRUE(scene.ok());

@@ -119,14 +119,16 @@ std::string baseName(const std::string& p) {
 }
 
 // Cube faces for a point light or a wide spot.
-Status planCube(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o, std::vector<MapPlan>& out) {
+Status planCube(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o,
+                std::vector<MapPlan>& out) {
     glm::dvec3 pos = lightPosition(l);
     double far_d = 0.0, min_d = std::numeric_limits<double>::infinity();
     for (const SceneTriangle& t : scene.triangles) {
         for (const auto& p : t.p) far_d = std::max(far_d, glm::length(p - pos));
         min_d = std::min(min_d, pointTriangleDistance(pos, t.p[0], t.p[1], t.p[2]));
     }
-    if (!(far_d > 0.0)) return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
+    if (!(far_d > 0.0))
+        return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
     double far_p = far_d * 1.001;
     // any point at radial distance r inside a 90° face has view depth ≥ r/√3
     double near_p = std::max(0.999 * min_d / std::sqrt(3.0), 1e-4 * far_p);
@@ -151,7 +153,8 @@ Status planCube(const Scene& scene, const SceneLight& l, std::size_t li, const B
     return {};
 }
 
-Status planSpot(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o, std::vector<MapPlan>& out) {
+Status planSpot(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o,
+                std::vector<MapPlan>& out) {
     glm::dvec3 x, y, z;
     lightBasis(l, x, y, z);
     glm::dvec3 pos = lightPosition(l);
@@ -160,7 +163,8 @@ Status planSpot(const Scene& scene, const SceneLight& l, std::size_t li, const B
         for (const auto& p : t.p) far_d = std::max(far_d, glm::length(p - pos));
         min_d = std::min(min_d, pointTriangleDistance(pos, t.p[0], t.p[1], t.p[2]));
     }
-    if (!(far_d > 0.0)) return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
+    if (!(far_d > 0.0))
+        return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
     const double fov = 2.0 * l.outer_cone;
     double far_p = far_d * 1.001;
     // inside the frustum view depth ≥ r·cos(half-diagonal angle)
@@ -184,8 +188,8 @@ Status planSpot(const Scene& scene, const SceneLight& l, std::size_t li, const B
 }
 
 // Light-space extents of the whole scene.
-void sceneLightRanges(const Scene& scene, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& z, Range& rx, Range& ry,
-                      Range& rz) {
+void sceneLightRanges(const Scene& scene, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& z, Range& rx,
+                      Range& ry, Range& rz) {
     for (const SceneTriangle& t : scene.triangles)
         for (const auto& p : t.p) {
             rx.add(glm::dot(x, p));
@@ -195,8 +199,8 @@ void sceneLightRanges(const Scene& scene, const glm::dvec3& x, const glm::dvec3&
 }
 
 // The orthographic map: centre (cx, cy) and half sizes in light space; z from the scene.
-MapPlan orthoPlan(const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& z, double cx, double cy, double hw, double hh,
-                  const Range& rz, const BakeOptions& o) {
+MapPlan orthoPlan(const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& z, double cx, double cy, double hw,
+                  double hh, const Range& rz, const BakeOptions& o) {
     double dz = rz.hi - rz.lo;
     double pad = std::max(1e-3 * std::max({dz, hw, hh}), 1e-9);
     glm::dvec3 eye = cx * x + cy * y + (rz.hi + pad) * z;
@@ -224,12 +228,15 @@ Result<const SceneCamera*> findCamera(const Scene& scene, const std::string& sel
             if (c.camera_index == idx) return &c;
     }
     std::string names;
-    for (const SceneCamera& c : scene.cameras) names += (names.empty() ? "" : ", ") + (c.name.empty() ? std::to_string(c.camera_index) : c.name);
-    return makeError(ErrorCode::InputInvalid, "the scene has no camera '" + sel + "' (cameras: " + (names.empty() ? "none" : names) + ")",
+    for (const SceneCamera& c : scene.cameras)
+        names += (names.empty() ? "" : ", ") + (c.name.empty() ? std::to_string(c.camera_index) : c.name);
+    return makeError(ErrorCode::InputInvalid,
+                     "the scene has no camera '" + sel + "' (cameras: " + (names.empty() ? "none" : names) + ")",
                      scene.path);
 }
 
-Status planDirectional(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o, std::vector<MapPlan>& out) {
+Status planDirectional(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o,
+                       std::vector<MapPlan>& out) {
     glm::dvec3 x, y, z;
     lightBasis(l, x, y, z);
     Range rx, ry, rz;
@@ -255,12 +262,16 @@ Status planDirectional(const Scene& scene, const SceneLight& l, std::size_t li, 
     // camera turns.
     double zn = c.znear, corner_far = 0.0;
     for (int k = 0; k < 8; ++k) {
-        glm::dvec3 corner((k & 1) ? scene.bounds_max.x : scene.bounds_min.x, (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
+        glm::dvec3 corner((k & 1) ? scene.bounds_max.x : scene.bounds_min.x,
+                          (k & 2) ? scene.bounds_max.y : scene.bounds_min.y,
                           (k & 4) ? scene.bounds_max.z : scene.bounds_min.z);
-        corner_far = std::max(corner_far, glm::length(corner - cpos));  // distance: independent of the camera's rotation
+        corner_far =
+            std::max(corner_far, glm::length(corner - cpos));  // distance: independent of the camera's rotation
     }
     double zf = c.zfar > zn ? std::min(c.zfar, corner_far) : corner_far;
-    if (!(zf > zn)) return makeError(ErrorCode::InputInvalid, "the scene lies outside the depth range of camera '" + o.camera + "'", scene.path);
+    if (!(zf > zn))
+        return makeError(ErrorCode::InputInvalid, "the scene lies outside the depth range of camera '" + o.camera + "'",
+                         scene.path);
     const int n = std::max(1, o.cascades);
     const double aspect = c.aspect > 0 ? c.aspect : o.aspect;
     for (int i = 0; i < n; ++i) {
@@ -313,14 +324,16 @@ std::vector<float> gaussianBlur(const std::vector<float>& src, int w, int h, dou
     parallelFor(exec, h, [&](long long j) {
         for (int i = 0; i < w; ++i) {
             double acc = 0;
-            for (int t = -r; t <= r; ++t) acc += k[std::size_t(t + r)] * src[std::size_t(j) * w + std::clamp(i + t, 0, w - 1)];
+            for (int t = -r; t <= r; ++t)
+                acc += k[std::size_t(t + r)] * src[std::size_t(j) * w + std::clamp(i + t, 0, w - 1)];
             tmp[std::size_t(j) * w + i] = float(acc);
         }
     });
     parallelFor(exec, h, [&](long long j) {
         for (int i = 0; i < w; ++i) {
             double acc = 0;
-            for (int t = -r; t <= r; ++t) acc += k[std::size_t(t + r)] * tmp[std::size_t(std::clamp(int(j) + t, 0, h - 1)) * w + i];
+            for (int t = -r; t <= r; ++t)
+                acc += k[std::size_t(t + r)] * tmp[std::size_t(std::clamp(int(j) + t, 0, h - 1)) * w + i];
             dst[std::size_t(j) * w + i] = float(acc);
         }
     });
@@ -355,12 +368,16 @@ json lightJson(const SceneLight& l) {
 std::string sanitizedLightName(const SceneLight& light, std::size_t k) {
     std::string s;
     for (char c : light.name)
-        if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-') s += c;
-    if (s.empty()) s = light.light_index >= 0 ? "light" + std::to_string(light.light_index) : "light" + std::to_string(k);
+        if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+            c == '-')
+            s += c;
+    if (s.empty())
+        s = light.light_index >= 0 ? "light" + std::to_string(light.light_index) : "light" + std::to_string(k);
     return s;
 }
 
-SceneLight commandLineLight(const std::string& type, const glm::dvec3& position, const glm::dvec3& direction, double outer_cone) {
+SceneLight commandLineLight(const std::string& type, const glm::dvec3& position, const glm::dvec3& direction,
+                            double outer_cone) {
     SceneLight l;
     l.type = type;
     l.name = type == "directional" ? "sun" : type;
@@ -380,35 +397,43 @@ glm::dmat4 lightViewMatrix(const SceneLight& light) {
 
 Result<std::vector<SceneLight>> selectLights(const Scene& scene, const BakeOptions& o) {
     if (o.cli_light) return std::vector<SceneLight>{*o.cli_light};
-    const std::string kHow = "give one with --sun DX,DY,DZ, --sun-to DX,DY,DZ, --spot X,Y,Z:DX,DY,DZ:OUTER_DEG or --point X,Y,Z";
+    const std::string kHow =
+        "give one with --sun DX,DY,DZ, --sun-to DX,DY,DZ, --spot X,Y,Z:DX,DY,DZ:OUTER_DEG or --point X,Y,Z";
     if (scene.lights.empty())
         return makeError(ErrorCode::InputInvalid, "the scene has no KHR_lights_punctual light; " + kHow, scene.path);
     std::vector<SceneLight> out;
-    bool numeric = !o.light.empty() && std::all_of(o.light.begin(), o.light.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    bool numeric =
+        !o.light.empty() && std::all_of(o.light.begin(), o.light.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
     for (const SceneLight& l : scene.lights)
         if (o.light == "all" || l.name == o.light || (numeric && l.light_index == std::stoi(o.light))) out.push_back(l);
     if (out.empty()) {
         std::string names;
         for (const SceneLight& l : scene.lights)
-            names += (names.empty() ? "" : ", ") + (l.name.empty() ? std::string("(unnamed)") : l.name) + " [" + std::to_string(l.light_index) + "]";
-        return makeError(ErrorCode::InputInvalid, "no light matches --light '" + o.light + "' (lights: " + names + "); or " + kHow,
-                         scene.path);
+            names += (names.empty() ? "" : ", ") + (l.name.empty() ? std::string("(unnamed)") : l.name) + " [" +
+                     std::to_string(l.light_index) + "]";
+        return makeError(ErrorCode::InputInvalid,
+                         "no light matches --light '" + o.light + "' (lights: " + names + "); or " + kHow, scene.path);
     }
     return out;
 }
 
-Result<std::vector<MapPlan>> planShadowMaps(const Scene& scene, const std::vector<SceneLight>& lights, const BakeOptions& o) {
+Result<std::vector<MapPlan>> planShadowMaps(const Scene& scene, const std::vector<SceneLight>& lights,
+                                            const BakeOptions& o) {
     if (o.size < 1 || o.size > 32768) return makeError(ErrorCode::InvalidArgument, "--size must be in 1..32768");
-    if (o.cascades > 0 && o.camera.empty()) return makeError(ErrorCode::InvalidArgument, "--cascades needs --camera NAME|INDEX");
+    if (o.cascades > 0 && o.camera.empty())
+        return makeError(ErrorCode::InvalidArgument, "--cascades needs --camera NAME|INDEX");
     if (o.cascades < 0 || o.cascades > 16) return makeError(ErrorCode::InvalidArgument, "--cascades must be in 1..16");
     if (!o.camera.empty() && o.size < 2) return makeError(ErrorCode::InvalidArgument, "cascades need --size >= 2");
     std::vector<MapPlan> out;
     for (std::size_t li = 0; li < lights.size(); ++li) {
         const SceneLight& l = lights[li];
         Status s;
-        if (l.type == "directional") s = planDirectional(scene, l, li, o, out);
-        else if (l.type == "spot" && l.outer_cone <= kWideSpot) s = planSpot(scene, l, li, o, out);
-        else s = planCube(scene, l, li, o, out);
+        if (l.type == "directional")
+            s = planDirectional(scene, l, li, o, out);
+        else if (l.type == "spot" && l.outer_cone <= kWideSpot)
+            s = planSpot(scene, l, li, o, out);
+        else
+            s = planCube(scene, l, li, o, out);
         if (!s) return s.error();
     }
     return out;
@@ -420,11 +445,11 @@ glm::dmat4 shadowMatrix(const MapPlan& m) {
     auto row = [](const glm::dmat4& a, int r) { return glm::dvec4(a[0][r], a[1][r], a[2][r], a[3][r]); };
     glm::dvec4 r0 = row(pv, 0), r1 = row(pv, 1), r3 = row(pv, 3);
     double s = m.raster.row_zero_ndc_y;
-    glm::dvec4 su = 0.5 * (r0 + r3);             // u = (x/w + 1)/2
-    glm::dvec4 sv = 0.5 * (r3 - s * r1);         // v = (1 − s·y/w)/2
-    glm::dvec4 sz = -row(v, 2);                  // −z_view
+    glm::dvec4 su = 0.5 * (r0 + r3);      // u = (x/w + 1)/2
+    glm::dvec4 sv = 0.5 * (r3 - s * r1);  // v = (1 − s·y/w)/2
+    glm::dvec4 sz = -row(v, 2);           // −z_view
     bool perspective = m.raster.projection[3][3] == 0.0;
-    glm::dvec4 sw = perspective ? sz : r3;       // spot: w = −z_view = q.z
+    glm::dvec4 sw = perspective ? sz : r3;  // spot: w = −z_view = q.z
     glm::dmat4 S(0.0);
     for (int c = 0; c < 4; ++c) {
         S[c][0] = su[c];
@@ -507,7 +532,8 @@ Result<std::string> bakeShadows(const Scene& scene, const BakeOptions& o, const 
                                 const std::function<Status(const MapPlan&, const ExrImage&)>& sink) {
     if (o.esm_exponent > 88.0 || !(o.esm_exponent > 0.0))
         return makeError(ErrorCode::InvalidArgument, "--esm-exponent must be in (0, 88] (exp(88 t) must fit a float)");
-    if (o.moments_blur < 0.0 || o.moments_blur > 64.0) return makeError(ErrorCode::InvalidArgument, "--moments-blur must be in [0, 64]");
+    if (o.moments_blur < 0.0 || o.moments_blur > 64.0)
+        return makeError(ErrorCode::InvalidArgument, "--moments-blur must be in [0, 64]");
     auto lights = selectLights(scene, o);
     if (!lights) return lights.error();
     auto plans = planShadowMaps(scene, *lights, o);
@@ -521,8 +547,9 @@ Result<std::string> bakeShadows(const Scene& scene, const BakeOptions& o, const 
         jl["maps"] = json::array();
         if (o.planar) {
             auto M = planarShadowMatrix(*o.planar, l);
-            jl["planar"] = M ? json{{"plane", {o.planar->x, o.planar->y, o.planar->z, o.planar->w}}, {"matrix", matJson(*M)}}
-                             : json(nullptr);
+            jl["planar"] =
+                M ? json{{"plane", {o.planar->x, o.planar->y, o.planar->z, o.planar->w}}, {"matrix", matJson(*M)}}
+                  : json(nullptr);
         }
         root["lights"].push_back(jl);
     }
@@ -552,8 +579,10 @@ Result<std::string> bakeShadows(const Scene& scene, const BakeOptions& o, const 
         jm["near"] = m.near_plane;
         jm["far"] = m.far_plane;
         jm["depth"] = m.radial ? "radial" : "view-z";
-        if (m.texel_world_size > 0) jm["texelWorldSize"] = m.texel_world_size;
-        else jm["texelWorldSizePerMetre"] = m.texel_world_size_per_metre;
+        if (m.texel_world_size > 0)
+            jm["texelWorldSize"] = m.texel_world_size;
+        else
+            jm["texelWorldSizePerMetre"] = m.texel_world_size_per_metre;
         jm["bias"] = {{"constant", m.bias_constant}, {"slope", m.bias_slope}, {"normal", m.bias_normal}};
         if (o.moments == MomentsMode::Vsm) {
             jm["moments"] = "vsm";

@@ -18,7 +18,9 @@ namespace {
 // Double-precision identities (matrix products of unit-scale values).
 constexpr double kMatTol = 1e-9;
 
-std::string scratch(const std::string& name) { return std::string(PROBE_BUILD_DIR) + "/test_scratch/shadow_bake/" + name; }
+std::string scratch(const std::string& name) {
+    return std::string(PROBE_BUILD_DIR) + "/test_scratch/shadow_bake/" + name;
+}
 
 Scene groundAndBox(const std::string& name, bool camera = false) {
     test::GltfBuilder b;
@@ -30,9 +32,12 @@ Scene groundAndBox(const std::string& name, bool camera = false) {
     int l = b.addLight({{"type", "directional"}, {"name", "Sun light!"}, {"intensity", 3.0}});
     // rotation −60° about X: the light's −Z points down and toward −Z
     double a = -3.14159265358979323846 / 3 / 2;
-    b.addNode({{"rotation", {std::sin(a), 0, 0, std::cos(a)}}, {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
+    b.addNode(
+        {{"rotation", {std::sin(a), 0, 0, std::cos(a)}}, {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}});
     if (camera) {
-        b.doc["cameras"] = {{{"type", "perspective"}, {"name", "Main"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 30.0}}}}};
+        b.doc["cameras"] = {{{"type", "perspective"},
+                             {"name", "Main"},
+                             {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 30.0}}}}};
         b.addNode({{"camera", 0}, {"translation", {0, 2, 8}}});
     }
     auto s = loadGltfScene(b.write(scratch(name), "s"));
@@ -87,8 +92,10 @@ TEST(ShadowBake, ShadowMatrixGivesTexelAndDepth) {
             EXPECT_NEAR(q.x / q.w, 0.5 * (c.x / c.w + 1), kMatTol);
             EXPECT_NEAR(q.y / q.w, 0.5 * (1 - c.y / c.w), kMatTol);  // v = 0 is EXR row 0 (NDC y = +1)
             EXPECT_NEAR(q.z, -zview, kMatTol * 10);
-            if (perspective) EXPECT_NEAR(q.w, q.z, kMatTol * 10);
-            else EXPECT_NEAR(q.w, 1.0, kMatTol);
+            if (perspective)
+                EXPECT_NEAR(q.w, q.z, kMatTol * 10);
+            else
+                EXPECT_NEAR(q.w, 1.0, kMatTol);
         }
     }
 }
@@ -107,7 +114,8 @@ TEST(ShadowBake, WideSpotBecomesCubeAndPointHasSixFaces) {
     }
     // face +Y looks up with up = +Z (GL cube convention)
     glm::dmat4 expect = glm::lookAt(glm::dvec3(0, 3, 0), glm::dvec3(0, 4, 0), glm::dvec3(0, 0, 1));
-    for (int k = 0; k < 16; ++k) EXPECT_NEAR(glm::value_ptr((*plans)[2].raster.view)[k], glm::value_ptr(expect)[k], kMatTol);
+    for (int k = 0; k < 16; ++k)
+        EXPECT_NEAR(glm::value_ptr((*plans)[2].raster.view)[k], glm::value_ptr(expect)[k], kMatTol);
 }
 
 TEST(ShadowBake, CascadesCoverSlicesAndAreStableUnderRotation) {
@@ -155,13 +163,15 @@ TEST(ShadowBake, CascadesCoverSlicesAndAreStableUnderRotation) {
     ASSERT_TRUE(plans2.ok());
     for (int i = 0; i < 3; ++i) {
         EXPECT_DOUBLE_EQ((*plans2)[std::size_t(i)].texel_world_size, (*plans)[std::size_t(i)].texel_world_size);
-        EXPECT_DOUBLE_EQ((*plans2)[std::size_t(i)].raster.projection[0][0], (*plans)[std::size_t(i)].raster.projection[0][0]);
+        EXPECT_DOUBLE_EQ((*plans2)[std::size_t(i)].raster.projection[0][0],
+                         (*plans)[std::size_t(i)].raster.projection[0][0]);
     }
 }
 
 TEST(ShadowBake, PlanarMatrixProjectsOntoThePlaneAlongTheLight) {
     const glm::dvec4 plane(0, 1, 0, -0.25);  // y = 0.25
-    for (const SceneLight& l : {commandLineLight("directional", {}, {0.3, -1, 0.1}), commandLineLight("point", {1, 4, -2}, {0, 0, -1})}) {
+    for (const SceneLight& l :
+         {commandLineLight("directional", {}, {0.3, -1, 0.1}), commandLineLight("point", {1, 4, -2}, {0, 0, -1})}) {
         auto M = planarShadowMatrix(-plane, l);  // the sign is fixed internally
         ASSERT_TRUE(M.has_value());
         for (glm::dvec3 p : {glm::dvec3(0.3, 1.5, 0.2), glm::dvec3(-1, 2, 3)}) {
@@ -203,7 +213,8 @@ TEST(ShadowBake, JsonSidecarHasSpecFields) {
     const auto& m = L["maps"][0];
     EXPECT_EQ(m["file"], "pre_Sunlight_n1.exr");
     for (const char* k : {"view", "projection", "viewProjection", "shadowMatrix"}) EXPECT_EQ(m[k].size(), 16u) << k;
-    for (const char* k : {"width", "height", "rowZeroNdcY", "near", "far", "depth", "texelWorldSize", "bias"}) EXPECT_TRUE(m.contains(k)) << k;
+    for (const char* k : {"width", "height", "rowZeroNdcY", "near", "far", "depth", "texelWorldSize", "bias"})
+        EXPECT_TRUE(m.contains(k)) << k;
     EXPECT_EQ(m["depth"], "view-z");
     EXPECT_EQ(m["rowZeroNdcY"], 1);
     EXPECT_LT(m["near"].get<double>(), m["far"].get<double>());

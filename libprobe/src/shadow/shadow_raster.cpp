@@ -23,12 +23,12 @@ constexpr int kBandRows = 16;
 constexpr std::size_t kSetupChunk = 8192;
 
 struct SetupTri {
-    glm::dvec2 v[3];       // image space (x right, y down), in texels
-    double attr[3];        // ortho: −z_view; perspective: 1/w
+    glm::dvec2 v[3];  // image space (x right, y down), in texels
+    double attr[3];   // ortho: −z_view; perspective: 1/w
     std::uint32_t tri;
     std::int32_t bary = -1;  // index into the chunk's barycentric table (alpha-masked only)
-    int y0, y1, x0, x1;    // inclusive texel bounding box (clamped)
-    float zmin;            // float(lower bound of the stored depth): coarse rejection key
+    int y0, y1, x0, x1;      // inclusive texel bounding box (clamped)
+    float zmin;              // float(lower bound of the stored depth): coarse rejection key
 };
 
 struct ClipVert {
@@ -178,7 +178,8 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
                     }
                 }
                 if (bad) continue;
-                double area_ndc = (ndc[1].x - ndc[0].x) * (ndc[2].y - ndc[0].y) - (ndc[2].x - ndc[0].x) * (ndc[1].y - ndc[0].y);
+                double area_ndc =
+                    (ndc[1].x - ndc[0].x) * (ndc[2].y - ndc[0].y) - (ndc[2].x - ndc[0].x) * (ndc[1].y - ndc[0].y);
                 if (area_ndc == 0.0 || !std::isfinite(area_ndc)) continue;
                 if (!mat.double_sided) {
                     bool front = area_ndc > 0.0;
@@ -232,7 +233,8 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
         for (std::size_t c = 0; c < chunks.size(); ++c)
             for (std::size_t k = 0; k < chunks[c].tris.size(); ++k) {
                 const SetupTri& s = chunks[c].tris[k];
-                for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) refs[fill[std::size_t(b)]++] = {std::uint32_t(c), std::uint32_t(k)};
+                for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b)
+                    refs[fill[std::size_t(b)]++] = {std::uint32_t(c), std::uint32_t(k)};
             }
     }
 
@@ -250,7 +252,8 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
     const int ntiles = (W + kTile - 1) / kTile;
     parallelFor(exec, nbands, [&](long long band) {
         const int row0 = int(band) * kBandRows, row1 = std::min(H - 1, row0 + kBandRows - 1);
-        auto first = refs.begin() + band_start[std::size_t(band)], last = refs.begin() + band_start[std::size_t(band) + 1];
+        auto first = refs.begin() + band_start[std::size_t(band)],
+             last = refs.begin() + band_start[std::size_t(band) + 1];
         // sorting pays only where triangles overlap: skip it below 2× overdraw of bounding boxes
         long long boxes = 0;
         for (auto it = first; it != last; ++it) {
@@ -259,10 +262,10 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
         }
         if (boxes > 2LL * W * (row1 - row0 + 1))
             std::sort(first, last, [&](const auto& x, const auto& y) {
-            float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
-            if (zx != zy) return zx < zy;
-            return x < y;
-        });
+                float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
+                if (zx != zy) return zx < zy;
+                return x < y;
+            });
         std::vector<float> tile_max(std::size_t(ntiles), std::numeric_limits<float>::infinity());
         std::vector<int> tile_writes(std::size_t(ntiles), 0);
         auto refresh = [&](int t) {
@@ -313,8 +316,10 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
                         continue;
                     }
                     const double root = se.x0 + se.dx * (py - se.y0) * se.inv_dy - 0.5;
-                    if (se.dy < 0.0) lo = std::max(lo, root - 1e-6);  // inside for x > root
-                    else hi = std::min(hi, root + 1e-6);              // inside for x < root
+                    if (se.dy < 0.0)
+                        lo = std::max(lo, root - 1e-6);  // inside for x > root
+                    else
+                        hi = std::min(hi, root + 1e-6);  // inside for x < root
                 }
                 if (empty) continue;
                 const int i0 = int(std::ceil(lo)), i1 = int(std::floor(hi));

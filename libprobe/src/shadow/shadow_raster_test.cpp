@@ -20,7 +20,9 @@ namespace {
 // 1e-6 leaves room for the double arithmetic of setup and interpolation.
 constexpr double kDepthRel = 1e-6;
 
-std::string scratch(const std::string& name) { return std::string(PROBE_BUILD_DIR) + "/test_scratch/shadow_raster/" + name; }
+std::string scratch(const std::string& name) {
+    return std::string(PROBE_BUILD_DIR) + "/test_scratch/shadow_raster/" + name;
+}
 
 Scene loadOrDie(const std::string& path) {
     auto s = loadGltfScene(path);
@@ -105,7 +107,8 @@ TEST(ShadowRaster, SpotTiltedQuadExactDepthAndCoverage) {
     SceneLight spot = commandLineLight("spot", {0, 0, 0}, {0, 0, -1}, 30.0 * 3.14159265358979323846 / 180.0);
     MapPlan m = planOne(scene, spot, 128);
     EXPECT_FALSE(m.radial);
-    EXPECT_NEAR(m.raster.projection[1][1], 1.0 / std::tan(30.0 * 3.14159265358979323846 / 180.0), 1e-12);  // fov = 2·outer
+    EXPECT_NEAR(m.raster.projection[1][1], 1.0 / std::tan(30.0 * 3.14159265358979323846 / 180.0),
+                1e-12);  // fov = 2·outer
     auto z = rasterizeDepth(scene, m.raster);
     ASSERT_TRUE(z.ok());
     int covered = 0, empty = 0;
@@ -132,12 +135,18 @@ TEST(ShadowRaster, SpotTiltedQuadExactDepthAndCoverage) {
 glm::dvec3 specFaceDir(int f, double s, double t) {
     double a = 2 * s - 1, b = 2 * t - 1;
     switch (f) {
-        case 0: return {1, -b, -a};
-        case 1: return {-1, -b, a};
-        case 2: return {a, 1, b};
-        case 3: return {a, -1, -b};
-        case 4: return {a, -b, 1};
-        default: return {-a, -b, -1};
+        case 0:
+            return {1, -b, -a};
+        case 1:
+            return {-1, -b, a};
+        case 2:
+            return {a, 1, b};
+        case 3:
+            return {a, -1, -b};
+        case 4:
+            return {a, -b, 1};
+        default:
+            return {-a, -b, -1};
     }
 }
 
@@ -162,7 +171,8 @@ TEST(ShadowRaster, PointLightAtCubeCentreAllFacesRadialExact) {
             for (int i = 0; i < N; ++i) {
                 glm::dvec3 v = specFaceDir(f, (i + 0.5) / N, (j + 0.5) / N);
                 double expect = h * glm::length(v);  // v's major component is ±1: the wall at distance h
-                ASSERT_NEAR((*z)[std::size_t(j) * N + i], expect, kDepthRel * expect) << "face " << f << " texel " << i << "," << j;
+                ASSERT_NEAR((*z)[std::size_t(j) * N + i], expect, kDepthRel * expect)
+                    << "face " << f << " texel " << i << "," << j;
             }
     }
 }
@@ -195,8 +205,10 @@ TEST(ShadowRaster, CubeFaceOrientationMarker) {
         auto at = [&](int i, int j) { return double((*z)[std::size_t(j) * N + i]); };
         double marker = glm::length(specFaceDir(f, (i0 + 0.5) / N, (j0 + 0.5) / N));
         EXPECT_NEAR(at(i0, j0), marker, kDepthRel * marker) << "face " << f;
-        EXPECT_NEAR(at(N - 1 - i0, j0), 2 * glm::length(specFaceDir(f, (N - i0 - 0.5) / N, (j0 + 0.5) / N)), 1e-5) << "face " << f;
-        EXPECT_NEAR(at(i0, N - 1 - j0), 2 * glm::length(specFaceDir(f, (i0 + 0.5) / N, (N - j0 - 0.5) / N)), 1e-5) << "face " << f;
+        EXPECT_NEAR(at(N - 1 - i0, j0), 2 * glm::length(specFaceDir(f, (N - i0 - 0.5) / N, (j0 + 0.5) / N)), 1e-5)
+            << "face " << f;
+        EXPECT_NEAR(at(i0, N - 1 - j0), 2 * glm::length(specFaceDir(f, (i0 + 0.5) / N, (N - j0 - 0.5) / N)), 1e-5)
+            << "face " << f;
     }
 }
 
@@ -223,7 +235,8 @@ TEST(ShadowRaster, TopLeftRuleCoversSharedEdgesOnce) {
     // a fan of 6 triangles around the centre of texel (3, 4), inside the square [−0.75, 0.75]²
     const double cx = 2.0 * 3.5 / N - 1, cy = 1 - 2.0 * 4.5 / N;
     std::vector<std::array<glm::dvec3, 3>> fan;
-    glm::dvec3 ring[6] = {{-0.75, -0.75, -2}, {0.75, -0.75, -2}, {0.75, 0, -2}, {0.75, 0.75, -2}, {-0.75, 0.75, -2}, {-0.75, 0, -2}};
+    glm::dvec3 ring[6] = {{-0.75, -0.75, -2}, {0.75, -0.75, -2}, {0.75, 0, -2},
+                          {0.75, 0.75, -2},   {-0.75, 0.75, -2}, {-0.75, 0, -2}};
     for (int k = 0; k < 6; ++k) fan.push_back({glm::dvec3(cx, cy, -2), ring[k], ring[(k + 1) % 6]});
     auto h2 = count(fan);
     for (int j = 0; j < N; ++j)
@@ -244,7 +257,7 @@ TEST(ShadowRaster, CullingAndDoubleSided) {
     SceneMaterial ds;
     ds.double_sided = true;
     s.materials.push_back(ds);
-    s.triangles.push_back({{{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}}, 0, -1});  // front (CCW in NDC)
+    s.triangles.push_back({{{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}}, 0, -1});        // front (CCW in NDC)
     s.triangles.push_back({{{-1, -1, -1.5}, {-1, 1, -1.5}, {1, 1, -1.5}}, 0, -1});  // back, nearer
     auto depthAt = [&](CullMode c, int i, int j) {
         rv.cull = c;
@@ -310,7 +323,8 @@ TEST(ShadowRaster, DeterministicForAnyThreadCount) {
     one.threads = 1;
     two.threads = 2;
     many.threads = 7;
-    auto a = rasterizeDepth(scene, m.raster, one), c = rasterizeDepth(scene, m.raster, two), d = rasterizeDepth(scene, m.raster, many);
+    auto a = rasterizeDepth(scene, m.raster, one), c = rasterizeDepth(scene, m.raster, two),
+         d = rasterizeDepth(scene, m.raster, many);
     ASSERT_TRUE(a.ok() && c.ok() && d.ok());
     EXPECT_EQ(0, std::memcmp(a->data(), c->data(), a->size() * 4));
     EXPECT_EQ(0, std::memcmp(a->data(), d->data(), a->size() * 4));

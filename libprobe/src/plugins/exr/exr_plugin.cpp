@@ -42,10 +42,8 @@ Status writeExrImpl(const std::string& path, const ExrImage& image) {
     try {
         Imf::Header header(image.width, image.height);
         header.compression() = image.zip_compression ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
-        for (const auto& [name, value] : image.string_attributes)
-            header.insert(name, Imf::StringAttribute(value));
-        for (const auto& [name, value] : image.float_attributes)
-            header.insert(name, Imf::FloatAttribute(value));
+        for (const auto& [name, value] : image.string_attributes) header.insert(name, Imf::StringAttribute(value));
+        for (const auto& [name, value] : image.float_attributes) header.insert(name, Imf::FloatAttribute(value));
         for (const auto& [name, value] : image.m44f_attributes) {
             // glm is column-major and Imath uses row vectors (v * M): the same 16 floats in the
             // same order are the same transform (NOTES-deps.md, "EXR attributes").
@@ -59,9 +57,8 @@ Status writeExrImpl(const std::string& path, const ExrImage& image) {
         for (size_t c = 0; c < image.channel_names.size(); ++c) {
             header.channels().insert(image.channel_names[c], Imf::Channel(Imf::FLOAT));
             // The data window starts at (0, 0), so the base pointer is the first pixel.
-            fb.insert(image.channel_names[c],
-                      Imf::Slice(Imf::FLOAT, (char*)image.data[c].data(), sizeof(float),
-                                 sizeof(float) * size_t(image.width)));
+            fb.insert(image.channel_names[c], Imf::Slice(Imf::FLOAT, (char*)image.data[c].data(), sizeof(float),
+                                                         sizeof(float) * size_t(image.width)));
         }
         Imf::OutputFile file(path.c_str(), header);
         file.setFrameBuffer(fb);
@@ -82,17 +79,14 @@ struct ChannelChoice {
     std::string label;  // for messages: "R,G,B", "diffuse.R,G,B", "Y"
 };
 
-bool hasChannel(const Imf::ChannelList& cl, const std::string& name) {
-    return cl.findChannel(name) != nullptr;
-}
+bool hasChannel(const Imf::ChannelList& cl, const std::string& name) { return cl.findChannel(name) != nullptr; }
 
 // RGB of a layer ("" = the unnamed root layer), or its Y channel.
 std::optional<ChannelChoice> layerChoice(const Imf::ChannelList& cl, const std::string& layer) {
     const std::string prefix = layer.empty() ? std::string() : layer + ".";
     if (hasChannel(cl, prefix + "R") && hasChannel(cl, prefix + "G") && hasChannel(cl, prefix + "B"))
         return ChannelChoice{prefix + "R", prefix + "G", prefix + "B", false, prefix + "R,G,B"};
-    if (hasChannel(cl, prefix + "Y"))
-        return ChannelChoice{prefix + "Y", {}, {}, true, prefix + "Y"};
+    if (hasChannel(cl, prefix + "Y")) return ChannelChoice{prefix + "Y", {}, {}, true, prefix + "Y"};
     return std::nullopt;
 }
 
@@ -119,8 +113,8 @@ std::string channelNames(const Imf::ChannelList& cl) {
 
 class ExrReader final : public ImageReader {
 public:
-    ExrReader(std::unique_ptr<Imf::MultiPartInputFile> file, int part, ChannelChoice choice,
-              Imath::Box2i dw, ImageInfo info)
+    ExrReader(std::unique_ptr<Imf::MultiPartInputFile> file, int part, ChannelChoice choice, Imath::Box2i dw,
+              ImageInfo info)
         : m_file(std::move(file)), m_part(*m_file, part), m_choice(std::move(choice)), m_dw(dw) {
         m_info = std::move(info);
     }
@@ -149,7 +143,8 @@ public:
             m_part.readPixels(origin.y, origin.y + count - 1);
         } catch (const std::exception& ex) {
             return makeError(ErrorCode::InputUnreadable,
-                             std::string("truncated or corrupt EXR (") + oneLine(ex.what(), m_info.path) + ")", m_info.path);
+                             std::string("truncated or corrupt EXR (") + oneLine(ex.what(), m_info.path) + ")",
+                             m_info.path);
         } catch (...) {
             return makeError(ErrorCode::InputUnreadable, "truncated or corrupt EXR", m_info.path);
         }
@@ -187,8 +182,7 @@ struct PartChoice {
 
 // Resolves ReadOptions::channels: "" (first part with an RGB(A)/Y set), "part:N", a part name,
 // or a layer name (searched in every part).
-Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::string& want,
-                              const std::string& path) {
+Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::string& want, const std::string& path) {
     const int parts = file.parts();
     auto isImagePart = [&](int p) {
         const Imf::Header& h = file.header(p);
@@ -208,10 +202,9 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
         char* end = nullptr;
         long p = std::strtol(num.c_str(), &end, 10);
         if (num.empty() || *end != '\0' || p < 0 || p >= parts)
-            return makeError(ErrorCode::InputInvalid,
-                             "--channels " + want + ": the file has " + std::to_string(parts) +
-                                 " part(s), numbered from 0",
-                             path);
+            return makeError(
+                ErrorCode::InputInvalid,
+                "--channels " + want + ": the file has " + std::to_string(parts) + " part(s), numbered from 0", path);
         if (!isImagePart(int(p)))
             return makeError(ErrorCode::Unsupported, "part " + num + " holds deep data, which is not supported", path);
         if (auto c = defaultChoice(file.header(int(p)).channels())) return PartChoice{int(p), *c};
@@ -234,8 +227,8 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
         if (hasChannel(cl, want)) return PartChoice{p, ChannelChoice{want, {}, {}, true, want}};
     }
     return makeError(ErrorCode::InputInvalid,
-                     "--channels " + want + ": no such layer, part or channel (channels: " +
-                         channelNames(file.header(0).channels()) + ")",
+                     "--channels " + want +
+                         ": no such layer, part or channel (channels: " + channelNames(file.header(0).channels()) + ")",
                      path);
 }
 
@@ -257,15 +250,15 @@ Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const 
                          "image has an empty data window (" + std::to_string(w) + "x" + std::to_string(hh) + ")", path);
     if (w > (1LL << 31) - 1 || hh > (1LL << 31) - 1 || w * hh > opt.max_pixels)
         return makeError(ErrorCode::InputInvalid,
-                         "image is " + std::to_string(w) + "x" + std::to_string(hh) + " = " +
-                             std::to_string(w * hh) + " pixels, more than --max-pixels " +
-                             std::to_string(opt.max_pixels),
+                         "image is " + std::to_string(w) + "x" + std::to_string(hh) + " = " + std::to_string(w * hh) +
+                             " pixels, more than --max-pixels " + std::to_string(opt.max_pixels),
                          path);
     for (const std::string* name : {&chosen->channels.r, &chosen->channels.g, &chosen->channels.b}) {
         if (name->empty()) continue;
         const Imf::Channel* ch = h.channels().findChannel(*name);
         if (ch && (ch->xSampling != 1 || ch->ySampling != 1))
-            return makeError(ErrorCode::Unsupported, "channel " + *name + " is subsampled, which is not supported", path);
+            return makeError(ErrorCode::Unsupported, "channel " + *name + " is subsampled, which is not supported",
+                             path);
     }
 
     ImageInfo info;
@@ -284,8 +277,8 @@ Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const 
         info.hints.probe_convention = a->value();
     if (Imf::hasChromaticities(h)) {
         const Imf::Chromaticities& c = Imf::chromaticities(h);
-        info.chromaticities = std::array<float, 8>{c.red.x, c.red.y, c.green.x, c.green.y,
-                                                   c.blue.x, c.blue.y, c.white.x, c.white.y};
+        info.chromaticities =
+            std::array<float, 8>{c.red.x, c.red.y, c.green.x, c.green.y, c.blue.x, c.blue.y, c.white.x, c.white.y};
     }
     const int part = chosen->part;
     return std::unique_ptr<ImageReader>(

@@ -64,8 +64,8 @@ OCIO::BuiltinTransformRcPtr builtin(const char* style, OCIO::TransformDirection 
     return t;
 }
 
-OCIO::ColorSpaceRcPtr makeSpace(const char* name, const char* family, const char* encoding,
-                                const char* description, std::initializer_list<const char*> aliases) {
+OCIO::ColorSpaceRcPtr makeSpace(const char* name, const char* family, const char* encoding, const char* description,
+                                std::initializer_list<const char*> aliases) {
     auto cs = OCIO::ColorSpace::Create(OCIO::REFERENCE_SPACE_SCENE);
     cs->setName(name);
     cs->setFamily(family);
@@ -111,8 +111,8 @@ OCIO::ConstConfigRcPtr createBuiltinConfig() {
     }
     config->addColorSpace(rec709);
 
-    auto p3 = makeSpace("lin_p3d65", "Utility", "scene-linear", "Linear P3-D65 primaries, D65 white",
-                        {"Linear P3-D65"});
+    auto p3 =
+        makeSpace("lin_p3d65", "Utility", "scene-linear", "Linear P3-D65 primaries, D65 white", {"Linear P3-D65"});
     {
         auto g = OCIO::GroupTransform::Create();
         g->appendTransform(matrixTransform(rgbToXyz(kP3D65Chromaticities)));
@@ -186,7 +186,7 @@ struct ConfigEntry {
     std::map<std::pair<std::string, std::string>, OCIO::ConstCPUProcessorRcPtr> processors;
 };
 
-std::mutex g_mutex;                         // guards the two maps below
+std::mutex g_mutex;                            // guards the two maps below
 std::map<std::string, ConfigEntry> g_configs;  // keyed by the value of $OCIO ("" = unset)
 
 const OCIO::ConstConfigRcPtr& builtinConfigLocked() {
@@ -237,8 +237,8 @@ Status checkName(const ConfigEntry& e, const std::string& name) {
     if (e.config->getColorSpace(name.c_str())) return {};
     return makeError(ErrorCode::InvalidArgument,
                      "unknown colour space '" + name + "' (known in the " +
-                         (e.source.empty() ? std::string("built-in config") : "config $OCIO=" + e.source) +
-                         ": " + knownNames(e.config) + ")");
+                         (e.source.empty() ? std::string("built-in config") : "config $OCIO=" + e.source) + ": " +
+                         knownNames(e.config) + ")");
 }
 
 class OcioConverter final : public ColorConverter {
@@ -326,8 +326,8 @@ Result<std::unique_ptr<ColorConverter>> makeMatrixConverterImpl(const glm::dmat3
     }
 }
 
-constexpr OcioApi kApi{PROBE_OCIO_ABI_VERSION, kPluginBuildId, builtinColorSpacesImpl, builtinConfigTextImpl,
-                       makeColorConverterImpl, makeMatrixConverterImpl};
+constexpr OcioApi kApi{PROBE_OCIO_ABI_VERSION, kPluginBuildId,         builtinColorSpacesImpl,
+                       builtinConfigTextImpl,  makeColorConverterImpl, makeMatrixConverterImpl};
 
 }  // namespace
 }  // namespace probe::detail

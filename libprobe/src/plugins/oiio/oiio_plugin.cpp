@@ -46,7 +46,7 @@ extern "C" {
 __attribute__((visibility("default"))) int probe_oiio_abi_version(void) { return PROBE_OIIO_ABI_VERSION; }
 
 __attribute__((visibility("default"))) void* probe_oiio_open(const char* path, ProbeOiioInfo* info, char* err,
-                                                              size_t err_size) {
+                                                             size_t err_size) {
     try {
         auto h = std::make_unique<Handle>();
         h->in = OIIO::ImageInput::open(path);
@@ -78,8 +78,8 @@ __attribute__((visibility("default"))) void* probe_oiio_open(const char* path, P
     return nullptr;
 }
 
-__attribute__((visibility("default"))) int probe_oiio_read_rows(void* handle, int y0, int count, float* out,
-                                                                  char* err, size_t err_size) {
+__attribute__((visibility("default"))) int probe_oiio_read_rows(void* handle, int y0, int count, float* out, char* err,
+                                                                size_t err_size) {
     try {
         auto* h = static_cast<Handle*>(handle);
         const OIIO::ImageSpec& s = h->spec;
@@ -97,8 +97,8 @@ __attribute__((visibility("default"))) int probe_oiio_read_rows(void* handle, in
             const int band1 = std::min(s.height, ((y0 + count + th - 1) / th) * th);
             if (!(h->band_y0 <= y0 && y0 + count <= h->band_y1)) {
                 h->buf.resize(w * size_t(band1 - band0) * size_t(nch));
-                if (!h->in->read_tiles(0, 0, s.x, s.x + s.width, s.y + band0, s.y + band1, s.z, s.z + std::max(1, s.depth),
-                                       0, nch, OIIO::TypeDesc::FLOAT, h->buf.data())) {
+                if (!h->in->read_tiles(0, 0, s.x, s.x + s.width, s.y + band0, s.y + band1, s.z,
+                                       s.z + std::max(1, s.depth), 0, nch, OIIO::TypeDesc::FLOAT, h->buf.data())) {
                     h->band_y0 = h->band_y1 = -1;
                     setError(err, err_size, h->in->geterror());
                     return 1;

@@ -29,5 +29,7 @@ extern "C" {
 
 __attribute__((visibility("default"))) int probe_tbb_abi_version(void) { return PROBE_TBB_ABI_VERSION; }
 
-__attribute__((visibility("default"))) const probe::detail::ParallelApi* probe_tbb_api(void) { return &probe::detail::kApi; }
+__attribute__((visibility("default"))) const probe::detail::ParallelApi* probe_tbb_api(void) {
+    return &probe::detail::kApi;
+}
 }
