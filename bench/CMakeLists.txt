@@ -2,17 +2,17 @@
 # Benchmarks (not tests): Google Benchmark programs plus scripts for whole-process timings.
 # Results and the commands that produced them: docs/performance.md.
 
-# SH projection and decoding (issue 2)
+# SH projection and decoding
 add_executable(sh_bench sh_bench.cpp)
 target_link_libraries(sh_bench PRIVATE probe::probe benchmark::benchmark probe_warnings)
 add_executable(sh_leakage sh_leakage.cpp)
 target_link_libraries(sh_leakage PRIVATE probe::probe probe_warnings)
 
-# irradiance (issue 3)
+# irradiance
 add_executable(irradiance_bench irradiance_bench.cpp)
 target_link_libraries(irradiance_bench PRIVATE probe::probe benchmark::benchmark probe_warnings)
 
-# probeview (issue 5): GL render and light-depth timings (needs OSMesa)
+# probeview: GL render and light-depth timings (needs OSMesa)
 if(TARGET probeview_core)
   add_executable(probeview_bench probeview_bench.cpp)
   target_link_libraries(probeview_bench PRIVATE probeview_core probe::probe benchmark::benchmark probe_warnings)
@@ -20,7 +20,7 @@ if(TARGET probeview_core)
                              PROBE_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 endif()
 
-# shadowbake (issue 4): one depth pass, wall time / triangles per second / peak RSS
+# shadowbake: one depth pass, wall time / triangles per second / peak RSS
 add_executable(shadow_bench shadow_bench.cpp)
 target_link_libraries(shadow_bench PRIVATE probe::probe probe_warnings)
 

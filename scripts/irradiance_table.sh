@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: Apache-2.0
 # Produces the tables of docs/irradiance.md:
-#   1. SH (order 2, --window none) against the exact convolution, per map, luminance (SPEC 1.5);
+#   1. SH (order 2, --window none) against the exact convolution, per map, luminance (docs/conventions.md#errors-where-values-reach-zero);
 #   2. --prefilter N against the full-resolution exact sum, per map.
 # Usage: scripts/irradiance_table.sh [IRRADIANCE_BINARY] > table.md
 # Maps: ../shared/data/envmaps (PROBE_SHARED_DATA_DIR) and Debian's blender-data studio HDRIs

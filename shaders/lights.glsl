@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// probe: KHR_lights_punctual irradiance E_k at a surface point (SPEC 5) — reference consumer code.
+// probe: KHR_lights_punctual irradiance E_k at a surface point (docs/probeview.md) — reference consumer code.
 //   directional: intensity (lux) * colour * max(0, n.l)
 //   point/spot:  intensity (candela) * colour * max(0, n.l) * max(min(1 - (d/range)^4, 1), 0) / d^2
 //   spot:        times the smooth cone factor of KHR_lights_punctual.

@@ -1,6 +1,6 @@
 #version 330 core
 // SPDX-License-Identifier: Apache-2.0
-// probeview's scene shading (SPEC 5), one pass per term, added with GL_ONE/GL_ONE blending:
+// probeview's scene shading (docs/probeview.md), one pass per term, added with GL_ONE/GL_ONE blending:
 //   pass u_light < 0:  L_out = baseColor/pi * n^T M n   (and the G-buffer: world position, normal)
 //   pass u_light = k:  L_out = baseColor/pi * V_k E_k   (and V_k in the mask target)
 #include "sh_irradiance.glsl"
@@ -49,7 +49,7 @@ float filtered(sampler2D map, vec3 coord) {
 
 // Filter footprint in texels: a tap r texels from the centre sees the receiver's own plane up
 // to r * s * tan(theta) deeper, so filtered lookups extend the slope term by r (hard: exactly
-// the SPEC 4 bias).
+// the bias of docs/shadowbake.md#depth-comparison-and-bias).
 float filterRadius() {
     return u_filter == 1 ? 1.0 : (u_filter == 2 || u_filter == 3) ? 2.0 : 0.0;
 }

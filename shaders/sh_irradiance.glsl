@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // probe: diffuse irradiance from spherical harmonics — reference consumer code.
 //
-// Conventions (SPEC 1.1, 1.3): glTF world frame (right-handed, +Y up); n is a unit world-space
+// Conventions (docs/conventions.md#world-frame, #spherical-harmonics): glTF world frame (right-handed, +Y up); n is a unit world-space
 // normal. Both functions return the irradiance E(n) = integral of L(w) max(0, n.w) dw (a white
 // furnace of radiance 1 gives pi). A Lambertian surface of albedo `baseColor` reflects
 // L_out = baseColor / pi * E(n).
@@ -17,7 +17,7 @@ vec3 probeIrradianceFromMatrices(mat4 m_r, mat4 m_g, mat4 m_b, vec3 n) {
 }
 
 // From shproject's 9 "irradiance" coefficients E_lm (index l(l+1)+m): real SH without the
-// Condon-Shortley phase, polar axis +Z (SPEC 1.3), constants at full precision.
+// Condon-Shortley phase, polar axis +Z (docs/conventions.md#spherical-harmonics), constants at full precision.
 vec3 probeIrradianceFromSh9(vec3 e[9], vec3 n) {
     const float k0 = 0.28209479177387814;   // 1/(2 sqrt(pi))
     const float k1 = 0.48860251190291992;   // sqrt(3/(4 pi))

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // probe: shadow-map lookups for shadowbake's maps — reference consumer code.
 //
-// Conventions (SPEC 4, docs/shadowbake.md): the maps store Z = -z_view (directional, cascade and
+// Conventions (docs/shadowbake.md): the maps store Z = -z_view (directional, cascade and
 // spot maps) or |p - lightPos| (point-light cube faces), +inf where empty; upload each EXR as a
 // float texture with its rows in file order (row 0 = texture t = 0) and NEAREST filtering; the
 // six faces of a point light upload unchanged as a GL cube map. shadowMatrix S (JSON, column
 // major: glUniformMatrix4fv(..., GL_FALSE, S)) gives q = S p, (u, v) = q.xy / q.w, and the
 // depth to compare with Z is q.z. Visibility 1 = lit, 0 = in shadow.
 //
-// Bias (SPEC 4), with the JSON's `bias` {constant (m), slope (texels), normal (texels)} and
+// Bias (docs/shadowbake.md), with the JSON's `bias` {constant (m), slope (texels), normal (texels)} and
 // s(p) = texelWorldSize (directional, cascade) or texelWorldSizePerMetre * depth (spot, point):
 //   p' = p + n * normal * s(p);  lit when depth(p') - (constant + slope * s(p) * min(tan(theta), 10)) <= Z(p')
 // where theta is the angle between the unit normal n and the unit direction to the light.
@@ -35,7 +35,7 @@ vec3 probeShadowCoord(mat4 shadow_matrix, vec3 p) {
     return vec3(q.xy / q.w, q.z);
 }
 
-// The offset point and the depth bias of SPEC 4 for a directional/cascade map (perspective =
+// The offset point and the depth bias of docs/shadowbake.md for a directional/cascade map (perspective =
 // false, s = texel_size) or a spot map (perspective = true, s = texel_size * depth(p)).
 // Returns p' in xyz and the depth bias in w.
 vec4 probeShadowBiasedPoint(mat4 shadow_matrix, bool perspective, float texel_size, ProbeShadowBias bias,

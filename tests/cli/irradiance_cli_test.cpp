@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The `irradiance` CLI: outputs and attributes, methods, pipes from shproject, the round trip,
-// determinism across --threads, --compare/--report, and the SPEC 6 error paths.
+// determinism across --threads, --compare/--report, and the error paths of
+// docs/conventions.md#input-errors-exit-codes-and-limits.
 #include <cmath>
 #include <filesystem>
 #include <fstream>

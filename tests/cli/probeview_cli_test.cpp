@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The `probeview` CLI: option checks, SPEC 6 exit codes and one-line errors, no partial outputs,
-// and that each mode writes what it promises. Skipped when probeview is not built (no OSMesa).
+// The `probeview` CLI: option checks, the exit codes of docs/conventions.md#input-errors-exit-codes-and-limits and
+// one-line errors, no partial outputs, and that each mode writes what it promises. Skipped when probeview is not built
+// (no OSMesa).
 #include <filesystem>
 #include <fstream>
 #include <string>

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// shproject end to end: outputs, determinism, error paths and exit codes (SPEC 2, 6).
+// shproject end to end: outputs, determinism, error paths and exit codes (docs/shproject.md,
+// docs/conventions.md#input-errors-exit-codes-and-limits).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -53,8 +54,8 @@ void writeConstant(const std::string& path, int w, int h, float v) {
     writeExr(path, w, h, [&](int, int) { return std::array<float, 3>{v, v, v}; });
 }
 
-// Checks the SPEC 6 error contract: exit code, one line on stderr naming the file, nothing on
-// stdout, and no file left in the output folder besides the inputs.
+// Checks the error contract of docs/conventions.md#input-errors-exit-codes-and-limits: exit code, one line on stderr
+// naming the file, nothing on stdout, and no file left in the output folder besides the inputs.
 void expectCleanFailure(const RunResult& r, int code, const std::string& path, const std::string& dir,
                         int files_before) {
     EXPECT_EQ(r.exit_code, code) << r.err;

@@ -40,7 +40,8 @@ const glm::dvec3* testRadiance() {
 ShLighting testLighting() {
     const double pi = std::numbers::pi;
     const glm::dvec3* L = testRadiance();
-    // c1..c5 as products of A_l and the basis constants (SPEC 1.3; 6-digit values 0.429043 ...).
+    // c1..c5 as products of A_l and the basis constants (docs/conventions.md#spherical-harmonics; 6-digit values
+    // 0.429043 ...).
     const double c1 = (pi / 4.0) * std::sqrt(15.0 / (16.0 * pi));            // A2 * k22
     const double c2 = (2.0 * pi / 3.0) * std::sqrt(3.0 / (4.0 * pi)) / 2.0;  // halved: M[i][3] and M[3][i]
     const double c3 = (pi / 4.0) * 3.0 * std::sqrt(5.0 / (16.0 * pi));
@@ -98,7 +99,7 @@ TEST(ProbeviewRender, ContextIsCoreProfile) {
 // shader differs: a 4x4 quadric in float has a relative error of a few 1e-7 of max E.
 TEST(ProbeviewRender, SphereIrradianceMatchesCpu) {
     REQUIRE_GL();
-    constexpr double kTolRelMax = 1e-5;  // SPEC issue 5: |dE| <= 1e-5 max E on every covered pixel
+    constexpr double kTolRelMax = 1e-5;  // |dE| <= 1e-5 max E on every covered pixel
     constexpr int kSize = 256;
     ShLighting sh = testLighting();
     for (glm::dvec3 eye : {glm::dvec3(0, 0, 1), glm::dvec3(0, 1, 0), glm::dvec3(-1, 0, 0)}) {
@@ -188,7 +189,7 @@ void checkLightDepth(const DepthCase& c, int size) {
     ASSERT_TRUE(lights.ok()) << lights.error().message;
     auto plans = planShadowMaps(*scene, *lights, bo);
     ASSERT_TRUE(plans.ok()) << plans.error().message;
-    constexpr double kRel = 1e-5;            // issue 5: float32 depth from two rasterisers
+    constexpr double kRel = 1e-5;            // float32 depth from two rasterisers
     constexpr double kMinAgreement = 0.999;  // issue 5: >= 99.9% of texels
     long long total_finite = 0;
     const Bvh bvh = buildBvh(*scene);
@@ -283,8 +284,8 @@ TEST(ProbeviewRender, LightDepthMatchesCpuRealSamples) {
             {"2CylinderEngine (spot)", engine, commandLineLight("spot", {0, 400, 300}, {0, -0.8, -0.6}, 0.6)}, 512);
 }
 
-// Shadow mask of a rendered view (hard filter, the SPEC 4 bias) against libprobe's ray-cast
-// visibility from the same surface points: >= 99% of the lit-facing pixels agree.
+// Shadow mask of a rendered view (hard filter, the bias of docs/shadowbake.md#depth-comparison-and-bias) against
+// libprobe's ray-cast visibility from the same surface points: >= 99% of the lit-facing pixels agree.
 void checkShadowMask(const std::string& gltf, int map_size) {
     auto scene = loadGltfScene(gltf);
     ASSERT_TRUE(scene.ok()) << scene.error().message;
@@ -516,7 +517,7 @@ TEST(ProbeviewRender, TonemapGlslMatchesCpu) {
 }  // namespace probe::view
 
 // ---------------------------------------------------------------------------------------------
-// Base-colour textures and glTF normals (SPEC 5: baseColor = baseColorFactor × the sRGB-decoded
+// Base-colour textures and glTF normals (docs/probeview.md: baseColor = baseColorFactor × the sRGB-decoded
 // baseColorTexture at TEXCOORD_n; n = the glTF's NORMAL). Scenes are written by the test: a
 // quad in the z = 0 plane seen by an orthographic camera down −Z, image rows top = +Y.
 

@@ -174,7 +174,7 @@ TEST(DataSamples, StudioEnergyMatchesClosedForm) {
 
 // First moment M = integral of L(w) w dw (SH band 1 is sqrt(3/(4 pi)) (M_y, M_z, M_x)) of a
 // gltf lat-long map, integrating each texel's value exactly over its theta x phi cell, as the
-// exact-cell projection of SPEC 1.3 does. Closed forms: the sky gives
+// exact-cell projection of docs/conventions.md#spherical-harmonics does. Closed forms: the sky gives
 // y-hat 2 pi (H/2 + (Z - H)/3 - G/2), a cap L pi sin^2(a) times its centre.
 glm::dmat3 latlongFirstMoment(const Env& e) {
     glm::dmat3 m(0.0);  // column c = moment of channel c
@@ -266,7 +266,7 @@ TEST(DataSamples, LightsSitWhereTheReadmeSays) {
 
 // --- end to end: shproject against the README's closed-form SH ---------------------------
 
-// Real SH, no Condon-Shortley phase, index l(l+1)+m (SPEC 1.3), bands 0..2.
+// Real SH, no Condon-Shortley phase, index l(l+1)+m (docs/conventions.md#spherical-harmonics), bands 0..2.
 std::array<double, 9> shBasis(const glm::dvec3& d) {
     const double k0 = 0.5 / std::sqrt(kPi), k1 = std::sqrt(3 / (4 * kPi)), k2 = 0.5 * std::sqrt(15 / kPi);
     const double k20 = 0.25 * std::sqrt(5 / kPi), k22 = 0.25 * std::sqrt(15 / kPi);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // irradiance: irradiance environment maps from an environment map or from shproject's SH
-// coefficients, by SH evaluation or the exact cosine convolution, and their comparison (SPEC 3).
+// coefficients, by SH evaluation or the exact cosine convolution, and their comparison (docs/irradiance.md).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -225,7 +225,9 @@ int printComparison(const IrradianceComparison& c, const json& meta, const Optio
     if (o.report.empty()) return kExitOk;
     json j = meta;
     j["generator"] = "irradiance " PROBE_TOOL_VERSION;
-    j["definition"] = "rel = |A-B| / max(|B|, 1e-3 mean|B|); means and L2 weighted by texel solid angle (SPEC 1.5)";
+    j["definition"] =
+        "rel = |A-B| / max(|B|, 1e-3 mean|B|); means and L2 weighted by texel solid angle "
+        "(docs/conventions.md#errors-where-values-reach-zero)";
     j["errors"] = {
         {"r", statsJson(c.r)}, {"g", statsJson(c.g)}, {"b", statsJson(c.b)}, {"luminance", statsJson(c.luminance)}};
     if (Status st = writeTextAtomic(o.report, j.dump(2) + "\n"); !st) return rep.error(st.error());

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// probeview: the OSMesa renderer that validates probe's outputs visually (SPEC 5).
+// probeview: the OSMesa renderer that validates probe's outputs visually (docs/probeview.md).
 //   probeview SCENE.gltf --sh SH.json [--shadows PREFIX.json] [--filter F] [--camera C] [--size WxH] [--ev EV] -o OUT
 //   probeview --sheet ENV --sh SH.json [--exact IRR.exr] [--panel N] [--ev EV] -o OUT
 //   probeview --light-depth PREFIX.json SCENE.gltf -o DIR
@@ -167,7 +167,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
 int main(int argc, char** argv) {
     cli::initProcess();
     cli::Reporter rep("probeview");
-    CLI::App app{"probeview: render SH lighting and shadow maps with OSMesa (SPEC 5)"};
+    CLI::App app{"probeview: render SH lighting and shadow maps with OSMesa"};
     Options o;
     app.add_option("scene", o.scene, "glTF scene (.gltf/.glb)");
     app.add_option("--sh", o.sh, "shproject JSON (its \"matrices\")");

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// probeview's scene renderer (SPEC 5) and light-depth pass, on a libprobe Scene (world-space
+// probeview's scene renderer (docs/probeview.md) and light-depth pass, on a libprobe Scene (world-space
 // triangles from probe/gltf_scene.h).
 #pragma once
 
@@ -49,7 +49,7 @@ struct ViewOptions {
 
 /// The linear render and its by-products, row 0 on top.
 struct ViewImages {
-    RgbImage radiance;            ///< L_out (SPEC 5), background 0
+    RgbImage radiance;            ///< L_out (docs/probeview.md), background 0
     std::vector<float> coverage;  ///< 1 where geometry covers the pixel centre
     std::vector<float> mask;      ///< sum of V_k over the lights (hard filter: 0/1 per light)
     std::vector<float> world;     ///< world position, 3 floats per pixel
@@ -61,7 +61,7 @@ struct ViewImages {
 Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>& base_colors, const ShLighting& sh,
                               const std::vector<ShadeLight>& lights, const ViewCamera& camera, const ViewOptions& opt);
 
-/// Renders one light view's depth as shadowbake stores it (SPEC 5 --light-depth): Z = -z_view
+/// Renders one light view's depth as shadowbake stores it (docs/probeview.md, --light-depth): Z = -z_view
 /// or |p - light| from a perspective-correct varying into an R32F colour target, +inf where
 /// empty, rows in the EXR orientation of the map (rowZeroNdcY). No culling.
 Result<std::vector<float>> renderLightDepth(const Scene& scene, const ShadowMapInfo& map);

@@ -19,7 +19,8 @@ Result<ShLighting> parseShLighting(const std::string& text, const std::string& p
         return makeError(ErrorCode::InputInvalid, std::string("not valid JSON (") + e.what() + ")", path);
     }
     auto bad = [&](const std::string& what) {
-        return makeError(ErrorCode::InputInvalid, what + " (expected shproject's JSON output, SPEC 2)", path);
+        return makeError(ErrorCode::InputInvalid, what + " (expected shproject's JSON output, docs/shproject.md)",
+                         path);
     };
     if (!j.is_object() || !j.contains("matrices") || !j["matrices"].is_object()) return bad("no \"matrices\" object");
     ShLighting sh;

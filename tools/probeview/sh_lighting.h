@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The SH lighting probeview consumes: the `matrices` (E(n) = n^T M n) and the 9 `irradiance`
-// coefficients of a shproject JSON (SPEC 2), in the glTF frame.
+// coefficients of a shproject JSON (docs/shproject.md), in the glTF frame.
 #pragma once
 
 #include <array>
@@ -27,7 +27,7 @@ Result<ShLighting> parseShLighting(const std::string& text, const std::string& p
 /// E(n) = n^T M n in double, n = (x, y, z, 1): the CPU oracle of the shaders.
 glm::dvec3 evalLighting(const ShLighting& sh, const glm::dvec3& n);
 
-/// E(n) = sum_lm E_lm Y_lm(n) for l <= 2 (SPEC 1.3 basis, polar axis +Z), in double.
+/// E(n) = sum_lm E_lm Y_lm(n) for l <= 2 (docs/conventions.md#spherical-harmonics basis, polar axis +Z), in double.
 glm::dvec3 evalLightingSh9(const ShLighting& sh, const glm::dvec3& n);
 
 /// The matrices as float column-major arrays for glUniformMatrix4fv (symmetric).

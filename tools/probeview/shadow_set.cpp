@@ -40,7 +40,8 @@ Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const s
         return makeError(ErrorCode::InputInvalid, std::string("not valid JSON (") + e.what() + ")", path);
     }
     auto bad = [&](const std::string& what) {
-        return makeError(ErrorCode::InputInvalid, what + " (expected shadowbake's JSON sidecar, SPEC 4)", path);
+        return makeError(ErrorCode::InputInvalid, what + " (expected shadowbake's JSON sidecar, docs/shadowbake.md)",
+                         path);
     };
     if (!j.is_object() || !j.contains("lights") || !j["lights"].is_array()) return bad("no \"lights\" array");
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The lights and shadow maps probeview shades with: from shadowbake's JSON sidecar (SPEC 4) or,
+// The lights and shadow maps probeview shades with: from shadowbake's JSON sidecar (docs/shadowbake.md) or,
 // without one, from the scene's KHR_lights_punctual lights (unshadowed).
 #pragma once
 
@@ -30,7 +30,7 @@ struct ShadowMapInfo {
     std::vector<float> z;  ///< width*height, row 0 = EXR row 0 (filled by loadShadowMaps)
 };
 
-/// A light as probeview shades it (SPEC 5).
+/// A light as probeview shades it (docs/probeview.md).
 struct ShadeLight {
     std::string name;
     std::string type;  ///< "directional", "point", "spot"

@@ -48,7 +48,7 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
 
     // The exact irradiance B at each covered pixel's normal: sampled from the --exact map, or
     // computed here by libprobe's exact cosine convolution of the environment (prefiltered to at
-    // most ~64k samples, keeping bright texels, SPEC 3).
+    // most ~64k samples, keeping bright texels).
     const size_t n_px = size_t(s) * s;
     std::vector<size_t> covered_px;
     std::vector<glm::dvec3> normals;
@@ -61,7 +61,8 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
     std::vector<glm::dvec3> exact_at(normals.size(), glm::dvec3(0.0));
     double eps = 0.0;
     if (exact) {
-        // Mean |B| over the exact map (solid-angle weighted) for SPEC 1.5's epsilon.
+        // Mean |B| over the exact map (solid-angle weighted) for the epsilon of
+        // docs/conventions.md#errors-where-values-reach-zero.
         double sum = 0.0, omega = 0.0;
         for (int j = 0; j < exact->height; ++j)
             for (int i = 0; i < exact->width; ++i) {
@@ -148,7 +149,7 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
     canvas.text(tx, ty + 28, buf, kText, 1);
     if (have_exact) {
         if (exact)
-            std::snprintf(buf, sizeof buf, "SH vs exact (--exact map), luminance (SPEC 1.5):");
+            std::snprintf(buf, sizeof buf, "SH vs exact (--exact map), luminance:");
         else
             std::snprintf(buf, sizeof buf, "SH vs exact (computed, prefilter %d), luminance:", stats.prefilter);
         canvas.text(tx, ty + 50, buf, kText, 1);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `probeview --sheet`: the environment, a diffuse sphere lit by the SH matrices, one lit by the
-// exact irradiance, and a false-colour relative-error map (SPEC 1.5) with its scale bar.
+// exact irradiance, and a false-colour relative-error map (docs/conventions.md#errors-where-values-reach-zero) with its
+// scale bar.
 #pragma once
 
 #include <optional>
@@ -20,7 +21,8 @@ struct SheetOptions {
     bool compute_exact = true;  ///< without an exact map: compute E exactly from the environment
 };
 
-/// Measured SH-vs-exact agreement on the sphere's covered pixels (luminance, SPEC 1.5).
+/// Measured SH-vs-exact agreement on the sphere's covered pixels (luminance,
+/// docs/conventions.md#errors-where-values-reach-zero).
 struct SheetStats {
     double mean_rel = 0.0, max_rel = 0.0;
     long long pixels = 0;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// shadowbake: light-space shadow maps for glTF 2.0 scenes (SPEC 4). Parses options, loads the
+// shadowbake: light-space shadow maps for glTF 2.0 scenes (docs/shadowbake.md). Parses options, loads the
 // scene, calls probe::bakeShadows, writes every output through one AtomicFileSet (maps, then
-// the depfile, then the JSON sidecar), and exits with the SPEC 6 codes.
+// the depfile, then the JSON sidecar), and exits with the exit codes of
+// docs/conventions.md#input-errors-exit-codes-and-limits.
 #include <charconv>
 #include <cmath>
 #include <fstream>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // shproject: HDR environment map -> SH lighting coefficients, irradiance matrices and engine
-// profiles (SPEC 2). Parses options, calls libprobe, writes atomically, exits.
+// profiles (docs/shproject.md). Parses options, calls libprobe, writes atomically, exits.
 #include <atomic>
 #include <filesystem>
 #include <iostream>

@@ -18,7 +18,7 @@ namespace probe {
 struct EnvInputOptions {
     /// One path, or six face paths in the order +X -X +Y -Y +Z -Z (then layout is Faces).
     std::vector<std::string> paths;
-    std::optional<Layout> layout;                 ///< nullopt = auto-detect (SPEC 1.2)
+    std::optional<Layout> layout;  ///< nullopt = auto-detect (docs/conventions.md#environment-map-layouts)
     std::optional<LatLongConvention> convention;  ///< overrides the detected convention
     FrameOptions frame;
     std::string colorspace;  ///< "" = from the file

@@ -2,7 +2,7 @@
 // Environment-map layouts: texel <-> direction, exact texel solid angles, frame adjustments and
 // layout auto-detection.
 //
-// Conventions (SPEC 1.1, 1.2; docs/conventions.md)
+// Conventions (docs/conventions.md#world-frame, #environment-map-layouts)
 // ------------------------------------------------
 // World frame: glTF's — right-handed, +Y up. Directions are unit vectors d = (x, y, z), and the
 // direction stored for a texel is the direction the light *arrives from* (what
@@ -107,7 +107,7 @@ private:
 };
 
 /// GL cube-map direction (normalised) for face f (0..5 = +X -X +Y -Y +Z -Z) at face coordinates
-/// (s, t) in [0,1]^2, row 0 on top (SPEC 1.2 table).
+/// (s, t) in [0,1]^2, row 0 on top (the face table of docs/conventions.md#environment-map-layouts).
 glm::dvec3 cubeFaceDirection(int face, double s, double t);
 
 /// Inverse of cubeFaceDirection: the face (major-axis rule) and (s, t) in [0,1]^2.
@@ -142,10 +142,9 @@ struct LayoutHints {
     bool dds_cubemap = false;      ///< DDS cube map (OpenImageIO presents it as a 1:6 strip)
 };
 
-/// Auto-detection (SPEC 1.2), first match wins: probe:* attributes, OpenEXR envmap, OpenImageIO
-/// textureformat / DDS cube maps, then the aspect ratio. A square image is refused (ambiguous:
-/// angular or mirrorball) with a message naming --layout.
-/// Errors: ErrorCode::InputInvalid.
+/// Auto-detection (docs/conventions.md#environment-map-layouts), first match wins: probe:* attributes, OpenEXR envmap,
+/// OpenImageIO textureformat / DDS cube maps, then the aspect ratio. A square image is refused (ambiguous: angular or
+/// mirrorball) with a message naming --layout. Errors: ErrorCode::InputInvalid.
 Result<EnvLayout> detectLayout(const LayoutHints& hints, int width, int height);
 
 }  // namespace probe

@@ -30,7 +30,8 @@ struct Error {
     std::string path;
 };
 
-/// CLI exit code for an error code (SPEC 6: 1 usage, 2 input, 3 not built, 4 output).
+/// CLI exit code for an error code (1 usage, 2 input, 3 not built, 4 output:
+/// docs/conventions.md#input-errors-exit-codes-and-limits).
 constexpr int exitCodeFor(ErrorCode c) {
     switch (c) {
         case ErrorCode::InvalidArgument:

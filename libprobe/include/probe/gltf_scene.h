@@ -2,7 +2,7 @@
 // glTF 2.0 scenes (through tinygltf) flattened to a world-space triangle soup, plus the
 // scene's KHR_lights_punctual lights and cameras with their world transforms.
 //
-// Geometry is the static pose a conforming viewer shows with no animation (SPEC 4):
+// Geometry is the static pose a conforming viewer shows with no animation (docs/shadowbake.md):
 //   - the whole node hierarchy of the chosen scene (TRS or matrix);
 //   - morph weights from node.weights, else mesh.weights, else 0 (POSITION targets only);
 //   - skinned meshes: Σ_k w_k · jointWorld[j_k] · inverseBindMatrix[j_k] · p, ignoring the

@@ -8,9 +8,9 @@
 //                 texel at full resolution (the ground truth of this project), optionally with an
 //                 energy-preserving prefilter for large inputs.
 //
-// Frame: every direction is in the glTF world frame (SPEC 1.1). An input texel's direction is the
-// direction its light arrives from (envmap_layout.h); an output texel of direction n stores the
-// irradiance of a surface whose normal is n.
+// Frame: every direction is in the glTF world frame (docs/conventions.md#world-frame). An input texel's direction is
+// the direction its light arrives from (envmap_layout.h); an output texel of direction n stores the irradiance of a
+// surface whose normal is n.
 //
 // Units: E is irradiance for radiance in the working space (a white furnace of radiance 1 gives
 // pi), or E/pi with IrradianceNormalization::EOverPi (the outgoing radiance of a white
@@ -72,7 +72,7 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
                                       IrradianceNormalization norm = IrradianceNormalization::E,
                                       const ExecOptions& exec = {});
 
-/// Coefficients read from `shproject`'s `--format json` output (SPEC 2).
+/// Coefficients read from `shproject`'s `--format json` output (docs/shproject.md).
 struct ShJson {
     ShCoeffs radiance;            ///< the "radiance" array: (order+1)^2 [r, g, b] triples
     std::string window = "none";  ///< convention.window ("none" when absent): already applied
@@ -128,7 +128,7 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
                                          const ExactOptions& opt = {}, const ExecOptions& exec = {});
 
 // ---------------------------------------------------------------------------------------------
-// Comparison (SPEC 1.5)
+// Comparison (docs/conventions.md#errors-where-values-reach-zero)
 
 /// Error of A against the reference B over the texels with solid angle > 0:
 /// rel = |A - B| / max(|B|, eps), eps = 1e-3 * mean|B| (solid-angle weighted mean);

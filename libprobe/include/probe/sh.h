@@ -2,8 +2,8 @@
 // Spherical harmonics: basis, projection of environment maps, irradiance (Ramamoorthi &
 // Hanrahan 2001), the 4x4 irradiance matrices, windowing, rotation.
 //
-// Basis (SPEC 1.3): real SH without the Condon-Shortley phase, evaluated on world (x, y, z) with
-// polar axis +Z (cos theta' = z, phi' = atan2(y, x)), index l(l+1)+m, orthonormal:
+// Basis (docs/conventions.md#spherical-harmonics): real SH without the Condon-Shortley phase, evaluated on world (x, y,
+// z) with polar axis +Z (cos theta' = z, phi' = atan2(y, x)), index l(l+1)+m, orthonormal:
 //   Y_lm = sqrt(2) K_lm P_l^m(z) cos(m phi')      m > 0
 //   Y_l0 = K_l0 P_l^0(z)
 //   Y_lm = sqrt(2) K_l|m| P_l^|m|(z) sin(|m| phi')  m < 0
@@ -56,7 +56,7 @@ double irradianceFactor(int l);
 ShCoeffs irradianceFromRadiance(const ShCoeffs& radiance);
 
 // ---------------------------------------------------------------------------------------------
-// Windowing (SPEC 1.3)
+// Windowing (docs/conventions.md#spherical-harmonics)
 
 enum class Window { None, Hann, Lanczos, Sinc4, Auto };
 std::string_view windowName(Window w);
@@ -92,7 +92,7 @@ struct IrradianceMatrices {
 IrradianceMatrices irradianceMatrices(const ShCoeffs& radiance);
 glm::dvec3 evalMatrices(const IrradianceMatrices& m, const glm::dvec3& n);
 
-/// The exact constants c1..c5 (SPEC 1.3), index 0..4.
+/// The exact constants c1..c5 (docs/conventions.md#spherical-harmonics), index 0..4.
 std::array<double, 5> rhConstants();
 
 /// Minimum over the unit sphere of the quadric n^T M n (exact: trust-region secular equation on

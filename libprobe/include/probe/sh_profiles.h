@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
-// Engine profiles of SH lighting (SPEC 2, `shproject --format`): pure transforms of the glTF-frame
+// Engine profiles of SH lighting (`shproject --format`, docs/profiles.md): pure transforms of the glTF-frame
 // radiance coefficients L_i (bands 0..2, index i = l(l+1)+m, the basis of sh.h) into what each
 // engine reads. A profile changes only the frame and the scaling of the coefficients; it never
 // implies a lat-long convention (that is chosen when projecting).
 //
-// Notation (SPEC 2): A_l = pi, 2pi/3, pi/4 (irradianceFactor); K_i the positive basis constants
+// Notation (docs/profiles.md): A_l = pi, 2pi/3, pi/4 (irradianceFactor); K_i the positive basis constants
 // 1/(2 sqrt pi), sqrt(3/4pi) x3, sqrt(15/4pi) x2, sqrt(5/16pi), sqrt(15/4pi), sqrt(15/16pi);
 // s_i the Condon-Shortley signs (-1 on i = 1, 3, 5, 7); m_x,i the signs of an x mirror (-1 on
 // i = 3, 4, 7); m_z,i those of a z mirror (-1 on i = 2, 5, 7).
@@ -55,7 +55,7 @@ std::optional<UnityFrame> parseUnityFrame(std::string_view name);
 std::string_view unityFrameName(UnityFrame f);
 
 /// Per-coefficient factors f_i (i = 0..8) of the coefficient-based profiles: f_i * L_i is what
-/// the profile stores (SPEC 2 table). `frame` matters only for ShProfile::Unity. For Json the
+/// the profile stores (docs/profiles.md). `frame` matters only for ShProfile::Unity. For Json the
 /// factors are 1 (the radiance itself). Glsl and Hlsl store matrices, not scaled coefficients:
 /// their factors are reported as 0 (no per-coefficient description exists).
 std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame = UnityFrame::GltfImport);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Shadow-map baking (SPEC 4): light selection, light views and their fitting, cascades, the
+// Shadow-map baking (docs/shadowbake.md): light selection, light views and their fitting, cascades, the
 // shadow matrices, the recommended biases, moments, planar projection shadows, and the JSON
 // sidecar. shadowbake's main() is a thin front end over bakeShadows().
 //
@@ -33,7 +33,7 @@ namespace probe {
 /// Moment channels written beside Z.
 enum class MomentsMode { None, Vsm, Esm };
 
-/// Everything that decides the maps (the CLI options of SPEC 4).
+/// Everything that decides the maps (the CLI options of docs/shadowbake.md).
 struct BakeOptions {
     int size = 2048;                      ///< N: every map, cube face and cascade is N×N
     std::string light = "all";            ///< scene lights: a name, a KHR_lights_punctual index, or "all"
@@ -87,7 +87,7 @@ glm::dmat4 lightViewMatrix(const SceneLight& light);
 Result<std::vector<MapPlan>> planShadowMaps(const Scene& scene, const std::vector<SceneLight>& lights,
                                             const BakeOptions& options);
 
-/// S for a map (SPEC 4). For cube faces the same construction is used for worldToNDC.
+/// S for a map (docs/shadowbake.md). For cube faces the same construction is used for worldToNDC.
 glm::dmat4 shadowMatrix(const MapPlan& plan);
 
 /// M = (P·L) I − L Pᵀ, P negated when P·L < 0; std::nullopt when P·L = 0 (light on the plane).

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The CPU depth rasteriser behind shadowbake (SPEC 4).
+// The CPU depth rasteriser behind shadowbake (docs/shadowbake.md).
 //
 // Conventions:
 //   - `view` is a right-handed OpenGL view matrix (camera looks down −Z), `projection` an

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Environment-map layouts (SPEC 1.2): texel <-> direction, exact texel solid angles, frame
-// adjustments and auto-detection.
+// Environment-map layouts (docs/conventions.md#environment-map-layouts): texel <-> direction, exact texel solid angles,
+// frame adjustments and auto-detection.
 //
 // Solid angles:
 //   - gltf lat-long: row band dphi (cos theta0 - cos theta1);

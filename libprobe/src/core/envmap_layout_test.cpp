@@ -158,7 +158,8 @@ TEST(EnvLayout, CubeFaceTableAndInverse) {
     // Face centres are the axes.
     const glm::dvec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
     for (int f = 0; f < 6; ++f) EXPECT_LT(glm::length(cubeFaceDirection(f, 0.5, 0.5) - axes[f]), 1e-15);
-    // SPEC table spot checks: +X at (s,t) = (0,0): (1, -b, -a) with a = b = -1 -> (1, 1, 1).
+    // Spot checks of the face table of docs/conventions.md#environment-map-layouts: +X at (s,t) = (0,0): (1, -b, -a)
+    // with a = b = -1 -> (1, 1, 1).
     EXPECT_LT(glm::length(cubeFaceDirection(0, 0, 0) - glm::normalize(glm::dvec3(1, 1, 1))), 1e-15);
     EXPECT_LT(glm::length(cubeFaceDirection(2, 0, 0) - glm::normalize(glm::dvec3(-1, 1, -1))), 1e-15);
     EXPECT_LT(glm::length(cubeFaceDirection(4, 1, 1) - glm::normalize(glm::dvec3(1, -1, 1))), 1e-15);

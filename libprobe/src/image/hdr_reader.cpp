@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Streaming readers for Radiance .hdr (RGBE / XYZE) and PFM: the one hand-written codec of the
-// project (SPEC 6), written defensively and fuzzed (fuzz/).
+// project (docs/conventions.md#input-errors-exit-codes-and-limits), written defensively and fuzzed (fuzz/).
 //
 // Radiance format: Greg Ward, "Real Pixels" (Graphics Gems II, 1991) and the Radiance file
 // format notes (radsite.lbl.gov, "The RADIANCE Picture File Format"): a text header ended by an

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Private: libprobe's own streaming reader for Radiance .hdr (RGBE/XYZE) and PFM, the one
-// hand-written codec of the project (SPEC 6). Fuzzed (fuzz/).
+// hand-written codec of the project (docs/conventions.md#input-errors-exit-codes-and-limits). Fuzzed (fuzz/).
 #pragma once
 
 #include <memory>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// glTF loading: every geometry feature of SPEC 4 on scenes written by the test, the shared
+// glTF loading: every geometry feature of docs/shadowbake.md#scene on scenes written by the test, the shared
 // samples, and the bad inputs that must fail with a clear error.
 #include <probe/gltf_scene.h>
 

@@ -300,7 +300,7 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
     const size_t per = size_t(in.width) * size_t(in.height);
     const size_t total = per * images;
 
-    // non-finite texels: counted, first position reported (SPEC 6)
+    // non-finite texels: counted, first position reported (docs/conventions.md#input-errors-exit-codes-and-limits)
     long long nonfinite = 0;
     size_t first_bad = 0;
     for (size_t k = 0; k < total; ++k)

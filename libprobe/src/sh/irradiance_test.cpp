@@ -74,7 +74,8 @@ std::vector<float> capMap(const EnvLayout& env, double alpha_deg) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(IrradianceSh, WhiteFurnaceIsPi) {
-    // SPEC 1.3: white furnace E(n) = pi within 1e-12 for gltf lat-long (exact cell integrals).
+    // docs/conventions.md#spherical-harmonics: white furnace E(n) = pi within 1e-12 for gltf lat-long (exact cell
+    // integrals).
     constexpr double kTol = 1e-12;
     const EnvLayout in = latlong(64, 32);
     std::vector<float> rgb = constantMap(in, 1.0f);
@@ -374,7 +375,8 @@ TEST(IrradianceExact, PrefilterPreservesEnergyAndKeepsTheSun) {
     for (size_t k = 0; k < pre->size(); ++k) sum_pre += pre->wr[k];
     EXPECT_NEAR(sum_pre, sum_full, 1e-6 * sum_full);
     EXPECT_DOUBLE_EQ(pre->energy.x, full->energy.x);
-    // prefiltered irradiance within 1e-3 relative to max of the full sum (SPEC 3 target)
+    // prefiltered irradiance within 1e-3 relative to max of the full sum (the target of
+    // docs/irradiance.md#prefilter---prefilter-n)
     std::vector<glm::dvec3> normals;
     std::vector<double> omega;
     layoutDirections(latlong(64, 32), normals, omega);

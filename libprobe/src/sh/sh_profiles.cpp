@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Engine profiles of SH lighting (SPEC 2). Every profile is a per-coefficient scaling of the
+// Engine profiles of SH lighting (docs/profiles.md). Every profile is a per-coefficient scaling of the
 // glTF-frame radiance L_i (bands 0..2) or, for glsl/hlsl, the Ramamoorthi-Hanrahan matrices.
 // The factors come from the consumers' own decoders (docs/profiles.md cites each one):
 // - three.js SphericalHarmonics3.getIrradianceAt: E = sum A_l L_i Y_i with its 6-digit

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Engine profiles (SPEC 2): each output, decoded the way its consumer decodes it, must give the
+// Engine profiles (docs/profiles.md): each output, decoded the way its consumer decodes it, must give the
 // SH irradiance E(n) (or E/pi where the consumer folds in the Lambertian 1/pi) at random normals.
 // Consumers reimplemented here, line by line from their sources:
 // - Filament shaders/src/light_indirect.fs Irradiance_SphericalHarmonics (max(sum, 0));
@@ -60,7 +60,8 @@ std::vector<glm::dvec3> randomNormals(uint64_t seed) {
     return n;
 }
 
-// Independent oracle: E(n) = sum A_l L_i Y_i(n), with the basis written out from SPEC 1.3.
+// Independent oracle: E(n) = sum A_l L_i Y_i(n), with the basis written out from
+// docs/conventions.md#spherical-harmonics.
 glm::dvec3 irradianceDirect(const ShCoeffs& L, const glm::dvec3& n) {
     const double x = n.x, y = n.y, z = n.z;
     const double y_i[9] = {0.5 / std::sqrt(kPi),
@@ -254,7 +255,7 @@ TEST(ShProfiles, JsonProfilesAreAllButFilamentGlslHlsl) {
     EXPECT_FALSE(shProfileIsJson(ShProfile::Hlsl));
 }
 
-// The numbers printed in the SPEC 2 table (6-digit roundings for filament, exact for gltf).
+// The numbers printed in the table of docs/profiles.md (6-digit roundings for filament, exact for gltf).
 TEST(ShProfiles, FactorsMatchSpecTable) {
     constexpr double kSixDigits = 5e-7;  // the table's filament column is rounded to 6 digits
     constexpr double kExact = 1e-15;

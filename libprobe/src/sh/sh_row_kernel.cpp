@@ -2,7 +2,7 @@
 // The exact lat-long row loop (see sh_row_kernel.h), written once with GCC/Clang vector
 // extensions and compiled three times: for the baseline x86-64 ISA, with target("avx2"), and
 // with target("avx512f,avx512vl") — still 4-lane (256-bit) vectors, but 32 vector registers,
-// so the 3 * (K + 1) accumulators no longer spill — the widest the CPU has picked at run time.
+// so none of the 3 * (K + 1) accumulators spills — the widest the CPU has picked at run time.
 // No build may contract a * b + c into an FMA (this file is compiled with -ffp-contract=off;
 // AVX-512F has FMA instructions), which keeps the three bit-identical.
 #include "sh/sh_row_kernel.h"

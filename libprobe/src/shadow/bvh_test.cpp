@@ -16,7 +16,7 @@
 namespace probe {
 namespace {
 
-// SPEC/issue 4: shadow-map depth equals the ray-cast depth through the same texel centre
+// shadow-map depth equals the ray-cast depth through the same texel centre
 // within 1e-5 relative; float32 storage alone is 6e-8.
 constexpr double kOracleRel = 1e-5;
 // Texels allowed to differ (each must be within one texel of a change of the front surface).

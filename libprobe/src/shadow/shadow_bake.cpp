@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Light selection, light-view fitting, cascades, shadow matrices, biases, moments, planar
-// shadows and the JSON sidecar (SPEC 4). References: Zhang et al. 2006, "Parallel-split shadow
+// shadows and the JSON sidecar (docs/shadowbake.md). References: Zhang et al. 2006, "Parallel-split shadow
 // maps" (the practical split scheme z_i = λ n (f/n)^(i/N) + (1 − λ)(n + (f − n) i/N));
 // Valient 2008, "Stable rendering of cascaded shadow maps" (bounding spheres + texel snapping);
 // Donnelly & Lauritzen 2006 (VSM); Annen et al. 2008 (ESM); Blinn 1988, "Me and my (fake)
@@ -258,7 +258,7 @@ Status planDirectional(const Scene& scene, const SceneLight& l, std::size_t li, 
     glm::dvec3 cfwd = glm::normalize(-glm::dvec3(c.world[2]));
     // far: the camera's zfar, clamped to the distance of the farthest scene-bounds corner
     // (splits beyond the scene would be empty); a camera without zfar uses that distance
-    // (SPEC 4). A distance, not a view depth, so that the splits do not change when the
+    // (docs/shadowbake.md). A distance, not a view depth, so that the splits do not change when the
     // camera turns.
     double zn = c.znear, corner_far = 0.0;
     for (int k = 0; k < 8; ++k) {

@@ -90,7 +90,7 @@ TEST(ShadowRaster, DirectionalQuadsExactDepth) {
             high += std::abs(expect - got) < 1e-3 && (o + t * d).y > 0.5;
         }
     EXPECT_GT(high, 96 * 96 / 40);  // the upper quad is really seen (about 3 % of the map)
-    // the light looks straight down, so up = +Z (SPEC 4); lookAt's right = forward × up = −X
+    // the light looks straight down, so up = +Z (docs/shadowbake.md); lookAt's right = forward × up = −X
     glm::dvec4 px = m.raster.view * glm::dvec4(1, 0, 0, 0), pz = m.raster.view * glm::dvec4(0, 0, 1, 0);
     EXPECT_NEAR(px.x, -1.0, 1e-12);
     EXPECT_NEAR(pz.y, 1.0, 1e-12);
@@ -131,7 +131,8 @@ TEST(ShadowRaster, SpotTiltedQuadExactDepthAndCoverage) {
     EXPECT_GT(empty, 1000);
 }
 
-// SPEC 1.2 cube-face direction for face f at face coordinates (s, t) ∈ (0,1)², t = 0 at the top.
+// docs/conventions.md#environment-map-layouts cube-face direction for face f at face coordinates (s, t) ∈ (0,1)², t = 0
+// at the top.
 glm::dvec3 specFaceDir(int f, double s, double t) {
     double a = 2 * s - 1, b = 2 * t - 1;
     switch (f) {
@@ -178,8 +179,9 @@ TEST(ShadowRaster, PointLightAtCubeCentreAllFacesRadialExact) {
 }
 
 TEST(ShadowRaster, CubeFaceOrientationMarker) {
-    // walls at distance 2; one small marker per face at distance 1 along the SPEC 1.2
-    // direction of face texel (s0, t0): it must appear in that face at that texel only.
+    // walls at distance 2; one small marker per face at distance 1 along the
+    // docs/conventions.md#environment-map-layouts direction of face texel (s0, t0): it must appear in that face at that
+    // texel only.
     const int N = 64;
     const double s0 = 0.7, t0 = 0.2;
     test::GltfBuilder b;
