@@ -99,8 +99,22 @@ std::array<double, 5> rhConstants();
 /// the eigen-decomposition of the 3x3 block).
 double quadricMinOnSphere(const glm::dmat4& m);
 
+/// A point of the unit sphere where a function takes an extreme value, and that value.
+struct SphereExtremum {
+    double value = 0.0;
+    glm::dvec3 dir{0.0, 0.0, 1.0};
+};
+
+/// quadricMinOnSphere() together with a direction where the minimum is attained (one of them
+/// when there are several). The maximum of n^T M n is -quadricMinimumOnSphere(-M).value.
+SphereExtremum quadricMinimumOnSphere(const glm::dmat4& m);
+
 /// Minimum over a fixed 10242-vertex icosphere of the channel-wise irradiance sum_lm E_lm Y_lm.
 glm::dvec3 shMinOnIcosphere(const ShCoeffs& irradiance);
+
+/// The fixed icosphere of shMinOnIcosphere(): 10242 unit vertices (an icosahedron subdivided
+/// five times, neighbouring vertices about 2.2 degrees apart).
+const std::vector<glm::dvec3>& icosphereDirections();
 
 // ---------------------------------------------------------------------------------------------
 // Rotation

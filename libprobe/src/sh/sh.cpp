@@ -287,8 +287,10 @@ glm::dvec3 evalMatrices(const IrradianceMatrices& m, const glm::dvec3& n) {
     return e;
 }
 
-double quadricMinOnSphere(const glm::dmat4& m) {
-    // f(x) = x^T A x + 2 b^T x + c on |x| = 1.
+double quadricMinOnSphere(const glm::dmat4& m) { return quadricMinimumOnSphere(m).value; }
+
+SphereExtremum quadricMinimumOnSphere(const glm::dmat4& m) {
+    // f(x) = x^T A x + 2 b^T x + c on |x| = 1, solved in the eigenbasis of A (x = Q y).
     double a[3][3], lambda[3], q[3][3];
     for (int r = 0; r < 3; ++r)
         for (int col = 0; col < 3; ++col) a[r][col] = 0.5 * (m[col][r] + m[r][col]);
@@ -304,7 +306,9 @@ double quadricMinOnSphere(const glm::dmat4& m) {
     auto fAt = [&](const double y[3]) {
         double f = c;
         for (int i = 0; i < 3; ++i) f += lambda[i] * y[i] * y[i] + 2.0 * beta[i] * y[i];
-        return f;
+        glm::dvec3 x(0.0);
+        for (int r = 0; r < 3; ++r) x[r] = q[r][0] * y[0] + q[r][1] * y[1] + q[r][2] * y[2];
+        return SphereExtremum{f, glm::normalize(x)};
     };
     // Stationary points satisfy (lambda_i - mu) y_i = -beta_i with the global minimum at mu <= lmin.
     bool hard = true;
@@ -353,6 +357,8 @@ double quadricMinOnSphere(const glm::dmat4& m) {
     for (double& v : y) v /= norm;
     return fAt(y);
 }
+
+const std::vector<glm::dvec3>& icosphereDirections() { return icosphere(); }
 
 glm::dvec3 shMinOnIcosphere(const ShCoeffs& irradiance) {
     glm::dvec3 mn(std::numeric_limits<double>::infinity());
