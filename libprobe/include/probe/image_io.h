@@ -40,6 +40,9 @@ struct ImageInfo {
     std::optional<std::array<float, 8>> chromaticities;
     bool ldr = false;       ///< integer-coded display-referred file (PNG, JPEG, 8/16-bit TIFF)
     double exposure = 1.0;  ///< Radiance EXPOSURE product that was divided out
+    /// EXR string attributes of the part read (e.g. probe:layout, irradianceNormalization);
+    /// empty for other formats.
+    std::map<std::string, std::string> string_attributes;
 };
 
 struct ReadOptions {

@@ -76,12 +76,21 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
 struct ShJson {
     ShCoeffs radiance;            ///< the "radiance" array: (order+1)^2 [r, g, b] triples
     std::string window = "none";  ///< convention.window ("none" when absent): already applied
+    /// The other "convention" fields; when absent, the values shproject writes (docs/shproject.md).
+    std::string frame = "gltf: right-handed, +Y up";
+    std::string basis = "real SH, no Condon-Shortley";
+    std::string index = "l*(l+1)+m";
+    std::string working_space = "lin_rec709";
+    std::optional<double> cutoff;  ///< convention.cutoff (null or absent: none)
+    glm::dmat3 transform{1.0};     ///< convention.transform (row-major in the JSON), identity when absent
 };
 
 /// Parses shproject's JSON: the "radiance" array (its length sets the order and must be a square
-/// (order+1)^2 <= 81) and "convention" ("order" must agree when present; "window").
+/// (order+1)^2 <= 81) and "convention" ("order" must agree when present; "window", "frame",
+/// "basis", "index", "workingSpace", "cutoff", "transform").
 /// Errors: InputInvalid (malformed JSON, NaN/Infinity tokens, no "radiance" array, a count that is
-/// not (order+1)^2, entries that are not [r, g, b] numbers — null included —, an order mismatch),
+/// not (order+1)^2, entries that are not [r, g, b] numbers — null included —, an order mismatch,
+/// convention fields of the wrong type),
 /// NonFinite (numbers that overflow to Inf). Messages name the offending entry; no path is set.
 Result<ShJson> parseShJson(std::string_view text);
 

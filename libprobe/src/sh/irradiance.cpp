@@ -240,6 +240,33 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
 // ---------------------------------------------------------------------------------------------
 // shproject JSON
 
+// The "convention" object of shproject's JSON into `in` (absent fields keep their defaults).
+static Status parseShConvention(const nlohmann::json& c, ShJson& in) {
+    for (auto [key, field] : {std::pair<const char*, std::string*>{"window", &in.window}, {"frame", &in.frame},
+                              {"basis", &in.basis}, {"index", &in.index}, {"workingSpace", &in.working_space}}) {
+        if (!c.contains(key)) continue;
+        if (!c[key].is_string()) return makeError(ErrorCode::InputInvalid, std::string("convention.") + key + " is not a string");
+        *field = c[key].get<std::string>();
+    }
+    if (c.contains("cutoff") && !c["cutoff"].is_null()) {
+        if (!c["cutoff"].is_number()) return makeError(ErrorCode::InputInvalid, "convention.cutoff is not a number or null");
+        in.cutoff = c["cutoff"].get<double>();
+    }
+    if (c.contains("transform")) {
+        const nlohmann::json& t = c["transform"];
+        bool ok = t.is_array() && t.size() == 3;
+        for (size_t r = 0; ok && r < 3; ++r) {
+            ok = t[r].is_array() && t[r].size() == 3;
+            for (size_t k = 0; ok && k < 3; ++k) {
+                ok = t[r][k].is_number();
+                if (ok) in.transform[int(k)][int(r)] = t[r][k].get<double>();  // rows in the JSON
+            }
+        }
+        if (!ok) return makeError(ErrorCode::InputInvalid, "convention.transform is not a 3x3 array of numbers");
+    }
+    return {};
+}
+
 Result<ShJson> parseShJson(std::string_view text) {
     nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
     if (j.is_discarded()) {
@@ -266,9 +293,8 @@ Result<ShJson> parseShJson(std::string_view text) {
                              "convention.order does not match the " + std::to_string(n) + " radiance coefficients");
     }
     ShJson in;
-    if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("window") &&
-        j["convention"]["window"].is_string())
-        in.window = j["convention"]["window"].get<std::string>();
+    if (j.contains("convention") && j["convention"].is_object())
+        if (Status st = parseShConvention(j["convention"], in); !st) return st.error();
     in.radiance = ShCoeffs::zero(order);
     for (size_t i = 0; i < n; ++i) {
         if (!r[i].is_array() || r[i].size() != 3)

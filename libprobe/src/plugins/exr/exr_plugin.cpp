@@ -275,6 +275,9 @@ Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const 
         info.hints.probe_layout = a->value();
     if (const auto* a = h.findTypedAttribute<Imf::StringAttribute>("probe:latlongConvention"))
         info.hints.probe_convention = a->value();
+    for (auto it = h.begin(); it != h.end(); ++it)
+        if (const auto* a = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+            info.string_attributes[it.name()] = a->value();
     if (Imf::hasChromaticities(h)) {
         const Imf::Chromaticities& c = Imf::chromaticities(h);
         info.chromaticities =
