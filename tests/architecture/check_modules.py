@@ -40,6 +40,7 @@ PUBLIC_HEADERS = {
     "shadow_raster.h": "shadow",
     "bvh.h": "shadow",
     "shadow_bake.h": "shadow",
+    "shadow_sidecar.h": "shadow",
     "image_io.h": "image",
     "color.h": "image",
     "env_input.h": "image",
