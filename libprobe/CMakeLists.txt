@@ -18,6 +18,12 @@ set(PROBE_LIB_SOURCES
   src/shadow/shadow_raster.cpp
   src/shadow/bvh.cpp
   src/shadow/shadow_bake.cpp
+  src/shadow/shadow_sidecar.cpp
+  # diff: comparison of the tools' outputs (probediff)
+  src/diff/diff_sh.cpp
+  src/diff/diff_env.cpp
+  src/diff/diff_shadow.cpp
+  src/diff/diff_tolerance.cpp
   # image: image I/O (EXR through probe_exr, own .hdr/PFM reader, OIIO through probe_oiio),
   # colour (OpenColorIO through probe_ocio), environment-map input
   src/image/image_io.cpp
@@ -84,6 +90,8 @@ set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_raster_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/bvh_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_bake_test.cpp
+  # diff
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/diff/diff_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/hdr_reader_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/exr_io_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/color_test.cpp
