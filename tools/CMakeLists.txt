@@ -26,3 +26,5 @@ probe_add_tool(shadowbake shadowbake/main.cpp)
 target_compile_definitions(shadowbake PRIVATE PROBE_VERSION_STRING="${PROJECT_VERSION}")
 # probeview
 add_subdirectory(probeview)
+# probediff: semantic comparison of the tools' outputs (docs/probediff.md)
+probe_add_tool(probediff probediff/main.cpp probediff/inputs.cpp probediff/report.cpp)

@@ -17,6 +17,8 @@ constexpr int kExitUsage = 1;
 constexpr int kExitInput = 2;
 constexpr int kExitNotBuilt = 3;
 constexpr int kExitOutput = 4;
+/// probediff: the inputs were compared and differ beyond the tolerances (docs/probediff.md#exit-codes).
+constexpr int kExitDiffers = 5;
 
 /// Error/warning reporter of one tool: `TOOL: error: PATH: message` on stderr, or one JSON
 /// object {"tool","code","path","message"} per line with --json-errors.

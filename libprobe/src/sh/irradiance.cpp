@@ -242,14 +242,19 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
 
 // The "convention" object of shproject's JSON into `in` (absent fields keep their defaults).
 static Status parseShConvention(const nlohmann::json& c, ShJson& in) {
-    for (auto [key, field] : {std::pair<const char*, std::string*>{"window", &in.window}, {"frame", &in.frame},
-                              {"basis", &in.basis}, {"index", &in.index}, {"workingSpace", &in.working_space}}) {
+    for (auto [key, field] : {std::pair<const char*, std::string*>{"window", &in.window},
+                              {"frame", &in.frame},
+                              {"basis", &in.basis},
+                              {"index", &in.index},
+                              {"workingSpace", &in.working_space}}) {
         if (!c.contains(key)) continue;
-        if (!c[key].is_string()) return makeError(ErrorCode::InputInvalid, std::string("convention.") + key + " is not a string");
+        if (!c[key].is_string())
+            return makeError(ErrorCode::InputInvalid, std::string("convention.") + key + " is not a string");
         *field = c[key].get<std::string>();
     }
     if (c.contains("cutoff") && !c["cutoff"].is_null()) {
-        if (!c["cutoff"].is_number()) return makeError(ErrorCode::InputInvalid, "convention.cutoff is not a number or null");
+        if (!c["cutoff"].is_number())
+            return makeError(ErrorCode::InputInvalid, "convention.cutoff is not a number or null");
         in.cutoff = c["cutoff"].get<double>();
     }
     if (c.contains("transform")) {

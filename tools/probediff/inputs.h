@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: Apache-2.0
+// probediff's side of the files: what kind of output a file is (docs/probediff.md#kinds) and
+// reading it into the plain data libprobe's diff functions take.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <probe/diff.h>
+#include <probe/env_input.h>
+#include <probe/error.h>
+#include <probe/irradiance.h>
+#include <probe/shadow_sidecar.h>
+
+namespace probe::diff_tool {
+
+enum class Kind { Sh, Environment, Shadow };
+
+/// The kind's name in reports: "sh", "environment", "shadow".
+const char* kindName(Kind k);
+
+/// A file read as its kind.
+struct Input {
+    Kind kind = Kind::Sh;
+    std::string path;
+    ShJson sh;
+    EnvImage env;
+    ShadowSidecar shadow;
+};
+
+/// Detects the kind of `path` and reads it; a path with %s names six cube faces (px nx py ny pz nz).
+/// Errors: InputUnreadable (missing, unreadable), InputInvalid / Unsupported (a JSON or image of
+/// no comparable kind: SH profiles, KTX2, a bare shadow-map EXR, ...), with Error::path set.
+Result<Input> readInput(const std::string& path);
+
+}  // namespace probe::diff_tool
