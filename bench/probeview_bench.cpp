@@ -87,7 +87,7 @@ Fixture& engine(int size) {
     auto it = cache.find(size);
     if (it != cache.end()) return it->second;
     std::string p = std::string(PROBE_SHARED_DATA_DIR) + "/gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb";
-    return cache[size] = load("", p, size, commandLineLight("directional", {0, 0, 0}, {-0.3, -0.8, -0.5}));
+    return cache[size] = load("", p, size, commandLineLight(LightKind::Directional, {0, 0, 0}, {-0.3, -0.8, -0.5}));
 }
 
 void BM_LightDepthGl(benchmark::State& state) {

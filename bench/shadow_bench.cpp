@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
     }
     probe::BakeOptions o;
     o.size = size;
-    auto plans = probe::planShadowMaps(scene, {probe::commandLineLight("directional", {}, {0.3, -1.0, 0.2})}, o);
+    auto plans =
+        probe::planShadowMaps(scene, {probe::commandLineLight(LightKind::Directional, {}, {0.3, -1.0, 0.2})}, o);
     if (!plans) return 2;
     probe::ExecOptions exec;
     exec.threads = threads;

@@ -12,8 +12,12 @@ set(PROBE_LIB_SOURCES
   src/sh/sh_row_kernel.cpp
   src/sh/sh_profiles.cpp
   src/sh/irradiance.cpp
-  # scene: glTF 2.0 loading into Scene
+  # scene: the Scene types, glTF 2.0 loading into Scene
+  src/scene/scene.cpp
   src/scene/gltf_scene.cpp
+  src/scene/gltf_schema.cpp
+  src/scene/gltf_accessor.cpp
+  src/scene/gltf_materials.cpp
   # shadow: rasteriser, BVH oracle, light planning and baking
   src/shadow/shadow_raster.cpp
   src/shadow/bvh.cpp
@@ -50,9 +54,14 @@ target_compile_definitions(probe PRIVATE
   PROBE_VERSION="${PROJECT_VERSION}")
 probe_add_sanitizers(probe)
 # glTF loading: Debian ships tinygltf as a shared library (no TINYGLTF_IMPLEMENTATION).
+# Images are decoded through tinygltf's stb_image decoder after stb_image has read their
+# dimensions (scene/gltf_materials.cpp); Debian's tinygltf links the same libstb.
 if(TARGET TinyGLTF::TinyGLTF)
   target_link_libraries(probe PRIVATE TinyGLTF::TinyGLTF)
 endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PROBE_LIBSTB REQUIRED IMPORTED_TARGET GLOBAL stb)
+target_link_libraries(probe PRIVATE PkgConfig::PROBE_LIBSTB)
 
 # The on-demand plugins: MODULEs in ${CMAKE_BINARY_DIR}/lib, each linking one heavy library that
 # libprobe itself never links (it dlopen()s them, plugin_loader.h). Built with the library so the

@@ -281,7 +281,8 @@ TEST(ProbeviewRender, LightDepthMatchesCpuRealSamples) {
     const std::string engine = sharedPath("gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb");
     if (std::filesystem::exists(engine))
         checkLightDepth(
-            {"2CylinderEngine (spot)", engine, commandLineLight("spot", {0, 400, 300}, {0, -0.8, -0.6}, 0.6)}, 512);
+            {"2CylinderEngine (spot)", engine, commandLineLight(LightKind::Spot, {0, 400, 300}, {0, -0.8, -0.6}, 0.6)},
+            512);
 }
 
 // Shadow mask of a rendered view (hard filter, the bias of docs/shadowbake.md#depth-comparison-and-bias) against
@@ -678,7 +679,7 @@ TEST(ProbeviewRender, BaseColorTextureTimesFactorWhiteFurnace) {
     ASSERT_EQ(scene->materials[1].color_texture, 0);
     ASSERT_EQ(scene->color_textures.size(), 1u);
     EXPECT_EQ(scene->color_textures[0].rgba, texels);
-    EXPECT_EQ(scene->color_textures[0].mag_filter, 9728);
+    EXPECT_EQ(scene->color_textures[0].mag_filter, TextureFilter::Nearest);
     EXPECT_EQ(scene->materials[1].texture, -1);  // not MASK: no alpha texture for coverage
     for (const SceneTriangle& t : scene->triangles) EXPECT_GE(t.uv, 0);
 

@@ -226,11 +226,19 @@ void GlTexture::bind(int unit) const {
     glBindTexture(m_target, m_id);
 }
 
-static GLint glWrap(int w) {
-    return w == GL_CLAMP_TO_EDGE ? GL_CLAMP_TO_EDGE : w == GL_MIRRORED_REPEAT ? GL_MIRRORED_REPEAT : GL_REPEAT;
+static GLint glWrap(WrapMode w) {
+    switch (w) {
+        case WrapMode::ClampToEdge:
+            return GL_CLAMP_TO_EDGE;
+        case WrapMode::MirroredRepeat:
+            return GL_MIRRORED_REPEAT;
+        case WrapMode::Repeat:
+            break;
+    }
+    return GL_REPEAT;
 }
 
-GlSrgbTexture::GlSrgbTexture(int width, int height, const unsigned char* rgba, int wrap_s, int wrap_t,
+GlSrgbTexture::GlSrgbTexture(int width, int height, const unsigned char* rgba, WrapMode wrap_s, WrapMode wrap_t,
                              bool mag_nearest) {
     glGenTextures(1, &m_id);
     glBindTexture(GL_TEXTURE_2D, m_id);

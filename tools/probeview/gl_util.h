@@ -13,6 +13,7 @@
 #include <glm/glm.hpp>
 
 #include <probe/error.h>
+#include <probe/scene.h>
 
 namespace probe::view {
 
@@ -113,7 +114,7 @@ private:
 /// MIRRORED_REPEAT; anything else → REPEAT).
 class GlSrgbTexture {
 public:
-    GlSrgbTexture(int width, int height, const unsigned char* rgba, int wrap_s, int wrap_t, bool mag_nearest);
+    GlSrgbTexture(int width, int height, const unsigned char* rgba, WrapMode wrap_s, WrapMode wrap_t, bool mag_nearest);
     ~GlSrgbTexture();
     GlSrgbTexture(const GlSrgbTexture&) = delete;
     GlSrgbTexture& operator=(const GlSrgbTexture&) = delete;

@@ -143,8 +143,6 @@ int runView(const Options& o, const cli::Reporter& rep) {
     } else {
         lights = sceneLights(*scene);
     }
-    auto base = readBaseColors(o.scene, scene->materials.size());
-    if (!base) return rep.error(base.error());
     auto cam = chooseCamera(*scene, o.camera, w, h, glm::dvec3(o.view_from[0], o.view_from[1], o.view_from[2]));
     if (!cam) return rep.error(cam.error());
     auto ctx = OsMesaContext::create();
@@ -154,7 +152,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
     vo.height = h;
     vo.filter = f->second;
     vo.crease_deg = o.crease;
-    auto img = renderView(*scene, *base, *sh, lights, *cam, vo);
+    auto img = renderView(*scene, baseColors(*scene), *sh, lights, *cam, vo);
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, img->radiance, o.ev.value_or(0.0),
                               {{"probe:generator", "probeview"}, {"probe:camera", cam->description}});

@@ -3,12 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <tuple>
 #include <numeric>
-#include <sstream>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
@@ -98,42 +96,12 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
 }
 
 // ---------------------------------------------------------------------------------------------
-// Materials: baseColorFactor from the glTF JSON (.gltf text or the .glb JSON chunk).
+// Materials: the base colour factors libprobe read with the scene.
 
-Result<std::vector<glm::dvec3>> readBaseColors(const std::string& gltf_path, size_t material_count) {
-    std::vector<glm::dvec3> out(material_count, glm::dvec3(1.0));
-    std::ifstream f(gltf_path, std::ios::binary);
-    if (!f) return makeError(ErrorCode::InputUnreadable, "cannot open", gltf_path);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    std::string data = ss.str();
-    std::string text = data;
-    if (data.size() >= 20 && data.compare(0, 4, "glTF") == 0) {
-        auto u32 = [&](size_t o) {
-            return uint32_t(uint8_t(data[o])) | uint32_t(uint8_t(data[o + 1])) << 8 |
-                   uint32_t(uint8_t(data[o + 2])) << 16 | uint32_t(uint8_t(data[o + 3])) << 24;
-        };
-        uint32_t len = u32(12);
-        if (20 + size_t(len) > data.size()) return makeError(ErrorCode::InputUnreadable, "truncated GLB", gltf_path);
-        text = data.substr(20, len);
-    }
-    try {
-        auto j = nlohmann::json::parse(text);
-        if (j.contains("materials") && j["materials"].is_array()) {
-            const auto& mats = j["materials"];
-            for (size_t i = 0; i < mats.size() && i + 1 < material_count; ++i) {
-                const auto& m = mats[i];
-                if (!m.is_object() || !m.contains("pbrMetallicRoughness")) continue;
-                const auto& pbr = m["pbrMetallicRoughness"];
-                if (!pbr.is_object() || !pbr.contains("baseColorFactor")) continue;
-                const auto& b = pbr["baseColorFactor"];
-                if (b.is_array() && b.size() == 4 && b[0].is_number() && b[1].is_number() && b[2].is_number())
-                    out[i + 1] = glm::dvec3(b[0].get<double>(), b[1].get<double>(), b[2].get<double>());
-            }
-        }
-    } catch (const std::exception& e) {
-        return makeError(ErrorCode::InputInvalid, std::string("glTF JSON: ") + e.what(), gltf_path);
-    }
+std::vector<glm::dvec3> baseColors(const Scene& scene) {
+    std::vector<glm::dvec3> out;
+    out.reserve(scene.materials.size());
+    for (const SceneMaterial& m : scene.materials) out.push_back(glm::dvec3(m.base_color));
     return out;
 }
 
@@ -254,7 +222,7 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
     std::vector<std::unique_ptr<GlSrgbTexture>> color_textures;
     for (const ColorTexture& ct : scene.color_textures)
         color_textures.push_back(std::make_unique<GlSrgbTexture>(ct.width, ct.height, ct.rgba.data(), ct.wrap_s,
-                                                                 ct.wrap_t, ct.mag_filter == GL_NEAREST));
+                                                                 ct.wrap_t, ct.mag_filter == TextureFilter::Nearest));
     auto drawAll = [&]() {
         for (const auto& [mat, range] : batches.ranges) {
             glm::vec3 base = mat < base_colors.size() ? glm::vec3(base_colors[mat]) : glm::vec3(1.0f);

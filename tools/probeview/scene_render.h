@@ -34,10 +34,9 @@ struct ViewCamera {
 Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int width, int height,
                                 const glm::dvec3& view_from = {1.0, 0.8, 1.4});
 
-/// Per-material base colour factors (RGB, linear) read from the glTF JSON; index as
-/// Scene::materials (0 = default material, white).
-/// Errors: InputUnreadable/InputInvalid.
-Result<std::vector<glm::dvec3>> readBaseColors(const std::string& gltf_path, size_t material_count);
+/// Per-material base colour factors (RGB, linear), from Scene::materials (same indices; 0 is
+/// the default material, white).
+std::vector<glm::dvec3> baseColors(const Scene& scene);
 
 struct ViewOptions {
     int width = 1280, height = 720;

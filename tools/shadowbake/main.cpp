@@ -23,8 +23,9 @@ using namespace probe::cli;
 
 struct Options {
     std::string input, prefix, light = "all", sun, sun_to, spot, point, camera, cull = "none", blend = "opaque",
-                               moments = "none", planar, depfile;
+                               moments = "none", planar, depfile, confine;
     int size = 2048, scene = -1, cascades = 0, threads = 0;
+    long long max_pixels = GltfLoadOptions{}.max_texture_pixels;
     double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
     bool quiet = false;
 };
@@ -74,7 +75,7 @@ int run(const Options& opt, const Reporter& rep) {
         if (!v || glm::length(d) == 0.0)
             return bad(opt.sun.empty() ? "--sun-to" : "--sun", "a non-zero direction DX,DY,DZ");
         d = glm::normalize(d);
-        bo.cli_light = commandLineLight("directional", glm::dvec3(0.0), opt.sun.empty() ? -d : d);
+        bo.cli_light = commandLineLight(LightKind::Directional, glm::dvec3(0.0), opt.sun.empty() ? -d : d);
     } else if (!opt.spot.empty()) {
         auto colon1 = opt.spot.find(':'), colon2 = opt.spot.rfind(':');
         std::optional<std::vector<double>> p, d, a;
@@ -87,12 +88,12 @@ int run(const Options& opt, const Reporter& rep) {
             glm::length(glm::dvec3((*d)[0], (*d)[1], (*d)[2])) == 0.0)
             return bad("--spot", "X,Y,Z:DX,DY,DZ:OUTER_DEG with 0 < OUTER_DEG <= 90");
         bo.cli_light =
-            commandLineLight("spot", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3((*d)[0], (*d)[1], (*d)[2]),
-                             (*a)[0] * 3.14159265358979323846 / 180.0);
+            commandLineLight(LightKind::Spot, glm::dvec3((*p)[0], (*p)[1], (*p)[2]),
+                             glm::dvec3((*d)[0], (*d)[1], (*d)[2]), (*a)[0] * 3.14159265358979323846 / 180.0);
     } else if (!opt.point.empty()) {
         auto p = parseNumbers(opt.point, ',', 3);
         if (!p) return bad("--point", "X,Y,Z");
-        bo.cli_light = commandLineLight("point", glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3(0, 0, -1));
+        bo.cli_light = commandLineLight(LightKind::Point, glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3(0, 0, -1));
     }
     if (!opt.planar.empty()) {
         auto p = parseNumbers(opt.planar, ',', 4);
@@ -120,6 +121,9 @@ int run(const Options& opt, const Reporter& rep) {
     GltfLoadOptions lo;
     lo.scene = opt.scene;
     lo.skip_blend = opt.blend == "skip";
+    lo.color_textures = false;  // only the alpha of MASK materials is used
+    lo.max_texture_pixels = opt.max_pixels;
+    lo.confine_to = opt.confine;
     auto scene = loadGltfScene(opt.input, lo);
     if (!scene) return rep.error(scene.error());
     for (const std::string& n : scene->notes) rep.note(opt.input, n);
@@ -205,6 +209,11 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--planar", opt.planar, "plane A,B,C,D for planar projection-shadow matrices");
     app.add_option("--depfile", opt.depfile, "write a Make-syntax depfile");
+    app.add_option("--max-pixels", opt.max_pixels, "pixels all decoded textures may have together")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    app.add_option("--confine", opt.confine, "read buffers and images only from inside directory DIR")
+        ->type_name("DIR");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     addCommonFlags(app, opt.quiet);
     Reporter rep("shadowbake");

@@ -11,7 +11,7 @@
 
 #include <glm/glm.hpp>
 
-#include <probe/gltf_scene.h>
+#include <probe/scene.h>
 #include <probe/shadow_raster.h>
 
 namespace probe {

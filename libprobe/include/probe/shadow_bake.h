@@ -23,7 +23,7 @@
 #include <glm/glm.hpp>
 
 #include <probe/error.h>
-#include <probe/gltf_scene.h>
+#include <probe/scene.h>
 #include <probe/exr_image.h>
 #include <probe/parallel.h>
 #include <probe/shadow_raster.h>
@@ -104,9 +104,9 @@ Result<ExrImage> renderShadowMap(const Scene& scene, const MapPlan& plan, const 
 Result<std::string> bakeShadows(const Scene& scene, const BakeOptions& options, const ExecOptions& exec,
                                 const std::function<Status(const MapPlan&, const ExrImage&)>& sink);
 
-/// A command-line light (node = -1): type "directional" (named "sun"), "spot" or "point";
+/// A command-line light (node = -1), named "sun" when directional, else by its kind;
 /// `direction` is where the light travels (ignored for points), `outer_cone` in radians (spots).
-SceneLight commandLineLight(const std::string& type, const glm::dvec3& position, const glm::dvec3& direction,
+SceneLight commandLineLight(LightKind type, const glm::dvec3& position, const glm::dvec3& direction,
                             double outer_cone = 0.7853981633974483);
 
 /// File-name part of a light: its name with only [A-Za-z0-9._-] kept ("light<k>" if empty).

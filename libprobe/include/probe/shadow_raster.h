@@ -29,7 +29,7 @@
 #include <glm/glm.hpp>
 
 #include <probe/error.h>
-#include <probe/gltf_scene.h>
+#include <probe/scene.h>
 #include <probe/parallel.h>
 
 namespace probe {

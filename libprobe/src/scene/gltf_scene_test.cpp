@@ -203,7 +203,7 @@ TEST(GltfScene, AlphaMaskConstantAndTexture) {
     tex.width = 4;
     tex.height = 1;
     tex.alpha = {0, 0, 1, 1};
-    tex.nearest = true;
+    tex.mag_filter = TextureFilter::Nearest;
     t.textures.push_back(tex);
     t.uvs.push_back({glm::dvec2(0, 0), glm::dvec2(1, 0), glm::dvec2(0, 1)});
     t.triangles.push_back({{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1, 0});
@@ -225,7 +225,7 @@ TEST(GltfScene, LightsAndCameras) {
     ASSERT_TRUE(s.ok()) << s.error().message;
     ASSERT_EQ(s->lights.size(), 1u);
     EXPECT_EQ(s->lights[0].name, "Lamp");
-    EXPECT_EQ(s->lights[0].type, "spot");
+    EXPECT_EQ(s->lights[0].type, LightKind::Spot);
     EXPECT_EQ(s->lights[0].node, 1);
     EXPECT_DOUBLE_EQ(s->lights[0].outer_cone, 0.5);
     // +90° about Y: the light's −Z axis points to world −X
@@ -438,7 +438,7 @@ TEST(GltfSamples, LoadOrFailAsDocumented) {
     ASSERT_TRUE(dof.ok());
     ASSERT_EQ(dof->lights.size(), 1u);
     EXPECT_EQ(dof->lights[0].name, "Sun");
-    EXPECT_EQ(dof->lights[0].type, "directional");
+    EXPECT_EQ(dof->lights[0].type, LightKind::Directional);
 }
 
 }  // namespace

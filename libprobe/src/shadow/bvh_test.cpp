@@ -2,6 +2,7 @@
 // The BVH against brute force, and the shadow maps against the BVH ray-cast oracle on the
 // third-party glTF samples (skipped when /work/shared/data is absent).
 #include <probe/bvh.h>
+#include <probe/gltf_scene.h>
 
 #include <cmath>
 #include <cstdint>
@@ -155,10 +156,10 @@ TEST(ShadowOracle, SamplesMatchRayCastPerTexel) {
         } else {
             glm::dvec3 lo = scene->bounds_min, hi = scene->bounds_max, ctr = 0.5 * (lo + hi);
             double r = 0.5 * glm::length(hi - lo);
-            lights.push_back(commandLineLight("directional", {}, {0.3, -1.0, 0.2}));
-            lights.push_back(
-                commandLineLight("spot", ctr + glm::dvec3(0.4, 2.0, 0.7) * r, -glm::dvec3(0.4, 2.0, 0.7), 0.5));
-            lights.push_back(commandLineLight("point", ctr + glm::dvec3(0.1, 1.3, -0.2) * r, {0, 0, -1}));
+            lights.push_back(commandLineLight(LightKind::Directional, {}, {0.3, -1.0, 0.2}));
+            lights.push_back(commandLineLight(LightKind::Spot, ctr + glm::dvec3(0.4, 2.0, 0.7) * r,
+                                              -glm::dvec3(0.4, 2.0, 0.7), 0.5));
+            lights.push_back(commandLineLight(LightKind::Point, ctr + glm::dvec3(0.1, 1.3, -0.2) * r, {0, 0, -1}));
         }
         BakeOptions o;
         o.size = 128;     // every texel is compared: 128² keeps the Debug+ASan job near a minute
@@ -250,7 +251,7 @@ TEST(ShadowOracle, ShadowTestAgreementAt2048) {
         auto scene = loadGltfScene(sharedGltf("2CylinderEngine/glTF-Binary/2CylinderEngine.glb"));
         ASSERT_TRUE(scene.ok());
         int n = 0;
-        double a = shadowAgreement(*scene, commandLineLight("directional", {}, {0.3, -1.0, 0.2}), &n);
+        double a = shadowAgreement(*scene, commandLineLight(LightKind::Directional, {}, {0.3, -1.0, 0.2}), &n);
         EXPECT_EQ(n, 10000);
         EXPECT_GE(a, kShadowAgreement) << "2CylinderEngine";
         RecordProperty("agreement_engine", std::to_string(a));

@@ -343,7 +343,7 @@ std::vector<float> gaussianBlur(const std::vector<float>& src, int w, int h, dou
 json lightJson(const SceneLight& l) {
     json j;
     j["name"] = l.name;
-    j["type"] = l.type;
+    j["type"] = lightKindName(l.type);
     j["node"] = l.node >= 0 ? json(l.node) : json(nullptr);
     if (l.light_index >= 0) j["lightIndex"] = l.light_index;
     j["color"] = {l.color.x, l.color.y, l.color.z};
@@ -352,11 +352,11 @@ json lightJson(const SceneLight& l) {
     glm::dvec3 x, y, z;
     lightBasis(l, x, y, z);
     j["direction"] = {-z.x, -z.y, -z.z};
-    if (l.type != "directional") {
+    if (l.type != LightKind::Directional) {
         glm::dvec3 p = lightPosition(l);
         j["position"] = {p.x, p.y, p.z};
     }
-    if (l.type == "spot") {
+    if (l.type == LightKind::Spot) {
         j["innerConeAngle"] = l.inner_cone;
         j["outerConeAngle"] = l.outer_cone;
     }
@@ -376,11 +376,11 @@ std::string sanitizedLightName(const SceneLight& light, std::size_t k) {
     return s;
 }
 
-SceneLight commandLineLight(const std::string& type, const glm::dvec3& position, const glm::dvec3& direction,
+SceneLight commandLineLight(LightKind type, const glm::dvec3& position, const glm::dvec3& direction,
                             double outer_cone) {
     SceneLight l;
     l.type = type;
-    l.name = type == "directional" ? "sun" : type;
+    l.name = type == LightKind::Directional ? "sun" : lightKindName(type);
     l.world = glm::dmat4(1.0);
     glm::dvec3 d = glm::length(direction) > 0 ? glm::normalize(direction) : glm::dvec3(0, 0, -1);
     l.world[2] = glm::dvec4(-d, 0.0);  // the light looks down its −Z
@@ -428,9 +428,9 @@ Result<std::vector<MapPlan>> planShadowMaps(const Scene& scene, const std::vecto
     for (std::size_t li = 0; li < lights.size(); ++li) {
         const SceneLight& l = lights[li];
         Status s;
-        if (l.type == "directional")
+        if (l.type == LightKind::Directional)
             s = planDirectional(scene, l, li, o, out);
-        else if (l.type == "spot" && l.outer_cone <= kWideSpot)
+        else if (l.type == LightKind::Spot && l.outer_cone <= kWideSpot)
             s = planSpot(scene, l, li, o, out);
         else
             s = planCube(scene, l, li, o, out);
@@ -462,7 +462,7 @@ glm::dmat4 shadowMatrix(const MapPlan& m) {
 
 std::optional<glm::dmat4> planarShadowMatrix(const glm::dvec4& plane, const SceneLight& light) {
     glm::dvec4 L;
-    if (light.type == "directional") {
+    if (light.type == LightKind::Directional) {
         glm::dvec3 x, y, z;
         lightBasis(light, x, y, z);
         L = glm::dvec4(z, 0.0);  // toward the light

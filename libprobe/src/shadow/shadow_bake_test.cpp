@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Light views, shadow matrices, cascades, planar matrices and the JSON sidecar.
+#include <probe/gltf_scene.h>
 #include <probe/shadow_bake.h>
 
 #include <cmath>
@@ -74,8 +75,8 @@ TEST(ShadowBake, NodeLightAxesAndFileNames) {
 
 TEST(ShadowBake, ShadowMatrixGivesTexelAndDepth) {
     Scene s = groundAndBox("smatrix");
-    std::vector<SceneLight> lights = {commandLineLight("directional", {}, {0.2, -1, 0.3}),
-                                      commandLineLight("spot", {1, 5, 2}, {-0.1, -1, -0.3}, 0.6)};
+    std::vector<SceneLight> lights = {commandLineLight(LightKind::Directional, {}, {0.2, -1, 0.3}),
+                                      commandLineLight(LightKind::Spot, {1, 5, 2}, {-0.1, -1, -0.3}, 0.6)};
     BakeOptions o;
     o.size = 64;
     auto plans = planShadowMaps(s, lights, o);
@@ -104,7 +105,7 @@ TEST(ShadowBake, WideSpotBecomesCubeAndPointHasSixFaces) {
     Scene s = groundAndBox("wide");
     BakeOptions o;
     o.size = 8;
-    auto plans = planShadowMaps(s, {commandLineLight("spot", {0, 3, 0}, {0, -1, 0}, 1.2)}, o);
+    auto plans = planShadowMaps(s, {commandLineLight(LightKind::Spot, {0, 3, 0}, {0, -1, 0}, 1.2)}, o);
     ASSERT_TRUE(plans.ok());
     ASSERT_EQ(plans->size(), 6u);
     for (int f = 0; f < 6; ++f) {
@@ -170,8 +171,8 @@ TEST(ShadowBake, CascadesCoverSlicesAndAreStableUnderRotation) {
 
 TEST(ShadowBake, PlanarMatrixProjectsOntoThePlaneAlongTheLight) {
     const glm::dvec4 plane(0, 1, 0, -0.25);  // y = 0.25
-    for (const SceneLight& l :
-         {commandLineLight("directional", {}, {0.3, -1, 0.1}), commandLineLight("point", {1, 4, -2}, {0, 0, -1})}) {
+    for (const SceneLight& l : {commandLineLight(LightKind::Directional, {}, {0.3, -1, 0.1}),
+                                commandLineLight(LightKind::Point, {1, 4, -2}, {0, 0, -1})}) {
         auto M = planarShadowMatrix(-plane, l);  // the sign is fixed internally
         ASSERT_TRUE(M.has_value());
         for (glm::dvec3 p : {glm::dvec3(0.3, 1.5, 0.2), glm::dvec3(-1, 2, 3)}) {
@@ -179,7 +180,7 @@ TEST(ShadowBake, PlanarMatrixProjectsOntoThePlaneAlongTheLight) {
             ASSERT_GT(q.w, 0.0);
             glm::dvec3 s = glm::dvec3(q) / q.w;
             EXPECT_NEAR(s.y, 0.25, kMatTol);
-            glm::dvec3 toward = l.type == "directional" ? glm::dvec3(l.world[2]) : glm::dvec3(l.world[3]) - s;
+            glm::dvec3 toward = l.type == LightKind::Directional ? glm::dvec3(l.world[2]) : glm::dvec3(l.world[3]) - s;
             glm::dvec3 c = glm::cross(glm::normalize(p - s), glm::normalize(toward));
             EXPECT_NEAR(glm::length(c), 0.0, 1e-9);  // p lies between the shadow point and the light
         }

@@ -105,263 +105,373 @@ void texelRay(const RasterView& view, double i, double j, glm::dvec3& origin, gl
     }
 }
 
+namespace {
+
+// What every step needs to know about the view.
+struct RasterContext {
+    const Scene& scene;
+    int W, H;
+    glm::dmat4 M;  // projection · view
+    bool perspective;
+    double sy;      // row_zero_ndc_y
+    glm::dvec4 vz;  // the view's z row
+    CullMode cull;
+    double p00, p11, p20, p21;  // projection terms of the radial depth
+    bool radial;
+
+    RasterContext(const Scene& s, const RasterView& rv)
+        : scene(s),
+          W(rv.width),
+          H(rv.height),
+          M(rv.projection * rv.view),
+          perspective(rv.projection[3][3] == 0.0),
+          sy(rv.row_zero_ndc_y),
+          vz(rv.view[0][2], rv.view[1][2], rv.view[2][2], rv.view[3][2]),
+          cull(rv.cull),
+          p00(rv.projection[0][0]),
+          p11(rv.projection[1][1]),
+          p20(rv.projection[2][0]),
+          p21(rv.projection[2][1]),
+          radial(rv.depth == DepthKind::Radial) {}
+};
+
+// Step 1a: clip-space corners, clipped against the near plane (keep z + w >= 0,
+// Sutherland–Hodgman). Returns the polygon's corner count (0, 3 or 4).
+int clipNear(const RasterContext& ctx, const SceneTriangle& st, ClipVert (&poly)[4], bool& unclipped) {
+    ClipVert in[3];
+    for (int k = 0; k < 3; ++k) {
+        in[k].c = ctx.M * glm::dvec4(st.p[k], 1.0);
+        in[k].b = glm::dvec3(k == 0, k == 1, k == 2);
+    }
+    int np = 0;
+    double d[3];
+    for (int k = 0; k < 3; ++k) d[k] = in[k].c.z + in[k].c.w;
+    unclipped = d[0] >= 0 && d[1] >= 0 && d[2] >= 0;
+    if (unclipped) {
+        poly[0] = in[0];
+        poly[1] = in[1];
+        poly[2] = in[2];
+        return 3;
+    }
+    for (int k = 0; k < 3; ++k) {
+        const ClipVert& a = in[k];
+        const ClipVert& b = in[(k + 1) % 3];
+        const double da = d[k], db = d[(k + 1) % 3];
+        if (da >= 0) poly[np++] = a;
+        if ((da >= 0) != (db >= 0)) {
+            const double s = da / (da - db);
+            poly[np++] = ClipVert{a.c + s * (b.c - a.c), a.b + s * (b.b - a.b)};
+        }
+    }
+    return np;
+}
+
+// Step 1b: one triangle of the clipped polygon in image space: projection, facing and culling,
+// orientation, clamped bounding box and depth bound. False when it draws nothing.
+bool setupTriangle(const RasterContext& ctx, const SceneTriangle& st, bool double_sided, bool unclipped,
+                   const ClipVert* const (&cv)[3], SetupTri& s, glm::dvec3 (&b)[3]) {
+    glm::dvec2 ndc[3];
+    bool bad = false;
+    for (int k = 0; k < 3; ++k) {
+        const double w = cv[k]->c.w;
+        if (!(w > 0.0)) bad = true;
+        ndc[k] = glm::dvec2(cv[k]->c.x / w, cv[k]->c.y / w);
+        s.v[k] = glm::dvec2((ndc[k].x + 1.0) * 0.5 * ctx.W, (1.0 - ctx.sy * ndc[k].y) * 0.5 * ctx.H);
+        if (ctx.perspective) {
+            s.attr[k] = 1.0 / w;
+        } else {
+            // −z_view from the view matrix (affine in image space)
+            const glm::dvec3& b3 = cv[k]->b;
+            const glm::dvec3 p = unclipped ? st.p[k] : st.p[0] * b3.x + st.p[1] * b3.y + st.p[2] * b3.z;
+            s.attr[k] = -(ctx.vz.x * p.x + ctx.vz.y * p.y + ctx.vz.z * p.z + ctx.vz.w);
+        }
+    }
+    if (bad) return false;
+    const double area_ndc =
+        (ndc[1].x - ndc[0].x) * (ndc[2].y - ndc[0].y) - (ndc[2].x - ndc[0].x) * (ndc[1].y - ndc[0].y);
+    if (area_ndc == 0.0 || !std::isfinite(area_ndc)) return false;
+    if (!double_sided) {
+        const bool front = area_ndc > 0.0;
+        if (ctx.cull == CullMode::Back && !front) return false;
+        if (ctx.cull == CullMode::Front && front) return false;
+    }
+    // orient so that the edge functions are >= 0 inside
+    b[0] = cv[0]->b;
+    b[1] = cv[1]->b;
+    b[2] = cv[2]->b;
+    if (edgeFn(s.v[0], s.v[1], s.v[2].x, s.v[2].y) < 0.0) {
+        std::swap(s.v[1], s.v[2]);
+        std::swap(s.attr[1], s.attr[2]);
+        std::swap(b[1], b[2]);
+    }
+    const double xmin = std::min({s.v[0].x, s.v[1].x, s.v[2].x}), xmax = std::max({s.v[0].x, s.v[1].x, s.v[2].x});
+    const double ymin = std::min({s.v[0].y, s.v[1].y, s.v[2].y}), ymax = std::max({s.v[0].y, s.v[1].y, s.v[2].y});
+    // texel centres c = i + 0.5 with xmin <= c <= xmax
+    const double fx0 = std::ceil(xmin - 0.5), fx1 = std::floor(xmax - 0.5);
+    const double fy0 = std::ceil(ymin - 0.5), fy1 = std::floor(ymax - 0.5);
+    if (fx1 < 0 || fy1 < 0 || fx0 > ctx.W - 1 || fy0 > ctx.H - 1 || fx0 > fx1 || fy0 > fy1) return false;
+    s.x0 = int(std::max(fx0, 0.0));
+    s.x1 = int(std::min(fx1, double(ctx.W - 1)));
+    s.y0 = int(std::max(fy0, 0.0));
+    s.y1 = int(std::min(fy1, double(ctx.H - 1)));
+    // every stored value is float(z) with z >= this bound (radial >= view depth)
+    s.zmin = float(ctx.perspective ? 1.0 / std::max({s.attr[0], s.attr[1], s.attr[2]})
+                                   : std::min({s.attr[0], s.attr[1], s.attr[2]}));
+    return true;
+}
+
+// Step 1: triangles [begin, end) set up into one chunk.
+void setupChunk(const RasterContext& ctx, std::size_t begin, std::size_t end, Chunk& ch) {
+    ch.tris.reserve(end - begin);
+    for (std::size_t t = begin; t < end; ++t) {
+        const SceneTriangle& st = ctx.scene.triangles[t];
+        const SceneMaterial& mat = ctx.scene.materials[st.material];
+        const bool needs_alpha = mat.alpha_mode == AlphaMode::Mask && mat.texture >= 0 && st.uv >= 0;
+        ClipVert poly[4];
+        bool unclipped = false;
+        const int np = clipNear(ctx, st, poly, unclipped);
+        for (int f = 1; f + 1 < np; ++f) {
+            const ClipVert* const cv[3] = {&poly[0], &poly[f], &poly[f + 1]};
+            SetupTri s;
+            glm::dvec3 b[3];
+            if (!setupTriangle(ctx, st, mat.double_sided, unclipped, cv, s, b)) continue;
+            s.tri = std::uint32_t(t);
+            if (needs_alpha) {
+                s.bary = std::int32_t(ch.bary.size());
+                ch.bary.push_back({b[0], b[1], b[2]});
+            }
+            ch.tris.push_back(s);
+        }
+    }
+}
+
+// Step 2: the triangles of each band of kBandRows rows (counting sort in a fixed order:
+// chunk, then triangle).
+struct Bins {
+    std::vector<std::uint32_t> band_start;                      // nbands + 1
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> refs;  // (chunk, index in chunk)
+    long long drawn = 0;
+};
+
+Bins binTriangles(const std::vector<Chunk>& chunks, int H) {
+    const int nbands = (H + kBandRows - 1) / kBandRows;
+    Bins bins;
+    bins.band_start.assign(std::size_t(nbands) + 1, 0);
+    for (const Chunk& ch : chunks)
+        for (const SetupTri& s : ch.tris) {
+            for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) bins.band_start[std::size_t(b) + 1]++;
+            ++bins.drawn;
+        }
+    for (int b = 0; b < nbands; ++b) bins.band_start[std::size_t(b) + 1] += bins.band_start[std::size_t(b)];
+    bins.refs.resize(bins.band_start[std::size_t(nbands)]);
+    std::vector<std::uint32_t> fill(bins.band_start.begin(), bins.band_start.end() - 1);
+    for (std::size_t c = 0; c < chunks.size(); ++c)
+        for (std::size_t k = 0; k < chunks[c].tris.size(); ++k) {
+            const SetupTri& s = chunks[c].tris[k];
+            for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b)
+                bins.refs[fill[std::size_t(b)]++] = {std::uint32_t(c), std::uint32_t(k)};
+        }
+    return bins;
+}
+
+// Step 3a: coarse depth rejection (exact). The band is cut into kTile-wide tiles whose maximum
+// bounds every stored value from above (refreshed lazily; a stale value is larger, hence still
+// safe). A triangle skips a tile when float(zmin) >= that maximum: none of its texels could pass
+// the depth test there. The output is the same as without this step.
+constexpr int kTile = 16;
+
+class TileCuller {
+public:
+    TileCuller(const std::vector<float>& depth, int W, int row0, int row1)
+        : m_depth(depth),
+          m_W(W),
+          m_row0(row0),
+          m_row1(row1),
+          m_max(std::size_t((W + kTile - 1) / kTile), std::numeric_limits<float>::infinity()),
+          m_writes(m_max.size(), 0) {}
+
+    // Narrows [s.x0, s.x1] to the tiles s may still write; false when none is left.
+    bool columns(const SetupTri& s, int& cx0, int& cx1) {
+        int tx0 = s.x0 / kTile, tx1 = s.x1 / kTile;
+        while (tx0 <= tx1 && hidden(s, tx0)) ++tx0;
+        while (tx1 >= tx0 && hidden(s, tx1)) --tx1;
+        if (tx0 > tx1) return false;
+        cx0 = std::max(s.x0, tx0 * kTile);
+        cx1 = std::min(s.x1, tx1 * kTile + kTile - 1);
+        return true;
+    }
+
+    void wrote(int i) { ++m_writes[std::size_t(i / kTile)]; }
+
+private:
+    bool hidden(const SetupTri& s, int t) {
+        if (m_writes[std::size_t(t)] >= 4) refresh(t);
+        return s.zmin >= m_max[std::size_t(t)];
+    }
+
+    void refresh(int t) {
+        float m = -std::numeric_limits<float>::infinity();
+        const int c0 = t * kTile, c1 = std::min(m_W, c0 + kTile);
+        for (int j = m_row0; j <= m_row1; ++j) {
+            const float* rw = m_depth.data() + std::size_t(j) * m_W;
+            for (int i = c0; i < c1; ++i) m = std::max(m, rw[i]);
+        }
+        m_max[std::size_t(t)] = m;
+        m_writes[std::size_t(t)] = 0;
+    }
+
+    const std::vector<float>& m_depth;
+    int m_W, m_row0, m_row1;
+    std::vector<float> m_max;
+    std::vector<int> m_writes;
+};
+
+// Step 3b: the centres of row j that may be inside: from the three edges,
+// E(x) = dx·(py − y0) − dy·(x − x0), the centres i + 0.5 with E >= 0 lie on one side of the
+// root. The bounds are conservative (±1e-6 texel); the exact test decides. False when empty.
+bool rowSpan(const SpanEdge (&span)[3], double py, int cx0, int cx1, int& i0, int& i1) {
+    double lo = cx0, hi = cx1;
+    for (const SpanEdge& se : span) {
+        if (se.dy == 0.0) {
+            if (se.dx * (py - se.y0) < 0.0) return false;
+            continue;
+        }
+        const double root = se.x0 + se.dx * (py - se.y0) * se.inv_dy - 0.5;
+        if (se.dy < 0.0)
+            lo = std::max(lo, root - 1e-6);  // inside for x > root
+        else
+            hi = std::min(hi, root + 1e-6);  // inside for x < root
+    }
+    i0 = int(std::ceil(lo));
+    i1 = int(std::floor(hi));
+    return true;
+}
+
+// One set-up triangle's edges.
+struct TriangleEdges {
+    bool tl0, tl1, tl2;
+    CanonEdge c0, c1, c2;
+    SpanEdge span[3];
+    double inv_area;
+
+    TriangleEdges(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, double area)
+        : tl0(topLeft(b, c)),
+          tl1(topLeft(c, a)),
+          tl2(topLeft(a, b)),
+          c0(b, c),
+          c1(c, a),
+          c2(a, b),
+          span{SpanEdge(b, c), SpanEdge(c, a), SpanEdge(a, b)},
+          inv_area(1.0 / area) {}
+};
+
+// Step 3c: the depth at texel centre (px, py) from the barycentric weights l0..l2 (with the
+// perspective-corrected weights in m0..m2 for the alpha test). False when behind the eye.
+bool texelDepth(const RasterContext& ctx, const SetupTri& s, double px, double py, double l0, double l1, double l2,
+                double& z, double (&m)[3]) {
+    m[0] = l0;
+    m[1] = l1;
+    m[2] = l2;
+    if (!ctx.perspective) {
+        z = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
+        return true;
+    }
+    const double inv_w = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
+    if (!(inv_w > 0.0)) return false;
+    z = 1.0 / inv_w;
+    m[0] = l0 * s.attr[0] * z;
+    m[1] = l1 * s.attr[1] * z;
+    m[2] = l2 * s.attr[2] * z;
+    if (ctx.radial) {
+        const double xn = 2.0 * px / ctx.W - 1.0, yn = ctx.sy * (1.0 - 2.0 * py / ctx.H);
+        const double vx = (xn + ctx.p20) / ctx.p00, vy = (yn + ctx.p21) / ctx.p11;
+        z *= std::sqrt(vx * vx + vy * vy + 1.0);
+    }
+    return true;
+}
+
+// Step 3d: one triangle into rows [ya, yb] of the band.
+void rasterTriangle(const RasterContext& ctx, const Chunk& ch, const SetupTri& s, int cx0, int cx1, int ya, int yb,
+                    std::vector<float>& depth, TileCuller& culler) {
+    const glm::dvec2 &a = s.v[0], &b = s.v[1], &c = s.v[2];
+    const double area = edgeFn(a, b, c.x, c.y);
+    if (!(area > 0.0)) return;
+    const TriangleEdges e(a, b, c, area);
+    for (int j = ya; j <= yb; ++j) {
+        const double py = j + 0.5;
+        int i0 = 0, i1 = -1;
+        if (!rowSpan(e.span, py, cx0, cx1, i0, i1)) continue;
+        float* row = depth.data() + std::size_t(j) * ctx.W;
+        const double r0 = e.c0.rowTerm(py), r1 = e.c1.rowTerm(py), r2 = e.c2.rowTerm(py);
+        for (int i = i0; i <= i1; ++i) {
+            const double px = i + 0.5;
+            const double e0 = e.c0.at(r0, px), e1 = e.c1.at(r1, px), e2 = e.c2.at(r2, px);
+            if (!inside(e0, e.tl0) || !inside(e1, e.tl1) || !inside(e2, e.tl2)) continue;
+            double z, m[3];
+            if (!texelDepth(ctx, s, px, py, e0 * e.inv_area, e1 * e.inv_area, e2 * e.inv_area, z, m)) continue;
+            const float zf = float(z);
+            if (!(zf < row[i])) continue;
+            if (s.bary >= 0) {
+                const auto& bb = ch.bary[std::size_t(s.bary)];
+                const glm::dvec3 o = m[0] * bb[0] + m[1] * bb[1] + m[2] * bb[2];
+                if (!alphaCovers(ctx.scene, s.tri, o.x, o.y, o.z)) continue;
+            }
+            row[i] = zf;
+            culler.wrote(i);
+        }
+    }
+}
+
+// Step 3: one band. Triangles are visited front to back (by zmin) where they overlap, so that
+// near surfaces fill the tiles first; sorting pays only above 2× overdraw of bounding boxes.
+void rasterBand(const RasterContext& ctx, const std::vector<Chunk>& chunks, Bins& bins, long long band,
+                std::vector<float>& depth) {
+    const int row0 = int(band) * kBandRows, row1 = std::min(ctx.H - 1, row0 + kBandRows - 1);
+    auto first = bins.refs.begin() + bins.band_start[std::size_t(band)],
+         last = bins.refs.begin() + bins.band_start[std::size_t(band) + 1];
+    long long boxes = 0;
+    for (auto it = first; it != last; ++it) {
+        const SetupTri& t = chunks[it->first].tris[it->second];
+        boxes += (long long)(t.x1 - t.x0 + 1) * (std::min(t.y1, row1) - std::max(t.y0, row0) + 1);
+    }
+    if (boxes > 2LL * ctx.W * (row1 - row0 + 1))
+        std::sort(first, last, [&](const auto& x, const auto& y) {
+            const float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
+            if (zx != zy) return zx < zy;
+            return x < y;
+        });
+    TileCuller culler(depth, ctx.W, row0, row1);
+    for (auto it = first; it != last; ++it) {
+        const Chunk& ch = chunks[it->first];
+        const SetupTri& s = ch.tris[it->second];
+        int cx0 = 0, cx1 = 0;
+        if (!culler.columns(s, cx0, cx1)) continue;
+        rasterTriangle(ctx, ch, s, cx0, cx1, std::max(s.y0, row0), std::min(s.y1, row1), depth, culler);
+    }
+}
+
+}  // namespace
+
 Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& rv, const ExecOptions& exec,
                                           RasterStats* stats) {
     if (rv.width <= 0 || rv.height <= 0 || (long long)rv.width * rv.height > (1LL << 30))
         return makeError(ErrorCode::InvalidArgument, "depth map size must be positive and at most 2^30 texels");
     if (rv.row_zero_ndc_y != 1 && rv.row_zero_ndc_y != -1)
         return makeError(ErrorCode::InvalidArgument, "rowZeroNdcY must be +1 or -1");
-    const int W = rv.width, H = rv.height;
-    const glm::dmat4 M = rv.projection * rv.view;
-    const bool perspective = rv.projection[3][3] == 0.0;
-    const double sy = rv.row_zero_ndc_y;
+    const RasterContext ctx(scene, rv);
     const std::size_t ntri = scene.triangles.size();
-    const glm::dvec4 vz(rv.view[0][2], rv.view[1][2], rv.view[2][2], rv.view[3][2]);  // the view's z row
-
-    // 1. setup
-    const std::size_t nchunks = (ntri + kSetupChunk - 1) / kSetupChunk;
-    std::vector<Chunk> chunks(nchunks);
-    parallelFor(exec, (long long)nchunks, [&](long long ci) {
-        Chunk& ch = chunks[std::size_t(ci)];
-        std::size_t begin = std::size_t(ci) * kSetupChunk, end = std::min(ntri, begin + kSetupChunk);
-        ch.tris.reserve(end - begin);
-        for (std::size_t t = begin; t < end; ++t) {
-            const SceneTriangle& st = scene.triangles[t];
-            const SceneMaterial& mat = scene.materials[st.material];
-            const bool needs_alpha = mat.alpha_mode == AlphaMode::Mask && mat.texture >= 0 && st.uv >= 0;
-            ClipVert in[3];
-            for (int k = 0; k < 3; ++k) {
-                in[k].c = M * glm::dvec4(st.p[k], 1.0);
-                in[k].b = glm::dvec3(k == 0, k == 1, k == 2);
-            }
-            // near-plane clipping: keep z + w >= 0
-            ClipVert poly[4];
-            int np = 0;
-            double d[3];
-            for (int k = 0; k < 3; ++k) d[k] = in[k].c.z + in[k].c.w;
-            const bool unclipped = d[0] >= 0 && d[1] >= 0 && d[2] >= 0;
-            if (unclipped) {
-                poly[0] = in[0];
-                poly[1] = in[1];
-                poly[2] = in[2];
-                np = 3;
-            } else {
-                for (int k = 0; k < 3; ++k) {
-                    const ClipVert& a = in[k];
-                    const ClipVert& b = in[(k + 1) % 3];
-                    double da = d[k], db = d[(k + 1) % 3];
-                    if (da >= 0) poly[np++] = a;
-                    if ((da >= 0) != (db >= 0)) {
-                        double s = da / (da - db);
-                        poly[np++] = ClipVert{a.c + s * (b.c - a.c), a.b + s * (b.b - a.b)};
-                    }
-                }
-            }
-            if (np < 3) continue;
-            for (int f = 1; f + 1 < np; ++f) {
-                const ClipVert* cv[3] = {&poly[0], &poly[f], &poly[f + 1]};
-                SetupTri s;
-                glm::dvec2 ndc[3];
-                bool bad = false;
-                for (int k = 0; k < 3; ++k) {
-                    double w = cv[k]->c.w;
-                    if (!(w > 0.0)) bad = true;
-                    ndc[k] = glm::dvec2(cv[k]->c.x / w, cv[k]->c.y / w);
-                    s.v[k] = glm::dvec2((ndc[k].x + 1.0) * 0.5 * W, (1.0 - sy * ndc[k].y) * 0.5 * H);
-                    if (perspective) {
-                        s.attr[k] = 1.0 / w;
-                    } else {
-                        // −z_view from the view matrix (affine in image space)
-                        const glm::dvec3& b3 = cv[k]->b;
-                        glm::dvec3 p = unclipped ? st.p[k] : st.p[0] * b3.x + st.p[1] * b3.y + st.p[2] * b3.z;
-                        s.attr[k] = -(vz.x * p.x + vz.y * p.y + vz.z * p.z + vz.w);
-                    }
-                }
-                if (bad) continue;
-                double area_ndc =
-                    (ndc[1].x - ndc[0].x) * (ndc[2].y - ndc[0].y) - (ndc[2].x - ndc[0].x) * (ndc[1].y - ndc[0].y);
-                if (area_ndc == 0.0 || !std::isfinite(area_ndc)) continue;
-                if (!mat.double_sided) {
-                    bool front = area_ndc > 0.0;
-                    if (rv.cull == CullMode::Back && !front) continue;
-                    if (rv.cull == CullMode::Front && front) continue;
-                }
-                // orient so that the edge functions are >= 0 inside
-                glm::dvec3 b[3] = {cv[0]->b, cv[1]->b, cv[2]->b};
-                if (edgeFn(s.v[0], s.v[1], s.v[2].x, s.v[2].y) < 0.0) {
-                    std::swap(s.v[1], s.v[2]);
-                    std::swap(s.attr[1], s.attr[2]);
-                    std::swap(b[1], b[2]);
-                }
-                double xmin = std::min({s.v[0].x, s.v[1].x, s.v[2].x}), xmax = std::max({s.v[0].x, s.v[1].x, s.v[2].x});
-                double ymin = std::min({s.v[0].y, s.v[1].y, s.v[2].y}), ymax = std::max({s.v[0].y, s.v[1].y, s.v[2].y});
-                // texel centres c = i + 0.5 with xmin <= c <= xmax
-                double fx0 = std::ceil(xmin - 0.5), fx1 = std::floor(xmax - 0.5);
-                double fy0 = std::ceil(ymin - 0.5), fy1 = std::floor(ymax - 0.5);
-                if (fx1 < 0 || fy1 < 0 || fx0 > W - 1 || fy0 > H - 1 || fx0 > fx1 || fy0 > fy1) continue;
-                s.x0 = int(std::max(fx0, 0.0));
-                s.x1 = int(std::min(fx1, double(W - 1)));
-                s.y0 = int(std::max(fy0, 0.0));
-                s.y1 = int(std::min(fy1, double(H - 1)));
-                s.tri = std::uint32_t(t);
-                // every stored value is float(z) with z >= this bound (radial >= view depth)
-                s.zmin = float(perspective ? 1.0 / std::max({s.attr[0], s.attr[1], s.attr[2]})
-                                           : std::min({s.attr[0], s.attr[1], s.attr[2]}));
-                if (needs_alpha) {
-                    s.bary = std::int32_t(ch.bary.size());
-                    ch.bary.push_back({b[0], b[1], b[2]});
-                }
-                ch.tris.push_back(s);
-            }
-        }
+    std::vector<Chunk> chunks((ntri + kSetupChunk - 1) / kSetupChunk);
+    parallelFor(exec, (long long)chunks.size(), [&](long long ci) {
+        const std::size_t begin = std::size_t(ci) * kSetupChunk;
+        setupChunk(ctx, begin, std::min(ntri, begin + kSetupChunk), chunks[std::size_t(ci)]);
     });
-
-    // 2. binning into bands (fixed order: chunk, then triangle)
-    const int nbands = (H + kBandRows - 1) / kBandRows;
-    std::vector<std::uint32_t> band_start(std::size_t(nbands) + 1, 0);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> refs;  // (chunk, index in chunk)
-    long long drawn = 0;
-    for (const Chunk& ch : chunks)
-        for (const SetupTri& s : ch.tris) {
-            for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) band_start[std::size_t(b) + 1]++;
-            ++drawn;
-        }
-    for (int b = 0; b < nbands; ++b) band_start[std::size_t(b) + 1] += band_start[std::size_t(b)];
-    refs.resize(band_start[std::size_t(nbands)]);
-    {
-        std::vector<std::uint32_t> fill(band_start.begin(), band_start.end() - 1);
-        for (std::size_t c = 0; c < chunks.size(); ++c)
-            for (std::size_t k = 0; k < chunks[c].tris.size(); ++k) {
-                const SetupTri& s = chunks[c].tris[k];
-                for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b)
-                    refs[fill[std::size_t(b)]++] = {std::uint32_t(c), std::uint32_t(k)};
-            }
-    }
-
-    // 3. rasterise bands
-    std::vector<float> depth(std::size_t(W) * H, std::numeric_limits<float>::infinity());
-    const double p00 = rv.projection[0][0], p11 = rv.projection[1][1];
-    const double p20 = rv.projection[2][0], p21 = rv.projection[2][1];
-    const bool radial = rv.depth == DepthKind::Radial;
-    // Coarse depth rejection (exact): the band is cut into kTile-wide tiles whose `tile_max`
-    // bounds every stored value from above (refreshed lazily; a stale value is larger, hence
-    // still safe). A triangle skips a tile when float(zmin) >= tile_max: none of its texels could
-    // pass the depth test there. Triangles are visited front to back (by zmin) so that near
-    // surfaces fill the tiles first. The output is the same as without this step.
-    constexpr int kTile = 16;
-    const int ntiles = (W + kTile - 1) / kTile;
-    parallelFor(exec, nbands, [&](long long band) {
-        const int row0 = int(band) * kBandRows, row1 = std::min(H - 1, row0 + kBandRows - 1);
-        auto first = refs.begin() + band_start[std::size_t(band)],
-             last = refs.begin() + band_start[std::size_t(band) + 1];
-        // sorting pays only where triangles overlap: skip it below 2× overdraw of bounding boxes
-        long long boxes = 0;
-        for (auto it = first; it != last; ++it) {
-            const SetupTri& t = chunks[it->first].tris[it->second];
-            boxes += (long long)(t.x1 - t.x0 + 1) * (std::min(t.y1, row1) - std::max(t.y0, row0) + 1);
-        }
-        if (boxes > 2LL * W * (row1 - row0 + 1))
-            std::sort(first, last, [&](const auto& x, const auto& y) {
-                float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
-                if (zx != zy) return zx < zy;
-                return x < y;
-            });
-        std::vector<float> tile_max(std::size_t(ntiles), std::numeric_limits<float>::infinity());
-        std::vector<int> tile_writes(std::size_t(ntiles), 0);
-        auto refresh = [&](int t) {
-            float m = -std::numeric_limits<float>::infinity();
-            const int c0 = t * kTile, c1 = std::min(W, c0 + kTile);
-            for (int j = row0; j <= row1; ++j) {
-                const float* rw = depth.data() + std::size_t(j) * W;
-                for (int i = c0; i < c1; ++i) m = std::max(m, rw[i]);
-            }
-            tile_max[std::size_t(t)] = m;
-            tile_writes[std::size_t(t)] = 0;
-        };
-        for (auto it = first; it != last; ++it) {
-            const Chunk& ch = chunks[it->first];
-            const SetupTri& s = ch.tris[it->second];
-            int tx0 = s.x0 / kTile, tx1 = s.x1 / kTile;
-            while (tx0 <= tx1) {
-                if (tile_writes[std::size_t(tx0)] >= 4) refresh(tx0);
-                if (!(s.zmin >= tile_max[std::size_t(tx0)])) break;
-                ++tx0;
-            }
-            while (tx1 >= tx0) {
-                if (tile_writes[std::size_t(tx1)] >= 4) refresh(tx1);
-                if (!(s.zmin >= tile_max[std::size_t(tx1)])) break;
-                --tx1;
-            }
-            if (tx0 > tx1) continue;
-            const int cx0 = std::max(s.x0, tx0 * kTile), cx1 = std::min(s.x1, tx1 * kTile + kTile - 1);
-            const glm::dvec2 &a = s.v[0], &b = s.v[1], &c = s.v[2];
-            const double area = edgeFn(a, b, c.x, c.y);
-            if (!(area > 0.0)) continue;
-            const bool tl0 = topLeft(b, c), tl1 = topLeft(c, a), tl2 = topLeft(a, b);
-            const CanonEdge c0(b, c), c1(c, a), c2(a, b);
-            const SpanEdge span[3] = {SpanEdge(b, c), SpanEdge(c, a), SpanEdge(a, b)};
-            const double inv_area = 1.0 / area;
-            const int ya = std::max(s.y0, row0), yb = std::min(s.y1, row1);
-            for (int j = ya; j <= yb; ++j) {
-                const double py = j + 0.5;
-                // span from the three edges, E(x) = dx·(py − y0) − dy·(x − x0): the centres
-                // i + 0.5 with E >= 0 lie on one side of the root. The bounds are conservative
-                // (±1e-6 texel); the exact test below decides.
-                double lo = cx0, hi = cx1;
-                bool empty = false;
-                for (int e = 0; e < 3; ++e) {
-                    const SpanEdge& se = span[e];
-                    if (se.dy == 0.0) {
-                        if (se.dx * (py - se.y0) < 0.0) empty = true;
-                        continue;
-                    }
-                    const double root = se.x0 + se.dx * (py - se.y0) * se.inv_dy - 0.5;
-                    if (se.dy < 0.0)
-                        lo = std::max(lo, root - 1e-6);  // inside for x > root
-                    else
-                        hi = std::min(hi, root + 1e-6);  // inside for x < root
-                }
-                if (empty) continue;
-                const int i0 = int(std::ceil(lo)), i1 = int(std::floor(hi));
-                float* row = depth.data() + std::size_t(j) * W;
-                const double r0 = c0.rowTerm(py), r1 = c1.rowTerm(py), r2 = c2.rowTerm(py);
-                for (int i = i0; i <= i1; ++i) {
-                    const double px = i + 0.5;
-                    const double e0 = c0.at(r0, px), e1 = c1.at(r1, px), e2 = c2.at(r2, px);
-                    if (!inside(e0, tl0) || !inside(e1, tl1) || !inside(e2, tl2)) continue;
-                    const double l0 = e0 * inv_area, l1 = e1 * inv_area, l2 = e2 * inv_area;
-                    double z, m0 = l0, m1 = l1, m2 = l2;
-                    if (perspective) {
-                        const double inv_w = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
-                        if (!(inv_w > 0.0)) continue;
-                        z = 1.0 / inv_w;
-                        m0 = l0 * s.attr[0] * z;
-                        m1 = l1 * s.attr[1] * z;
-                        m2 = l2 * s.attr[2] * z;
-                        if (radial) {
-                            const double xn = 2.0 * px / W - 1.0, yn = sy * (1.0 - 2.0 * py / H);
-                            const double vx = (xn + p20) / p00, vy = (yn + p21) / p11;
-                            z *= std::sqrt(vx * vx + vy * vy + 1.0);
-                        }
-                    } else {
-                        z = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
-                    }
-                    const float zf = float(z);
-                    if (!(zf < row[i])) continue;
-                    if (s.bary >= 0) {
-                        const auto& bb = ch.bary[std::size_t(s.bary)];
-                        glm::dvec3 o = m0 * bb[0] + m1 * bb[1] + m2 * bb[2];
-                        if (!alphaCovers(scene, s.tri, o.x, o.y, o.z)) continue;
-                    }
-                    row[i] = zf;
-                    ++tile_writes[std::size_t(i / kTile)];
-                }
-            }
-        }
-    });
+    Bins bins = binTriangles(chunks, ctx.H);
+    std::vector<float> depth(std::size_t(ctx.W) * ctx.H, std::numeric_limits<float>::infinity());
+    const int nbands = (ctx.H + kBandRows - 1) / kBandRows;
+    parallelFor(exec, nbands, [&](long long band) { rasterBand(ctx, chunks, bins, band, depth); });
     if (stats) {
         stats->triangles_in = (long long)ntri;
-        stats->triangles_drawn = drawn;
+        stats->triangles_drawn = bins.drawn;
     }
     return depth;
 }

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <probe/gltf_scene.h>
 #include <probe/shadow_bake.h>
 
 #include "scene/gltf_test_util.h"
@@ -73,7 +74,7 @@ TEST(ShadowRaster, DirectionalQuadsExactDepth) {
     test::appendQuad(p, idx, glm::vec3(c), glm::vec3(u), glm::vec3(v));
     b.addNode({{"mesh", b.addTriangles(p, idx)}});
     Scene scene = loadOrDie(b.write(scratch("dirquad"), "scene"));
-    SceneLight sun = commandLineLight("directional", {}, {0, -1, 0});
+    SceneLight sun = commandLineLight(LightKind::Directional, {}, {0, -1, 0});
     MapPlan m = planOne(scene, sun, 96);
     auto z = rasterizeDepth(scene, m.raster);
     ASSERT_TRUE(z.ok());
@@ -104,7 +105,7 @@ TEST(ShadowRaster, SpotTiltedQuadExactDepthAndCoverage) {
     test::appendQuad(p, idx, glm::vec3(c), glm::vec3(u), glm::vec3(v));
     b.addNode({{"mesh", b.addTriangles(p, idx)}});
     Scene scene = loadOrDie(b.write(scratch("spotquad"), "scene"));
-    SceneLight spot = commandLineLight("spot", {0, 0, 0}, {0, 0, -1}, 30.0 * 3.14159265358979323846 / 180.0);
+    SceneLight spot = commandLineLight(LightKind::Spot, {0, 0, 0}, {0, 0, -1}, 30.0 * 3.14159265358979323846 / 180.0);
     MapPlan m = planOne(scene, spot, 128);
     EXPECT_FALSE(m.radial);
     EXPECT_NEAR(m.raster.projection[1][1], 1.0 / std::tan(30.0 * 3.14159265358979323846 / 180.0),
@@ -160,7 +161,7 @@ TEST(ShadowRaster, PointLightAtCubeCentreAllFacesRadialExact) {
     test::appendBox(p, idx, glm::vec3(L - h), glm::vec3(L + h));
     b.addNode({{"mesh", b.addTriangles(p, idx)}});
     Scene scene = loadOrDie(b.write(scratch("pointcube"), "scene"));
-    SceneLight point = commandLineLight("point", L, {0, 0, -1});
+    SceneLight point = commandLineLight(LightKind::Point, L, {0, 0, -1});
     const int N = 48;
     for (int f = 0; f < 6; ++f) {
         MapPlan m = planOne(scene, point, N, f);
@@ -198,7 +199,7 @@ TEST(ShadowRaster, CubeFaceOrientationMarker) {
     }
     b.addNode({{"mesh", b.addTriangles(p, idx)}});
     Scene scene = loadOrDie(b.write(scratch("cubemarker"), "scene"));
-    SceneLight point = commandLineLight("point", {0, 0, 0}, {0, 0, -1});
+    SceneLight point = commandLineLight(LightKind::Point, {0, 0, 0}, {0, 0, -1});
     const int i0 = int(s0 * N), j0 = int(t0 * N);
     for (int f = 0; f < 6; ++f) {
         MapPlan m = planOne(scene, point, N, f);
@@ -292,8 +293,8 @@ TEST(ShadowRaster, AlphaMaskTextureCoversPerTexel) {
     tex.width = 4;
     tex.height = 1;
     tex.alpha = {0, 0, 1, 1};
-    tex.nearest = true;
-    tex.wrap_s = tex.wrap_t = 33071;
+    tex.mag_filter = TextureFilter::Nearest;
+    tex.wrap_s = tex.wrap_t = WrapMode::ClampToEdge;
     s.textures.push_back(tex);
     // the quad [−1,1]² at z = −2 with u = (x + 1)/2
     s.uvs.push_back({glm::dvec2(0, 1), glm::dvec2(1, 1), glm::dvec2(1, 0)});
@@ -320,7 +321,7 @@ TEST(ShadowRaster, DeterministicForAnyThreadCount) {
     }
     b.addNode({{"mesh", b.addTriangles(p, idx)}});
     Scene scene = loadOrDie(b.write(scratch("determinism"), "scene"));
-    MapPlan m = planOne(scene, commandLineLight("spot", {0.3, 4, 0.2}, {0, -1, 0.1}, 0.6), 256);
+    MapPlan m = planOne(scene, commandLineLight(LightKind::Spot, {0.3, 4, 0.2}, {0, -1, 0.1}, 0.6), 256);
     ExecOptions one, two, many;
     one.threads = 1;
     two.threads = 2;
@@ -345,7 +346,7 @@ TEST(ShadowRaster, BoxOverGroundFootprint) {
     b.addNode({{"mesh", b.addTriangles(p, idx)}});
     Scene scene = loadOrDie(b.write(scratch("boxground"), "scene"));
     const glm::dvec3 d = glm::normalize(glm::dvec3(1, -2, 0.5));
-    MapPlan m = planOne(scene, commandLineLight("directional", {}, d), 512);
+    MapPlan m = planOne(scene, commandLineLight(LightKind::Directional, {}, d), 512);
     auto z = rasterizeDepth(scene, m.raster);
     ASSERT_TRUE(z.ok());
     const glm::dmat4 S = shadowMatrix(m);
