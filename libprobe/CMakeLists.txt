@@ -96,6 +96,7 @@ set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_profiles_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/irradiance_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/gltf_scene_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/gltf_hostile_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_raster_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/bvh_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_bake_test.cpp

@@ -15,7 +15,7 @@ endforeach()
 add_executable(probe_unit_tests ${unit_sources})
 target_include_directories(probe_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(probe_unit_tests PRIVATE probe::probe GTest::gtest_main GTest::gmock probe_warnings
-                      OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+                      OpenEXR::OpenEXR nlohmann_json::nlohmann_json PkgConfig::PROBE_LIBSTB)
 target_compile_definitions(probe_unit_tests PRIVATE
   PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
   PROBE_SHARED_DATA_DIR="${PROBE_SHARED_DATA_DIR}"
@@ -49,7 +49,7 @@ if(PROBE_BUILD_TOOLS)
     add_executable(probe_cli_tests ${cli_sources} support/cli_runner.cpp)
     target_include_directories(probe_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_SOURCE_DIR}/libprobe/src)
     target_link_libraries(probe_cli_tests PRIVATE probe::probe GTest::gtest_main probe_warnings
-                          OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+                          OpenEXR::OpenEXR nlohmann_json::nlohmann_json PkgConfig::PROBE_LIBSTB)
     target_compile_definitions(probe_cli_tests PRIVATE
       PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
       PROBE_SHARED_DATA_DIR="${PROBE_SHARED_DATA_DIR}"
@@ -136,7 +136,7 @@ if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
   add_executable(probe_samples_tests samples/samples_test.cpp support/cli_runner.cpp)
   target_include_directories(probe_samples_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_link_libraries(probe_samples_tests PRIVATE probe::probe GTest::gtest_main probe_warnings
-                        OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+                        OpenEXR::OpenEXR nlohmann_json::nlohmann_json PkgConfig::PROBE_LIBSTB)
   if(TARGET shproject)
     add_dependencies(probe_samples_tests shproject)
   endif()

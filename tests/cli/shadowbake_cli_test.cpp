@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include <ImfFrameBuffer.h>
@@ -196,6 +197,60 @@ TEST(ShadowbakeCli, BadInputsExit2WithOneLineAndNoOutputs) {
     json e = json::parse(r.err);
     EXPECT_EQ(e["code"], 2);
     EXPECT_EQ(e["tool"], "shadowbake");
+}
+
+// Hostile documents through the tool (docs/shadowbake.md#scene): a wrongly typed property, a
+// wrapped index and an out-of-range default scene exit 2 naming the JSON path; --confine DIR
+// refuses a buffer outside DIR; --max-pixels bounds the decoded textures.
+TEST(ShadowbakeCli, HostileDocumentsExit2NamingTheJsonPath) {
+    std::string dir = scratchDir("sbcli_hostile");
+    struct Case {
+        std::string name;
+        std::function<void(GltfBuilder&)> edit;
+        std::string needle;
+    };
+    const std::vector<Case> cases = {
+        {"scale",
+         [](GltfBuilder& b) {
+             b.doc["textures"] = {json::object()};
+             b.doc["materials"] = {{{"normalTexture", {{"index", 0}, {"scale", "2"}}}}};
+         },
+         "materials[0].normalTexture.scale must be a number"},
+        {"mesh", [](GltfBuilder& b) { b.doc["nodes"][0]["mesh"] = 4294967296ULL; },
+         "nodes[0].mesh: meshes[4294967296] does not exist"},
+        {"scene", [](GltfBuilder& b) { b.doc["scene"] = 3; }, "scene: scenes[3] does not exist"},
+    };
+    for (const Case& c : cases) {
+        GltfBuilder b;
+        b.addNode({{"mesh", b.addTriangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 2})}});
+        c.edit(b);
+        std::string in = b.write(dir + "/in_" + c.name, "s");
+        fs::create_directories(dir + "/out_" + c.name);
+        auto r =
+            run(tool("shadowbake") + " " + q(in) + " --sun 0,-1,0 --size 8 -o " + q(dir + "/out_" + c.name + "/o"));
+        EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+        EXPECT_EQ(lineCount(r.err), 1) << c.name << ": " << r.err;
+        EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
+        EXPECT_EQ(countFiles(dir + "/out_" + c.name), 0) << c.name;
+    }
+    // a buffer one directory up: read by default, refused under --confine
+    std::string scene = writeScene(dir + "/tree", "scene");
+    json doc = json::parse(std::ifstream(scene));
+    doc["buffers"][0]["uri"] = "../scene.bin";
+    fs::create_directories(dir + "/tree/sub");
+    const std::string up = dir + "/tree/sub/up.gltf";
+    std::ofstream(up) << doc.dump();
+    auto r = run(tool("shadowbake") + " " + q(up) + " --size 8 -o " + q(dir + "/o_free"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    r = run(tool("shadowbake") + " " + q(up) + " --confine " + q(dir + "/tree/sub") + " --size 8 -o " +
+            q(dir + "/o_confined"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("lies outside"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/o_confined.json"));
+    r = run(tool("shadowbake") + " " + q(up) + " --confine " + q(dir + "/tree") + " --size 8 -o " + q(dir + "/o_tree"));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    r = run(tool("shadowbake") + " " + q(up) + " --max-pixels 0 --size 8 -o " + q(dir + "/o_zero"));
+    EXPECT_EQ(r.exit_code, 1) << r.err;
 }
 
 TEST(ShadowbakeCli, UsageAndOutputErrors) {
