@@ -1,26 +1,9 @@
 # SPDX-License-Identifier: Apache-2.0
-# Fuzzing the image readers (docs/image_io.md, "Fuzzing") and the glTF loader through shadow
-# baking (docs/shadowbake.md#fuzzing); probe_fuzz_gltf_replay / probe_fuzz_gltf likewise.
-#  - probe_fuzz_image_replay (always, with the tests): the fuzz target with a plain main() that
-#    replays fuzz/corpus/image through it; ctest `fuzz_replay_image`, label unit.
-#  - probe_fuzz_image (-DPROBE_FUZZ=ON, clang only): the libFuzzer binary, ASan + UBSan.
-
-add_executable(probe_fuzz_image_replay image_fuzzer.cpp replay_main.cpp)
-target_link_libraries(probe_fuzz_image_replay PRIVATE probe::probe probe_warnings)
-probe_add_sanitizers(probe_fuzz_image_replay)
-if(PROBE_BUILD_TESTS)
-  add_test(NAME fuzz_replay_image
-           COMMAND probe_fuzz_image_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/image)
-  set_tests_properties(fuzz_replay_image PROPERTIES LABELS unit)
-endif()
-add_executable(probe_fuzz_gltf_replay gltf_fuzzer.cpp replay_main.cpp)
-target_link_libraries(probe_fuzz_gltf_replay PRIVATE probe::probe probe_warnings)
-probe_add_sanitizers(probe_fuzz_gltf_replay)
-if(PROBE_BUILD_TESTS)
-  add_test(NAME fuzz_replay_gltf
-           COMMAND probe_fuzz_gltf_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/gltf)
-  set_tests_properties(fuzz_replay_gltf PROPERTIES LABELS unit)
-endif()
+# Fuzz targets: the image readers (docs/image_io.md, "Fuzzing") and the glTF loader through
+# shadow baking (docs/shadowbake.md#fuzzing). For each target NAME:
+#  - probe_fuzz_NAME_replay (always, with the tests): the fuzz target with a plain main() that
+#    replays fuzz/corpus/NAME through it; ctest `fuzz_replay_NAME`, label unit.
+#  - probe_fuzz_NAME (-DPROBE_FUZZ=ON, clang only): the libFuzzer binary, ASan + UBSan.
 
 if(PROBE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -32,12 +15,25 @@ if(PROBE_FUZZ)
   # The EXR reader lives in the probe_exr plugin (loaded by libprobe on the first EXR input).
   target_compile_options(probe_exr PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   target_link_options(probe_exr PRIVATE -fsanitize=address,undefined)
-  add_executable(probe_fuzz_image image_fuzzer.cpp)
-  target_link_libraries(probe_fuzz_image PRIVATE probe::probe probe_warnings)
-  target_compile_options(probe_fuzz_image PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(probe_fuzz_image PRIVATE -fsanitize=fuzzer,address,undefined)
-  add_executable(probe_fuzz_gltf gltf_fuzzer.cpp)
-  target_link_libraries(probe_fuzz_gltf PRIVATE probe::probe probe_warnings)
-  target_compile_options(probe_fuzz_gltf PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(probe_fuzz_gltf PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+#   probe_add_fuzz_target(NAME SOURCE)
+function(probe_add_fuzz_target name source)
+  add_executable(probe_fuzz_${name}_replay ${source} replay_main.cpp)
+  target_link_libraries(probe_fuzz_${name}_replay PRIVATE probe::probe probe_warnings)
+  probe_add_sanitizers(probe_fuzz_${name}_replay)
+  if(PROBE_BUILD_TESTS)
+    add_test(NAME fuzz_replay_${name}
+             COMMAND probe_fuzz_${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS unit)
+  endif()
+  if(PROBE_FUZZ)
+    add_executable(probe_fuzz_${name} ${source})
+    target_link_libraries(probe_fuzz_${name} PRIVATE probe::probe probe_warnings)
+    target_compile_options(probe_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+    target_link_options(probe_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endif()
+endfunction()
+
+probe_add_fuzz_target(image image_fuzzer.cpp)
+probe_add_fuzz_target(gltf gltf_fuzzer.cpp)
