@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -13,13 +14,24 @@
 
 namespace {
 
+void removeScratchDir();
+
 const std::string& scratchDir() {
     static const std::string dir = [] {
         char tmpl[] = "/tmp/probe_fuzz_gltf.XXXXXX";
         const char* d = ::mkdtemp(tmpl);
-        return std::string(d ? d : "/tmp");
+        if (!d) std::abort();
+        return std::string(d);
     }();
+    // registered after `dir` is constructed, so it runs before `dir` is destroyed
+    static const bool registered = std::atexit(removeScratchDir) == 0;
+    (void)registered;
     return dir;
+}
+
+void removeScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(scratchDir(), ec);
 }
 
 }  // namespace
