@@ -22,6 +22,10 @@ target_compile_definitions(probe_unit_tests PRIVATE
   PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 probe_add_sanitizers(probe_unit_tests)
 gtest_discover_tests(probe_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# Slow exhaustive unit checks, kept DISABLED_ in the unit run and run here (label `slow`).
+add_test(NAME specular_oracle_small_roughness
+         COMMAND probe_unit_tests --gtest_also_run_disabled_tests --gtest_filter=SpecularSlow.*)
+set_tests_properties(specular_oracle_small_roughness PROPERTIES LABELS "unit;slow" TIMEOUT 900)
 
 # plugins (probe_exr, probe_ocio): a test process that links libprobe but neither OpenEXR nor
 # OpenColorIO, so that /proc/self/maps shows what the plugins load (probe_unit_tests links OpenEXR).
@@ -40,7 +44,7 @@ gtest_discover_tests(probe_plugin_maps_tests PROPERTIES LABELS unit DISCOVERY_TI
 if(PROBE_BUILD_TOOLS)
   set(cli_sources "")
   foreach(f shproject_cli_test.cpp irradiance_cli_test.cpp shadowbake_cli_test.cpp probeview_cli_test.cpp
-            probediff_cli_test.cpp)
+            probediff_cli_test.cpp specular_cli_test.cpp)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/${f})
       list(APPEND cli_sources cli/${f})
     endif()
@@ -65,6 +69,9 @@ if(PROBE_BUILD_TOOLS)
     endif()
     if(TARGET probediff)
       add_dependencies(probe_cli_tests probediff)
+    endif()
+    if(TARGET specular)
+      add_dependencies(probe_cli_tests specular)
     endif()
     gtest_discover_tests(probe_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
   endif()
