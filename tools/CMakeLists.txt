@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-add_library(probe_cli_common STATIC common/cli_common.cpp)
+add_library(probe_cli_common STATIC common/cli_common.cpp common/env_options.cpp)
 target_include_directories(probe_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(probe_cli_common PUBLIC probe::probe CLI11::CLI11 nlohmann_json::nlohmann_json
                                        PRIVATE probe_warnings)
@@ -24,6 +24,8 @@ probe_add_tool(irradiance irradiance/main.cpp)
 # shadowbake
 probe_add_tool(shadowbake shadowbake/main.cpp)
 target_compile_definitions(shadowbake PRIVATE PROBE_VERSION_STRING="${PROJECT_VERSION}")
+# specular
+probe_add_tool(specular specular/main.cpp)
 # probeview
 add_subdirectory(probeview)
 # probediff: semantic comparison of the tools' outputs (docs/probediff.md)

@@ -17,6 +17,7 @@
 #include <probe/sh_profiles.h>
 
 #include "cli_common.h"
+#include "env_options.h"
 
 namespace {
 
@@ -25,14 +26,10 @@ namespace fs = std::filesystem;
 constexpr const char* kGenerator = "shproject " PROBE_VERSION;
 
 struct Options {
-    std::vector<std::string> inputs;
-    std::string faces, output, out_dir, layout = "auto", convention, up = "y", rotate, window = "none", format = "json";
-    std::string unity_frame = "gltf-import", colorspace, working_space = "lin_rec709", nonfinite = "error", channels;
-    double rotate_y = 0.0, clamp = 0.0;
-    std::string cutoff;
-    bool flip_x = false, quiet = false;
-    int order = 2, threads = 0;
-    long long max_pixels = 1LL << 30;
+    probe::cli::EnvFlags env;
+    std::string output, out_dir, window = "none", format = "json", unity_frame = "gltf-import", cutoff;
+    bool quiet = false;
+    int order = 2;
 };
 
 // The validated, parsed form of the options.
@@ -127,39 +124,10 @@ std::string extensionFor(probe::ShProfile p) {
 // Checks option values and combinations; returns the exit code (0 = fine).
 int buildJob(const Options& o, const Reporter& rep, Job& job) {
     auto usage = [&](const std::string& msg) { return rep.error(probe::cli::kExitUsage, "", msg); };
-    if (!o.faces.empty() && !o.inputs.empty()) return usage("--faces excludes positional inputs");
-    if (o.faces.empty() && o.inputs.empty()) return usage("no input: give INPUT... or --faces (see --help)");
-    if (o.inputs.size() > 1 && o.out_dir.empty())
+    if (int c = probe::cli::buildEnvInput(o.env, rep, job.env)) return c;
+    if (o.env.inputs.size() > 1 && o.out_dir.empty())
         return usage("several inputs need --out-dir DIR (one output file each)");
     if (!o.out_dir.empty() && !o.output.empty()) return usage("-o and --out-dir are exclusive");
-    if (o.layout != "auto") {
-        auto l = probe::parseLayout(o.layout);
-        if (!l || *l == probe::Layout::Faces)
-            return usage("unknown --layout '" + o.layout +
-                         "' (latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball; use "
-                         "--faces for six files)");
-        job.env.layout = l;
-    }
-    if (!o.convention.empty()) job.env.convention = probe::parseConvention(o.convention);
-    if (o.up == "z")
-        job.env.frame.up_z = true;
-    else if (o.up != "y")
-        return usage("--up takes y or z");
-    job.env.frame.rotate_y_deg = o.rotate_y;
-    job.env.frame.flip_x = o.flip_x;
-    if (!o.rotate.empty()) {
-        double q[4];
-        char tail;
-        std::istringstream ss(o.rotate);
-        ss.imbue(std::locale::classic());
-        char c1, c2, c3;
-        if (!(ss >> q[0] >> c1 >> q[1] >> c2 >> q[2] >> c3 >> q[3]) || c1 != ',' || c2 != ',' || c3 != ',' ||
-            (ss >> tail))
-            return usage("--rotate takes a quaternion QX,QY,QZ,QW");
-        const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        if (!(n > 1e-12) || !std::isfinite(n)) return usage("--rotate quaternion must be finite and non-zero");
-        job.env.frame.rotate = glm::dquat(q[3], q[0], q[1], q[2]);
-    }
     auto w = probe::parseWindow(o.window);
     if (!w) return usage("unknown --window '" + o.window + "' (none, hann, lanczos, sinc4, auto)");
     job.window = *w;
@@ -186,23 +154,7 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     auto uf = probe::parseUnityFrame(o.unity_frame);
     if (!uf) return usage("unknown --unity-frame '" + o.unity_frame + "' (gltf-import, skybox)");
     job.unity_frame = *uf;
-    if (o.nonfinite == "error")
-        job.env.project.nonfinite = probe::NonfinitePolicy::Error;
-    else if (o.nonfinite == "zero")
-        job.env.project.nonfinite = probe::NonfinitePolicy::Zero;
-    else if (o.nonfinite == "clamp")
-        job.env.project.nonfinite = probe::NonfinitePolicy::Clamp;
-    else
-        return usage("--nonfinite takes error, zero or clamp");
-    if (o.clamp < 0) return usage("--clamp must be positive");
-    job.env.project.clamp_max = o.clamp;
     job.env.project.order = o.order;
-    job.env.project.exec.threads = o.threads;
-    job.env.colorspace = o.colorspace;
-    job.env.working_space = o.working_space;
-    job.env.read.max_pixels = o.max_pixels;
-    job.env.read.channels = o.channels;
-    job.env.read.threads = o.threads;
     return 0;
 }
 
@@ -242,18 +194,9 @@ int main(int argc, char** argv) {
         "Ramamoorthi-Hanrahan irradiance matrices, engine profiles)"};
     app.set_version_flag("--version", kGenerator);
     Options o;
-    app.add_option("input", o.inputs, "environment map(s): EXR, Radiance .hdr, PFM, or any OpenImageIO format");
-    app.add_option("--faces", o.faces, "six cube faces: PX,NX,PY,NY,PZ,NZ or a pattern with %s (px nx py ny pz nz)");
+    probe::cli::addEnvOptions(app, o.env);
     app.add_option("-o,--output", o.output, "output file (default: standard output)");
     app.add_option("--out-dir", o.out_dir, "output folder for several inputs (one file each, named after the input)");
-    app.add_option("--layout", o.layout,
-                   "auto, latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball");
-    app.add_option("--latlong-convention", o.convention, "gltf (three.js, Blender) or openexr (ImfEnvmap, USD, cmgen)")
-        ->check(CLI::IsMember({"gltf", "openexr"}));
-    app.add_option("--up", o.up, "up axis of the map: y (default) or z (pbrt, Mitsuba, V-Ray)");
-    app.add_option("--rotate-y", o.rotate_y, "rotate the environment about +Y by DEG (right-hand rule)");
-    app.add_option("--rotate", o.rotate, "rotate by the quaternion QX,QY,QZ,QW (after --rotate-y)");
-    app.add_flag("--flip-x", o.flip_x, "mirror x (applied last)");
     app.add_option("--order", o.order, "highest SH band (0..8, default 2)")->check(CLI::Range(0, 8));
     app.add_option("--window", o.window,
                    "none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff)");
@@ -262,39 +205,29 @@ int main(int argc, char** argv) {
     app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl");
     app.add_option("--unity-frame", o.unity_frame,
                    "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
-    app.add_option("--colorspace", o.colorspace, "input colour space (OpenColorIO name), overriding the file's");
-    app.add_option("--working-space", o.working_space, "lin_rec709 (default) or ACEScg");
-    app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default), zero, clamp");
-    app.add_option("--clamp", o.clamp, "clamp radiance to MAX (and +Inf under --nonfinite clamp)");
-    app.add_option("--max-pixels", o.max_pixels, "refuse images with more pixels (default 2^30)")
-        ->check(CLI::PositiveNumber);
-    app.add_option("--channels", o.channels, "EXR layer name or part:N (default: the first RGB(A) set)");
-    app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
     probe::cli::addCommonFlags(app, o.quiet);
 
     Reporter rep("shproject");
     int code = 0;
     if (!probe::cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);
-    if (o.working_space != "lin_rec709" && o.working_space != "ACEScg")
-        return rep.error(probe::cli::kExitUsage, "", "--working-space takes lin_rec709 or ACEScg");
 
     Job job;
     if (int c = buildJob(o, rep, job)) return c;
 
-    if (!o.faces.empty()) {
-        auto faces = probe::expandFaces(o.faces);
+    if (!o.env.faces.empty()) {
+        auto faces = probe::expandFaces(o.env.faces);
         if (!faces) return rep.error(probe::cli::kExitUsage, "", faces.error().message);
         std::string out = o.output;
         if (!o.out_dir.empty()) out = (fs::path(o.out_dir) / ("faces" + extensionFor(job.profile))).string();
-        return runOne(job, *faces, o.faces, out, rep, o.threads, true);
+        return runOne(job, *faces, o.env.faces, out, rep, o.env.threads, true);
     }
-    if (o.out_dir.empty()) return runOne(job, {o.inputs[0]}, o.inputs[0], o.output, rep, o.threads, true);
+    if (o.out_dir.empty()) return runOne(job, {o.env.inputs[0]}, o.env.inputs[0], o.output, rep, o.env.threads, true);
 
     // Batch: one output per input, named after its stem; the same stem twice is a usage error.
     std::set<std::string> stems;
     std::vector<std::string> outs;
-    for (const auto& in : o.inputs) {
+    for (const auto& in : o.env.inputs) {
         const std::string stem = fs::path(in).stem().string();
         if (!stems.insert(stem).second)
             return rep.error(probe::cli::kExitUsage, in,
@@ -309,15 +242,15 @@ int main(int argc, char** argv) {
     std::mutex mu;
     probe::cli::Progress bar("shproject", o.quiet);
     probe::ExecOptions outer;
-    outer.threads = o.threads;
+    outer.threads = o.env.threads;
     // Inputs run in parallel, each projection on one thread: results do not depend on either.
-    probe::parallelFor(outer, (long long)o.inputs.size(), [&](long long k) {
-        const int c = runOne(job, {o.inputs[k]}, o.inputs[k], outs[k], rep, 1, false);
+    probe::parallelFor(outer, (long long)o.env.inputs.size(), [&](long long k) {
+        const int c = runOne(job, {o.env.inputs[k]}, o.env.inputs[k], outs[k], rep, 1, false);
         int prev = worst.load();
         while (c > prev && !worst.compare_exchange_weak(prev, c)) {
         }
         std::lock_guard<std::mutex> lock(mu);
-        bar.update(++done, (long long)o.inputs.size());
+        bar.update(++done, (long long)o.env.inputs.size());
     });
     bar.finish();
     return worst.load();

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: Apache-2.0
+// specular end to end: the mip chain files and JSON summary, the LUT, batch mode, and the error
+// contract (exit codes 1/2, one line, no partial output) (docs/specular.md).
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <probe/image_io.h>
+#include <probe/specular.h>
+
+#include "cli_runner.h"
+
+namespace probe::test {
+namespace {
+
+std::string specular() { return tool("specular"); }
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+void writeConstant(const std::string& path, int w, int h, float v) {
+    ExrImage im;
+    im.width = w, im.height = h;
+    im.channel_names = {"R", "G", "B"};
+    im.data.assign(3, std::vector<float>(size_t(w) * h, v));
+    ASSERT_TRUE(writeExr(path, im).ok());
+}
+
+void expectCleanFailure(const RunResult& r, int code, const std::string& needle, const std::string& dir,
+                        int files_before) {
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("specular: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(countFiles(dir), files_before);
+}
+
+TEST(SpecularCli, FurnaceChainAndSummary) {
+    const std::string d = scratchDir("spec_furnace");
+    writeConstant(d + "/f.exr", 64, 32, 1.0f);
+    const RunResult r = run(specular() + " " + q(d + "/f.exr") + " --size 16 --levels 3 -o " + q(d + "/c_%l_%f.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["size"], 16);
+    ASSERT_EQ(j["levels"].size(), 3u);
+    const double rough[3] = {0.0, 0.5, 1.0};
+    const char* faces[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(j["levels"][k]["size"], 16 >> k);
+        EXPECT_DOUBLE_EQ(j["levels"][k]["roughness"].get<double>(), rough[k]);
+        EXPECT_DOUBLE_EQ(j["levels"][k]["alpha"].get<double>(), rough[k] * rough[k]);
+        for (int f = 0; f < 6; ++f) {
+            const std::string name = d + "/c_" + std::to_string(k) + "_" + faces[f] + ".exr";
+            EXPECT_EQ(j["levels"][k]["files"][f], name);
+            auto img = readImage(name);
+            ASSERT_TRUE(img.ok()) << name;
+            EXPECT_EQ(img->width, 16 >> k);
+            for (float v : img->rgb) ASSERT_NEAR(v, 1.0f, 1e-5) << name;
+        }
+    }
+    EXPECT_EQ(countFiles(d), 1 + 18);
+}
+
+TEST(SpecularCli, LutFileEqualsTheLibrary) {
+    const std::string d = scratchDir("spec_lut");
+    const RunResult r = run(specular() + " --lut " + q(d + "/lut.exr") + " --lut-size 8 --lut-kind ggx-multiscatter");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto img = readImage(d + "/lut.exr");
+    ASSERT_TRUE(img.ok());
+    ASSERT_EQ(img->width, 8);
+    // Row 1 (roughness 1.5/8), column 6 (n.v = 6.5/8): R, G as brdfLutValue gives them, B absent (0).
+    const glm::dvec2 v = brdfLutValue(BrdfLutKind::GgxMultiscatter, 6.5 / 8, 1.5 / 8);
+    EXPECT_FLOAT_EQ(img->rgb[(8 + 6) * 3], float(v.x));
+    EXPECT_FLOAT_EQ(img->rgb[(8 + 6) * 3 + 1], float(v.y));
+}
+
+TEST(SpecularCli, BatchOutDir) {
+    const std::string d = scratchDir("spec_batch");
+    writeConstant(d + "/a.exr", 32, 16, 2.0f);
+    writeConstant(d + "/b.exr", 32, 16, 3.0f);
+    const RunResult r = run(specular() + " " + q(d + "/a.exr") + " " + q(d + "/b.exr") + " --size 4 --out-dir " +
+                            q(d + "/out") + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(countFiles(d + "/out"), 12);
+    auto img = readImage(d + "/out/b_0_nz.exr");
+    ASSERT_TRUE(img.ok());
+    EXPECT_NEAR(img->rgb[0], 3.0f, 1e-5);
+}
+
+TEST(SpecularCli, BadOptionsExitOneWithNoOutput) {
+    const std::string d = scratchDir("spec_bad");
+    writeConstant(d + "/f.exr", 64, 32, 1.0f);
+    const std::string base = specular() + " " + q(d + "/f.exr") + " -o " + q(d + "/c_%l_%f.exr");
+    expectCleanFailure(run(base + " --size 24"), 1, "power of two", d, 1);
+    expectCleanFailure(run(base + " --size 16 --levels 6"), 1, "1..5", d, 1);
+    expectCleanFailure(run(specular() + " " + q(d + "/f.exr") + " --size 16 -o " + q(d + "/c.exr")), 1, "%f", d, 1);
+    expectCleanFailure(run(specular() + " " + q(d + "/f.exr") + " --size 16"), 1, "no output", d, 1);
+    expectCleanFailure(run(specular() + " --lut " + q(d + "/l.exr") + " --lut-kind beckmann"), 1, "--lut-kind", d, 1);
+    const RunResult j = run(base + " --size 24 --json-errors");
+    EXPECT_EQ(j.exit_code, 1);
+    const auto e = nlohmann::json::parse(j.err);
+    EXPECT_EQ(e["tool"], "specular");
+}
+
+TEST(SpecularCli, UnreadableInputExitsTwoWithNoOutput) {
+    const std::string d = scratchDir("spec_unreadable");
+    expectCleanFailure(run(specular() + " " + q(d + "/missing.exr") + " --size 16 -o " + q(d + "/c_%l_%f.exr")), 2,
+                       "missing.exr", d, 0);
+    {
+        std::FILE* f = std::fopen((d + "/junk.exr").c_str(), "wb");
+        std::fputs("not an image", f);
+        std::fclose(f);
+    }
+    expectCleanFailure(run(specular() + " " + q(d + "/junk.exr") + " --size 16 -o " + q(d + "/c_%l_%f.exr")), 2,
+                       "junk.exr", d, 1);
+}
+
+}  // namespace
+}  // namespace probe::test

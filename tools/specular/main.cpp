@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: Apache-2.0
+// specular: environment map -> GGX-prefiltered radiance cube mip chain (EXR faces per level),
+// and BRDF lookup tables (docs/specular.md). Parses options, calls libprobe, writes atomically.
+#include <atomic>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include <probe/env_input.h>
+#include <probe/image_io.h>
+#include <probe/parallel.h>
+#include <probe/specular.h>
+
+#include "cli_common.h"
+#include "env_options.h"
+
+namespace {
+
+using probe::cli::Reporter;
+namespace fs = std::filesystem;
+constexpr const char* kGenerator = "specular " PROBE_VERSION;
+constexpr const char* kFaceNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+
+struct Options {
+    probe::cli::EnvFlags env;
+    std::string output, out_dir, lut, lut_kind = "ggx";
+    int size = 256, levels = 0, lut_size = 128;
+    bool quiet = false;
+};
+
+// OUT with %l -> level and %f -> face name (docs/specular.md#output-names).
+std::string expandName(const std::string& pattern, int level, int face) {
+    std::string out;
+    for (size_t k = 0; k < pattern.size(); ++k) {
+        if (pattern[k] == '%' && k + 1 < pattern.size() && (pattern[k + 1] == 'l' || pattern[k + 1] == 'f')) {
+            out += pattern[k + 1] == 'l' ? std::to_string(level) : std::string(kFaceNames[face]);
+            ++k;
+        } else {
+            out += pattern[k];
+        }
+    }
+    return out;
+}
+
+probe::ExrImage rgbExr(int w, int h, const float* rgb) {
+    probe::ExrImage im;
+    im.width = w, im.height = h;
+    im.channel_names = {"R", "G", "B"};
+    im.data.assign(3, std::vector<float>(size_t(w) * h));
+    for (size_t t = 0; t < size_t(w) * h; ++t)
+        for (int c = 0; c < 3; ++c) im.data[size_t(c)][t] = rgb[3 * t + size_t(c)];
+    return im;
+}
+
+// Writes every level and face of one input into the names of `pattern`, all or nothing.
+probe::Result<nlohmann::ordered_json> writeChain(const std::vector<probe::CubeLevel>& chain,
+                                                 const std::string& pattern) {
+    probe::AtomicFileSet set;
+    nlohmann::ordered_json levels = nlohmann::ordered_json::array();
+    for (size_t k = 0; k < chain.size(); ++k) {
+        const probe::CubeLevel& lv = chain[k];
+        nlohmann::ordered_json files = nlohmann::ordered_json::array();
+        for (int f = 0; f < 6; ++f) {
+            probe::ExrImage im = rgbExr(lv.size, lv.size, lv.face(f));
+            im.string_attributes["probe:face"] = kFaceNames[f];
+            im.float_attributes["probe:roughness"] = float(lv.roughness);
+            im.float_attributes["probe:alpha"] = float(lv.alpha);
+            im.float_attributes["probe:level"] = float(k);
+            const std::string name = expandName(pattern, int(k), f);
+            if (probe::Status st = probe::writeExr(set.add(name), im); !st) {
+                probe::Error e = st.error();
+                e.path = name;
+                return e;
+            }
+            files.push_back(name);
+        }
+        levels.push_back(
+            {{"level", k}, {"size", lv.size}, {"roughness", lv.roughness}, {"alpha", lv.alpha}, {"files", files}});
+    }
+    if (probe::Status st = set.commit(); !st) return st.error();
+    return levels;
+}
+
+int runOne(const Options& o, probe::EnvInputOptions env, const std::vector<std::string>& paths,
+           const std::string& label, const std::string& pattern, const Reporter& rep, int threads, bool progress,
+           std::mutex& out_mu) {
+    env.paths = paths;
+    env.read.threads = threads;
+    auto img = probe::readEnvironmentFile(env);
+    if (!img) return rep.error(img.error());
+    for (const auto& w : img->warnings) rep.warning(label, w);
+    probe::SpecularOptions so;
+    so.size = o.size;
+    so.levels = o.levels;
+    so.nonfinite = env.project.nonfinite;
+    so.clamp_max = env.project.clamp_max;
+    so.transform = probe::frameTransform(env.frame);
+    so.exec.threads = threads;
+    std::unique_ptr<probe::cli::Progress> bar;
+    if (progress) {
+        bar = std::make_unique<probe::cli::Progress>("specular", rep.quiet());
+        so.exec.progress = [&](long long d, long long t) { bar->update(d, t); };
+    }
+    auto chain = probe::prefilterSpecular(img->layout, img->rgb.data(), so);
+    if (bar) bar->finish();
+    if (!chain) {
+        probe::Error e = chain.error();
+        if (e.path.empty()) e.path = label;
+        return rep.error(e);
+    }
+    auto levels = writeChain(*chain, pattern);
+    if (!levels) return rep.error(levels.error());
+    nlohmann::ordered_json doc = {{"generator", kGenerator},
+                                  {"input",
+                                   {{"path", label},
+                                    {"layout", probe::layoutName(img->layout.layout)},
+                                    {"width", img->layout.width},
+                                    {"height", img->layout.height},
+                                    {"colorspace", img->colorspace}}},
+                                  {"convention",
+                                   {{"faces", "GL: +X -X +Y -Y +Z -Z, row 0 on top"},
+                                    {"roughness", "level k of N: r = k/(N-1), alpha = r^2"},
+                                    {"distribution", "GGX, n = v, (n.l) weighted"},
+                                    {"workingSpace", env.working_space}}},
+                                  {"size", o.size},
+                                  {"levels", *levels}};
+    std::lock_guard<std::mutex> lock(out_mu);
+    std::cout << probe::cli::prettyJson(doc) << std::flush;
+    if (!std::cout) return rep.error(probe::cli::kExitOutput, "-", "cannot write to standard output");
+    return 0;
+}
+
+int runLut(const Options& o, const Reporter& rep) {
+    auto kind = probe::parseBrdfLutKind(o.lut_kind);
+    if (!kind) return rep.error(probe::cli::kExitUsage, "", "--lut-kind takes ggx, ggx-multiscatter or charlie");
+    probe::ExecOptions exec;
+    exec.threads = o.env.threads;
+    auto lut = probe::brdfLut(*kind, o.lut_size, exec);
+    if (!lut) return rep.error(lut.error());
+    probe::ExrImage im;
+    im.width = im.height = lut->size;
+    // R and G carry the table; B is 0 so that every RGB reader (and viewer) takes the file.
+    im.channel_names = {"R", "G", "B"};
+    im.data.assign(3, std::vector<float>(size_t(lut->size) * lut->size, 0.0f));
+    for (size_t t = 0; t < im.data[0].size(); ++t) im.data[0][t] = lut->rg[2 * t], im.data[1][t] = lut->rg[2 * t + 1];
+    im.string_attributes["probe:lut"] = std::string(probe::brdfLutKindName(*kind));
+    im.string_attributes["probe:lutAxes"] = "x: n.v = (i + 0.5)/size, y: roughness = (j + 0.5)/size, row 0 first";
+    if (probe::Status st = probe::writeExrAtomic(o.lut, im); !st) return rep.error(st.error());
+    nlohmann::ordered_json doc = {{"generator", kGenerator},
+                                  {"lut", {{"path", o.lut}, {"kind", o.lut_kind}, {"size", o.lut_size}}}};
+    std::cout << probe::cli::prettyJson(doc) << std::flush;
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    probe::cli::initProcess();
+    CLI::App app{"specular: GGX-prefiltered radiance cube mip chains and BRDF lookup tables for image-based lighting"};
+    app.set_version_flag("--version", kGenerator);
+    Options o;
+    probe::cli::addEnvOptions(app, o.env);
+    app.add_option("-o,--output", o.output, "output EXR name with %l (level) and %f (face: px nx py ny pz nz)");
+    app.add_option("--out-dir", o.out_dir, "output folder for several inputs (STEM_%l_%f.exr each)");
+    app.add_option("--size", o.size, "face size of level 0, a power of two (default 256)");
+    app.add_option("--levels", o.levels, "mip levels (default: down to 16x16)");
+    app.add_option("--lut", o.lut, "write the BRDF lookup table to this EXR (no input map)");
+    app.add_option("--lut-size", o.lut_size, "LUT size (default 128)");
+    app.add_option("--lut-kind", o.lut_kind, "ggx (default), ggx-multiscatter, charlie");
+    probe::cli::addCommonFlags(app, o.quiet);
+
+    Reporter rep("specular");
+    int code = 0;
+    if (!probe::cli::parse(app, argc, argv, rep, code)) return code;
+    rep.setQuiet(o.quiet);
+    auto usage = [&](const std::string& msg) { return rep.error(probe::cli::kExitUsage, "", msg); };
+    if (!o.lut.empty()) {
+        if (!o.env.inputs.empty() || !o.env.faces.empty()) return usage("--lut takes no input map");
+        return runLut(o, rep);
+    }
+    probe::EnvInputOptions env;
+    if (int c = probe::cli::buildEnvInput(o.env, rep, env)) return c;
+    if (probe::Status st = probe::validateSpecularSize(o.size, o.levels); !st) return usage(st.error().message);
+    if (o.env.inputs.size() > 1 && o.out_dir.empty()) return usage("several inputs need --out-dir DIR");
+    if (!o.out_dir.empty() && !o.output.empty()) return usage("-o and --out-dir are exclusive");
+    if (o.out_dir.empty() && o.output.empty()) return usage("no output: give -o NAME_%l_%f.exr or --out-dir DIR");
+    const int levels = o.levels > 0 ? o.levels : probe::defaultSpecularLevels(o.size);
+    if (!o.output.empty() &&
+        (o.output.find("%f") == std::string::npos || (levels > 1 && o.output.find("%l") == std::string::npos)))
+        return usage("-o needs %f (face) and, for more than one level, %l (level) in the name: e.g. -o env_%l_%f.exr");
+    std::mutex out_mu;
+    if (!o.env.faces.empty() || o.out_dir.empty()) {
+        std::vector<std::string> paths{o.env.faces.empty() ? o.env.inputs[0] : std::string()};
+        if (!o.env.faces.empty()) {
+            auto faces = probe::expandFaces(o.env.faces);
+            if (!faces) return usage(faces.error().message);
+            paths = *faces;
+        }
+        const std::string label = o.env.faces.empty() ? o.env.inputs[0] : o.env.faces;
+        const std::string pattern = o.out_dir.empty() ? o.output : (fs::path(o.out_dir) / "faces_%l_%f.exr").string();
+        return runOne(o, env, paths, label, pattern, rep, o.env.threads, true, out_mu);
+    }
+    // Batch: one chain per input, named after its stem; the same stem twice is a usage error.
+    std::set<std::string> stems;
+    std::vector<std::string> patterns;
+    for (const auto& in : o.env.inputs) {
+        const std::string stem = fs::path(in).stem().string();
+        if (!stems.insert(stem).second)
+            return rep.error(probe::cli::kExitUsage, in, "two inputs have the stem '" + stem + "'");
+        patterns.push_back((fs::path(o.out_dir) / (stem + "_%l_%f.exr")).string());
+    }
+    std::error_code ec;
+    fs::create_directories(o.out_dir, ec);
+    if (ec) return rep.error(probe::cli::kExitOutput, o.out_dir, "cannot create the output folder: " + ec.message());
+    std::atomic<int> worst{0};
+    // Inputs one after another, each using every thread (the prefilter parallelises well).
+    probe::cli::Progress bar("specular", o.quiet);
+    for (size_t k = 0; k < o.env.inputs.size(); ++k) {
+        const int c =
+            runOne(o, env, {o.env.inputs[k]}, o.env.inputs[k], patterns[k], rep, o.env.threads, false, out_mu);
+        worst = std::max(worst.load(), c);
+        bar.update((long long)k + 1, (long long)o.env.inputs.size());
+    }
+    bar.finish();
+    return worst.load();
+}
