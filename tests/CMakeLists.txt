@@ -138,6 +138,17 @@ if(TARGET shproject)
                        ENVIRONMENT "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SHPROJECT_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr")
 endif()
 
+if(TARGET specular)
+  # KTX2 cubes of the real CLI read by the npm package ktx-parse
+  if(PROBE_NODE)
+    add_test(NAME specular_js_ktx2 COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/ktx2.test.mjs)
+  else()
+    add_test(NAME specular_js_ktx2 COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
+  endif()
+  set_tests_properties(specular_js_ktx2 PROPERTIES LABELS "js;cli" SKIP_REGULAR_EXPRESSION "PROBE-SKIP"
+                       ENVIRONMENT "PROBE_SPECULAR=$<TARGET_FILE:specular>;PROBE_SPECULAR_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr;PROBE_SPECULAR_FURNACE=${PROBE_TEST_DATA_DIR}/furnace_latlong.exr")
+endif()
+
 # data_samples: contents against the README's closed forms, and byte-for-byte reproducibility.
 if(PROBE_BUILD_TOOLS AND TARGET probe_make_samples)
   add_executable(probe_samples_tests samples/samples_test.cpp support/cli_runner.cpp)

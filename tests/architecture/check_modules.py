@@ -48,6 +48,7 @@ PUBLIC_HEADERS = {
     "image_io.h": "image",
     "color.h": "image",
     "env_input.h": "image",
+    "ktx2.h": "image",
 }
 
 FORBIDDEN = [re.compile(r"^CLI/"), re.compile(r"^cli_common\.h$")]

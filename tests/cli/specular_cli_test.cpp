@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <probe/image_io.h>
+#include <probe/ktx2.h>
 #include <probe/specular.h>
 
 #include "cli_runner.h"
@@ -75,6 +76,22 @@ TEST(SpecularCli, LutFileEqualsTheLibrary) {
     EXPECT_FLOAT_EQ(img->rgb[(8 + 6) * 3 + 1], float(v.y));
 }
 
+TEST(SpecularCli, Ktx2ReadBack) {
+    const std::string d = scratchDir("spec_ktx2");
+    writeConstant(d + "/f.exr", 64, 32, 0.5f);
+    const RunResult r =
+        run(specular() + " " + q(d + "/f.exr") + " --size 8 --levels 3 --pixel-format rgba32f -o " + q(d + "/c.ktx2"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["levels"][2]["files"][0], d + "/c.ktx2");
+    const std::string bytes = slurp(d + "/c.ktx2");
+    auto cube = decodeKtx2Cube(std::vector<uint8_t>(bytes.begin(), bytes.end()));
+    ASSERT_TRUE(cube.ok()) << cube.error().message;
+    ASSERT_EQ(cube->levels.size(), 3u);
+    for (const auto& lv : cube->levels)
+        for (float v : lv.rgb) ASSERT_NEAR(v, 0.5f, 1e-5);
+    EXPECT_EQ(countFiles(d), 2);
+}
+
 TEST(SpecularCli, BatchOutDir) {
     const std::string d = scratchDir("spec_batch");
     writeConstant(d + "/a.exr", 32, 16, 2.0f);
@@ -97,6 +114,9 @@ TEST(SpecularCli, BadOptionsExitOneWithNoOutput) {
     expectCleanFailure(run(specular() + " " + q(d + "/f.exr") + " --size 16 -o " + q(d + "/c.exr")), 1, "%f", d, 1);
     expectCleanFailure(run(specular() + " " + q(d + "/f.exr") + " --size 16"), 1, "no output", d, 1);
     expectCleanFailure(run(specular() + " --lut " + q(d + "/l.exr") + " --lut-kind beckmann"), 1, "--lut-kind", d, 1);
+    expectCleanFailure(
+        run(specular() + " " + q(d + "/f.exr") + " --size 16 -o " + q(d + "/c.ktx2") + " --pixel-format b10g11r11"), 1,
+        "--pixel-format", d, 1);
     const RunResult j = run(base + " --size 24 --json-errors");
     EXPECT_EQ(j.exit_code, 1);
     const auto e = nlohmann::json::parse(j.err);

@@ -11,6 +11,7 @@
 
 #include <probe/env_input.h>
 #include <probe/image_io.h>
+#include <probe/ktx2.h>
 #include <probe/parallel.h>
 #include <probe/specular.h>
 
@@ -26,7 +27,7 @@ constexpr const char* kFaceNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
 
 struct Options {
     probe::cli::EnvFlags env;
-    std::string output, out_dir, lut, lut_kind = "ggx";
+    std::string output, out_dir, lut, lut_kind = "ggx", pixel_format = "rgba16f";
     int size = 256, levels = 0, lut_size = 128;
     bool quiet = false;
 };
@@ -84,6 +85,33 @@ probe::Result<nlohmann::ordered_json> writeChain(const std::vector<probe::CubeLe
     return levels;
 }
 
+bool isKtx2(const std::string& name) { return name.size() > 5 && name.compare(name.size() - 5, 5, ".ktx2") == 0; }
+
+// Writes the whole chain as one KTX2 cube with its mip levels (docs/specular.md#ktx2).
+probe::Result<nlohmann::ordered_json> writeKtx2(const std::vector<probe::CubeLevel>& chain, const std::string& path,
+                                                probe::KtxPixelFormat format) {
+    std::vector<probe::KtxCubeLevel> levels;
+    std::string rough;
+    nlohmann::ordered_json out = nlohmann::ordered_json::array();
+    for (size_t k = 0; k < chain.size(); ++k) {
+        levels.push_back({chain[k].size, chain[k].rgb});
+        rough += (k ? " " : "") + nlohmann::json(chain[k].roughness).dump();
+        out.push_back({{"level", k},
+                       {"size", chain[k].size},
+                       {"roughness", chain[k].roughness},
+                       {"alpha", chain[k].alpha},
+                       {"files", {path}}});
+    }
+    auto bytes = probe::encodeKtx2Cube(levels, format,
+                                       {{"probe:roughness", rough},
+                                        {"probe:alpha", "roughness^2"},
+                                        {"probe:prefilter", "GGX, n = v, (n.l) weighted; level k of N: r = k/(N-1)"}});
+    if (!bytes) return bytes.error();
+    if (probe::Status st = probe::writeTextAtomic(path, std::string(bytes->begin(), bytes->end())); !st)
+        return st.error();
+    return out;
+}
+
 int runOne(const Options& o, probe::EnvInputOptions env, const std::vector<std::string>& paths,
            const std::string& label, const std::string& pattern, const Reporter& rep, int threads, bool progress,
            std::mutex& out_mu) {
@@ -111,7 +139,8 @@ int runOne(const Options& o, probe::EnvInputOptions env, const std::vector<std::
         if (e.path.empty()) e.path = label;
         return rep.error(e);
     }
-    auto levels = writeChain(*chain, pattern);
+    auto levels = isKtx2(pattern) ? writeKtx2(*chain, pattern, *probe::parseKtxPixelFormat(o.pixel_format))
+                                  : writeChain(*chain, pattern);
     if (!levels) return rep.error(levels.error());
     nlohmann::ordered_json doc = {{"generator", kGenerator},
                                   {"input",
@@ -167,6 +196,7 @@ int main(int argc, char** argv) {
     app.add_option("--out-dir", o.out_dir, "output folder for several inputs (STEM_%l_%f.exr each)");
     app.add_option("--size", o.size, "face size of level 0, a power of two (default 256)");
     app.add_option("--levels", o.levels, "mip levels (default: down to 16x16)");
+    app.add_option("--pixel-format", o.pixel_format, "KTX2 output (-o NAME.ktx2): rgba16f (default) or rgba32f");
     app.add_option("--lut", o.lut, "write the BRDF lookup table to this EXR (no input map)");
     app.add_option("--lut-size", o.lut_size, "LUT size (default 128)");
     app.add_option("--lut-kind", o.lut_kind, "ggx (default), ggx-multiscatter, charlie");
@@ -188,9 +218,12 @@ int main(int argc, char** argv) {
     if (!o.out_dir.empty() && !o.output.empty()) return usage("-o and --out-dir are exclusive");
     if (o.out_dir.empty() && o.output.empty()) return usage("no output: give -o NAME_%l_%f.exr or --out-dir DIR");
     const int levels = o.levels > 0 ? o.levels : probe::defaultSpecularLevels(o.size);
-    if (!o.output.empty() &&
+    if (!probe::parseKtxPixelFormat(o.pixel_format)) return usage("--pixel-format takes rgba16f or rgba32f");
+    if (!o.output.empty() && !isKtx2(o.output) &&
         (o.output.find("%f") == std::string::npos || (levels > 1 && o.output.find("%l") == std::string::npos)))
-        return usage("-o needs %f (face) and, for more than one level, %l (level) in the name: e.g. -o env_%l_%f.exr");
+        return usage(
+            "-o needs %f (face) and, for more than one level, %l (level) in the name (e.g. -o env_%l_%f.exr), "
+            "or a .ktx2 name");
     std::mutex out_mu;
     if (!o.env.faces.empty() || o.out_dir.empty()) {
         std::vector<std::string> paths{o.env.faces.empty() ? o.env.inputs[0] : std::string()};

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: Apache-2.0
+// KTX 2.0 cube maps with mip levels (Khronos KTX File Format Specification 2.0), written and read
+// by libprobe itself: no supercompression, one basic data format descriptor (docs/specular.md#ktx2).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <probe/error.h>
+
+namespace probe {
+
+enum class KtxPixelFormat { Rgba16f, Rgba32f };
+std::string_view ktxPixelFormatName(KtxPixelFormat f);  ///< "rgba16f", "rgba32f"
+std::optional<KtxPixelFormat> parseKtxPixelFormat(std::string_view name);
+
+/// One mip level of a cube: six faces (+X -X +Y -Y +Z -Z) of size x size RGB floats, face-major,
+/// row 0 on top (stored with KTXorientation "rd"); alpha is written as 1.
+struct KtxCubeLevel {
+    int size = 0;
+    std::vector<float> rgb;
+};
+
+/// The bytes of a KTX2 cube file: level 0 first in the level index, data from the smallest level
+/// up, each level's faces in order. `key_values` are added to KTXorientation and KTXwriter
+/// (sorted by key as the specification requires).
+/// Errors: InvalidArgument (no level, a level that is not half the previous, data of the wrong size).
+Result<std::vector<uint8_t>> encodeKtx2Cube(const std::vector<KtxCubeLevel>& levels, KtxPixelFormat format,
+                                            const std::vector<std::pair<std::string, std::string>>& key_values);
+
+/// A KTX2 cube read back (the formats encodeKtx2Cube writes), RGB as float.
+struct KtxCube {
+    KtxPixelFormat format = KtxPixelFormat::Rgba16f;
+    std::vector<KtxCubeLevel> levels;
+    std::vector<std::pair<std::string, std::string>> key_values;
+};
+
+/// Parses the bytes of a KTX2 cube. Errors: InputInvalid (bad identifier, not a cube, a format
+/// or supercompression it does not read, offsets outside the file).
+Result<KtxCube> decodeKtx2Cube(const std::vector<uint8_t>& bytes);
+
+}  // namespace probe

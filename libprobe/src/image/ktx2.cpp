@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: Apache-2.0
+// KTX 2.0 cube maps (Khronos KTX File Format Specification 2.0; Khronos Data Format
+// Specification 1.3 for the descriptor). docs/specular.md#ktx2.
+#include <probe/ktx2.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include <glm/gtc/packing.hpp>
+
+namespace probe {
+
+namespace {
+
+constexpr uint8_t kIdentifier[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
+constexpr uint32_t kVkR16G16B16A16Sfloat = 97;
+constexpr uint32_t kVkR32G32B32A32Sfloat = 109;
+// Data Format Specification: KHR_DF_MODEL_RGBSDA, KHR_DF_PRIMARIES_BT709, KHR_DF_TRANSFER_LINEAR,
+// channel ids R G B A = 0 1 2 15, qualifiers FLOAT (0x80) | SIGNED (0x40).
+constexpr uint8_t kModelRgbsda = 1, kPrimariesBt709 = 1, kTransferLinear = 1;
+constexpr uint8_t kChannelIds[4] = {0, 1, 2, 15};
+constexpr uint8_t kFloatSigned = 0x80 | 0x40;
+
+void put32(std::vector<uint8_t>& b, uint32_t v) {
+    for (int k = 0; k < 4; ++k) b.push_back(uint8_t(v >> (8 * k)));
+}
+void set32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) b[at + k] = uint8_t(v >> (8 * k));
+}
+void set64(std::vector<uint8_t>& b, size_t at, uint64_t v) {
+    for (int k = 0; k < 8; ++k) b[at + k] = uint8_t(v >> (8 * k));
+}
+uint32_t get32(const std::vector<uint8_t>& b, size_t at) {
+    uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) v |= uint32_t(b[at + k]) << (8 * k);
+    return v;
+}
+uint64_t get64(const std::vector<uint8_t>& b, size_t at) { return get32(b, at) | (uint64_t(get32(b, at + 4)) << 32); }
+void pad(std::vector<uint8_t>& b, size_t align) {
+    while (b.size() % align) b.push_back(0);
+}
+
+// The basic descriptor block: four float samples of 16 or 32 bits.
+void putDfd(std::vector<uint8_t>& b, int bytes_per_channel) {
+    const uint32_t block = 24 + 16 * 4;
+    put32(b, 4 + block);           // dfdTotalSize
+    put32(b, 0);                   // vendorId 0 (Khronos), descriptorType 0 (basic)
+    put32(b, 2u | (block << 16));  // versionNumber 2 (KDFS 1.3), descriptorBlockSize
+    b.insert(b.end(), {kModelRgbsda, kPrimariesBt709, kTransferLinear, 0});    // flags 0: straight alpha
+    b.insert(b.end(), {0, 0, 0, 0});                                           // texel block 1x1x1x1
+    b.insert(b.end(), {uint8_t(4 * bytes_per_channel), 0, 0, 0, 0, 0, 0, 0});  // bytesPlane0..7
+    for (int c = 0; c < 4; ++c) {
+        const uint32_t offset = uint32_t(c * bytes_per_channel * 8), length = uint32_t(bytes_per_channel * 8 - 1);
+        put32(b, offset | (length << 16) | (uint32_t(kChannelIds[c] | kFloatSigned) << 24));
+        put32(b, 0);            // sample position
+        put32(b, 0xBF800000u);  // sampleLower -1.0f
+        put32(b, 0x3F800000u);  // sampleUpper 1.0f
+    }
+}
+
+}  // namespace
+
+std::string_view ktxPixelFormatName(KtxPixelFormat f) { return f == KtxPixelFormat::Rgba16f ? "rgba16f" : "rgba32f"; }
+
+std::optional<KtxPixelFormat> parseKtxPixelFormat(std::string_view name) {
+    if (name == "rgba16f") return KtxPixelFormat::Rgba16f;
+    if (name == "rgba32f") return KtxPixelFormat::Rgba32f;
+    return std::nullopt;
+}
+
+Result<std::vector<uint8_t>> encodeKtx2Cube(const std::vector<KtxCubeLevel>& levels, KtxPixelFormat format,
+                                            const std::vector<std::pair<std::string, std::string>>& key_values) {
+    if (levels.empty()) return makeError(ErrorCode::InvalidArgument, "a KTX2 cube needs at least one level");
+    for (size_t k = 0; k < levels.size(); ++k) {
+        const int expect = std::max(1, levels[0].size >> k);
+        if (levels[k].size != expect || levels[k].rgb.size() != size_t(6) * expect * expect * 3)
+            return makeError(ErrorCode::InvalidArgument, "KTX2 level " + std::to_string(k) + " has the wrong size");
+    }
+    const int bpc = format == KtxPixelFormat::Rgba16f ? 2 : 4;
+    std::vector<uint8_t> b(kIdentifier, kIdentifier + 12);
+    put32(b, format == KtxPixelFormat::Rgba16f ? kVkR16G16B16A16Sfloat : kVkR32G32B32A32Sfloat);
+    put32(b, uint32_t(bpc));  // typeSize
+    put32(b, uint32_t(levels[0].size));
+    put32(b, uint32_t(levels[0].size));
+    put32(b, 0);  // pixelDepth
+    put32(b, 0);  // layerCount
+    put32(b, 6);  // faceCount
+    put32(b, uint32_t(levels.size()));
+    put32(b, 0);  // supercompressionScheme
+    const size_t index_at = b.size();
+    b.resize(b.size() + 4 * 4 + 2 * 8 + levels.size() * 24, 0);
+    // Data format descriptor.
+    const size_t dfd_at = b.size();
+    putDfd(b, bpc);
+    const size_t dfd_len = b.size() - dfd_at;
+    // Key/value data, sorted by key, each entry padded to 4 bytes.
+    std::vector<std::pair<std::string, std::string>> kv = key_values;
+    kv.emplace_back("KTXorientation", "rd");
+    kv.emplace_back("KTXwriter", "probe specular");
+    std::sort(kv.begin(), kv.end());
+    const size_t kvd_at = b.size();
+    for (const auto& [k, v] : kv) {
+        put32(b, uint32_t(k.size() + 1 + v.size() + 1));
+        b.insert(b.end(), k.begin(), k.end());
+        b.push_back(0);
+        b.insert(b.end(), v.begin(), v.end());
+        b.push_back(0);
+        pad(b, 4);
+    }
+    const size_t kvd_len = b.size() - kvd_at;
+    set32(b, index_at, uint32_t(dfd_at));
+    set32(b, index_at + 4, uint32_t(dfd_len));
+    set32(b, index_at + 8, uint32_t(kvd_at));
+    set32(b, index_at + 12, uint32_t(kvd_len));
+    // Mip data, smallest level first, each aligned to lcm(texel size, 4).
+    const size_t align = size_t(4 * bpc);
+    for (size_t k = levels.size(); k-- > 0;) {
+        pad(b, align);
+        const size_t at = b.size();
+        for (size_t t = 0; t < levels[k].rgb.size() / 3; ++t)
+            for (int c = 0; c < 4; ++c) {
+                const float v = c < 3 ? levels[k].rgb[3 * t + size_t(c)] : 1.0f;
+                if (bpc == 2) {
+                    const uint16_t h = glm::packHalf1x16(v);
+                    b.push_back(uint8_t(h)), b.push_back(uint8_t(h >> 8));
+                } else {
+                    uint32_t u;
+                    std::memcpy(&u, &v, 4);
+                    put32(b, u);
+                }
+            }
+        const size_t entry = index_at + 4 * 4 + 2 * 8 + k * 24;
+        set64(b, entry, at);
+        set64(b, entry + 8, b.size() - at);
+        set64(b, entry + 16, b.size() - at);
+    }
+    return b;
+}
+
+Result<KtxCube> decodeKtx2Cube(const std::vector<uint8_t>& b) {
+    auto bad = [](const std::string& m) { return makeError(ErrorCode::InputInvalid, m); };
+    if (b.size() < 80 || std::memcmp(b.data(), kIdentifier, 12) != 0) return bad("not a KTX 2.0 file");
+    const uint32_t vk = get32(b, 12), width = get32(b, 20), faces = get32(b, 36), count = get32(b, 40);
+    KtxCube out;
+    if (vk == kVkR16G16B16A16Sfloat)
+        out.format = KtxPixelFormat::Rgba16f;
+    else if (vk == kVkR32G32B32A32Sfloat)
+        out.format = KtxPixelFormat::Rgba32f;
+    else
+        return bad("vkFormat " + std::to_string(vk) + " is not read (rgba16f, rgba32f)");
+    if (faces != 6) return bad("not a cube map (faceCount " + std::to_string(faces) + ")");
+    if (get32(b, 44) != 0) return bad("supercompressed KTX2 files are not read");
+    if (count == 0 || count > 32 || width == 0 || width > 65536) return bad("bad level count or size");
+    const int bpc = out.format == KtxPixelFormat::Rgba16f ? 2 : 4;
+    const size_t kvd_at = get32(b, 56), kvd_len = get32(b, 60);
+    if (kvd_at + kvd_len > b.size()) return bad("key/value data outside the file");
+    for (size_t p = kvd_at; p + 4 <= kvd_at + kvd_len;) {
+        const uint32_t n = get32(b, p);
+        if (p + 4 + n > kvd_at + kvd_len) return bad("bad key/value entry");
+        const std::string s(reinterpret_cast<const char*>(&b[p + 4]), n);
+        const size_t z = s.find('\0');
+        out.key_values.emplace_back(s.substr(0, z), z == std::string::npos ? "" : s.substr(z + 1, s.size() - z - 2));
+        p += 4 + n;
+        p = (p + 3) / 4 * 4;
+    }
+    for (uint32_t k = 0; k < count; ++k) {
+        const size_t entry = 80 + size_t(k) * 24;
+        const uint64_t at = get64(b, entry), len = get64(b, entry + 8);
+        KtxCubeLevel lv;
+        lv.size = std::max(1, int(width >> k));
+        const size_t texels = size_t(6) * lv.size * lv.size;
+        if (len != texels * 4 * bpc || at + len > b.size())
+            return bad("level " + std::to_string(k) + " is outside the file");
+        lv.rgb.resize(texels * 3);
+        for (size_t t = 0; t < texels; ++t)
+            for (int c = 0; c < 3; ++c) {
+                const size_t o = size_t(at) + (t * 4 + size_t(c)) * bpc;
+                if (bpc == 2) {
+                    lv.rgb[3 * t + size_t(c)] = glm::unpackHalf1x16(uint16_t(b[o] | (b[o + 1] << 8)));
+                } else {
+                    const uint32_t u = get32(b, o);
+                    std::memcpy(&lv.rgb[3 * t + size_t(c)], &u, 4);
+                }
+            }
+        out.levels.push_back(std::move(lv));
+    }
+    return out;
+}
+
+}  // namespace probe
