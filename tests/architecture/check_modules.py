@@ -22,6 +22,7 @@ ARROWS = {
     "shadow": {"core", "scene"},
     "image": {"core", "sh"},
     "diff": {"core", "sh", "shadow"},
+    "specular": {"core", "sh"},
     "plugins/exr": {"core", "image"},
     "plugins/oiio": {"core", "image"},
     "plugins/ocio": {"core", "image"},
@@ -44,9 +45,11 @@ PUBLIC_HEADERS = {
     "shadow_bake.h": "shadow",
     "shadow_sidecar.h": "shadow",
     "diff.h": "diff",
+    "specular.h": "specular",
     "image_io.h": "image",
     "color.h": "image",
     "env_input.h": "image",
+    "ktx2.h": "image",
 }
 
 FORBIDDEN = [re.compile(r"^CLI/"), re.compile(r"^cli_common\.h$")]
