@@ -38,7 +38,9 @@ RunResult run(const std::string& cmd, const std::string& stdin_text) {
 std::string tool(const std::string& name) { return std::string(PROBE_BIN_DIR) + "/" + name; }
 
 std::string scratchDir(const std::string& name) {
-    fs::path dir = fs::path(PROBE_BUILD_DIR) / "test_scratch" / name;
+    // ctest runs each test case as its own process, two at a time: a folder per fixture would be
+    // shared (and removed) by concurrent cases, so the folder is per process.
+    fs::path dir = fs::path(PROBE_BUILD_DIR) / "test_scratch" / (name + "_" + std::to_string(getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir.string();
