@@ -11,6 +11,7 @@ set(PROBE_LIB_SOURCES
   src/sh/sh_projection.cpp
   src/sh/sh_row_kernel.cpp
   src/sh/sh_profiles.cpp
+  src/sh/sh_document.cpp
   src/sh/irradiance.cpp
   # scene: glTF 2.0 loading into Scene
   src/scene/gltf_scene.cpp
@@ -42,12 +43,11 @@ add_library(probe::probe ALIAS probe)
 target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(probe
-  PUBLIC glm::glm
-  PRIVATE probe_warnings
-          nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-target_compile_definitions(probe PRIVATE
-  PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
-  PROBE_VERSION="${PROJECT_VERSION}")
+  PUBLIC glm::glm nlohmann_json::nlohmann_json  # sh_document.h, sh_profiles.h: JSON documents
+  PRIVATE probe_warnings ${CMAKE_DL_LIBS})
+target_compile_definitions(probe PRIVATE PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib")
+# The one version macro: libprobe's, seen by every tool that links it ("generator" members, --version).
+target_compile_definitions(probe PUBLIC PROBE_VERSION="${PROJECT_VERSION}")
 probe_add_sanitizers(probe)
 # glTF loading: Debian ships tinygltf as a shared library (no TINYGLTF_IMPLEMENTATION).
 if(TARGET TinyGLTF::TinyGLTF)
@@ -86,12 +86,14 @@ set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_projection_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_profiles_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/irradiance_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_document_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/gltf_scene_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_raster_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/bvh_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_bake_test.cpp
   # diff
   ${CMAKE_CURRENT_SOURCE_DIR}/src/diff/diff_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_sidecar_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/hdr_reader_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/exr_io_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/color_test.cpp

@@ -8,7 +8,6 @@ probe_add_sanitizers(probe_cli_common)
 function(probe_add_tool name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE probe::probe probe_cli_common probe_warnings)
-  target_compile_definitions(${name} PRIVATE PROBE_VERSION="${PROJECT_VERSION}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   probe_add_sanitizers(${name})
   if(TARGET probe_oiio)
@@ -23,7 +22,6 @@ target_link_libraries(probe_make_samples PRIVATE OpenImageIO::OpenImageIO nlohma
 probe_add_tool(irradiance irradiance/main.cpp)
 # shadowbake
 probe_add_tool(shadowbake shadowbake/main.cpp)
-target_compile_definitions(shadowbake PRIVATE PROBE_VERSION_STRING="${PROJECT_VERSION}")
 # probeview
 add_subdirectory(probeview)
 # probediff: semantic comparison of the tools' outputs (docs/probediff.md)

@@ -37,6 +37,7 @@ PUBLIC_HEADERS = {
     "sh.h": "sh",
     "sh_profiles.h": "sh",
     "irradiance.h": "sh",
+    "sh_document.h": "sh",
     "gltf_scene.h": "scene",
     "shadow_raster.h": "shadow",
     "bvh.h": "shadow",

@@ -15,6 +15,7 @@
 #include <ImfEnvmapAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfInputFile.h>
+#include <ImfOutputFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
 
@@ -285,6 +286,67 @@ TEST_F(IrradianceCli, CompareTableAndReport) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     j = nlohmann::json::parse(slurp(rep));
     EXPECT_GT(j["errors"]["g"]["max_rel"].get<double>(), 0.0);
+}
+
+// The hints name irradiance's own options (docs/irradiance.md#errors-and-exit-codes).
+TEST_F(IrradianceCli, HintsNameItsOwnOptions) {
+    const std::string out = dir + "/o.exr";
+    writeWhite(dir + "/square.exr", 16, 16);
+    auto r = run(irr + " " + q(dir + "/square.exr") + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("square image is ambiguous (angular or mirror ball): pass --input-layout angular or "
+                         "--input-layout mirrorball"),
+              std::string::npos)
+        << r.err;
+    writeWhite(dir + "/wide.exr", 30, 10);
+    r = run(irr + " " + q(dir + "/wide.exr") + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("; pass --input-layout"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find(" --layout"), std::string::npos) << r.err;
+    // An EXR without RGB: refused, without a --channels hint (irradiance has no such option).
+    {
+        probe::ExrImage z;
+        z.width = 32;
+        z.height = 16;
+        z.channel_names = {"Z"};
+        z.data.assign(1, std::vector<float>(32 * 16, 1.0f));
+        ASSERT_TRUE(probe::writeExrAtomic(dir + "/z.exr", z));
+    }
+    r = run(irr + " " + q(dir + "/z.exr") + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("no R,G,B or Y channels"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("--channels"), std::string::npos) << r.err;
+    // NaN pixels with the SH method: irradiance's --nonfinite has no clamp.
+    writeEnv(dir + "/nan.exr", 32, 16,
+             [](int i, int j, float* p) { p[0] = p[1] = p[2] = (i == 5 && j == 3) ? std::nanf("") : 1.0f; });
+    r = run(irr + " " + q(dir + "/nan.exr") + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("use --nonfinite zero to accept them"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("clamp"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// --method exact refuses, before allocating, an input whose exact convolution needs more memory
+// than the machine has (docs/irradiance.md#memory): a header that declares 10^6 x 5 10^5 pixels.
+TEST_F(IrradianceCli, ExactRefusesWhatDoesNotFitInMemory) {
+    const std::string in = dir + "/huge.exr", out = dir + "/o.exr";
+    {
+        Imf::Header hdr(1000000, 500000);
+        for (const char* c : {"R", "G", "B"}) hdr.channels().insert(c, Imf::Channel(Imf::HALF));
+        hdr.compression() = Imf::ZIP_COMPRESSION;
+        try {
+            Imf::OutputFile o(in.c_str(), hdr);  // its pixels are never written
+        } catch (...) {
+        }
+    }
+    auto r = run(irr + " " + q(in) + " -o " + q(out) + " --method exact --max-pixels 1000000000000");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(probe::test::lineCount(r.err), 1) << r.err;
+    // 5e11 texels x 68 bytes + 8192 x 100 bytes
+    EXPECT_NE(r.err.find("the exact method needs about 31665.0 GiB for a 1000000x500000 input"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("--prefilter"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(IrradianceCli, BadInputs) {

@@ -47,6 +47,16 @@ void expectOneLineError(const probe::test::RunResult& r, int code, const std::st
     EXPECT_TRUE(r.out.empty());
 }
 
+// Every tool answers --version with "TOOL VERSION", the version of libprobe it links.
+TEST(ProbeviewCli, EveryToolAnswersVersion) {
+    for (const char* t : {"shproject", "irradiance", "shadowbake", "probeview"}) {
+        if (!fs::exists(tool(t))) continue;  // probeview without OSMesa
+        auto r = run("'" + tool(t) + "' --version");
+        EXPECT_EQ(r.exit_code, 0) << t << ": " << r.err;
+        EXPECT_EQ(r.out, std::string(t) + " " + PROBE_VERSION + "\n") << t;
+    }
+}
+
 TEST(ProbeviewCli, GlInfoReportsCoreProfile) {
     REQUIRE_PROBEVIEW();
     auto r = run(pv() + " --gl-info");

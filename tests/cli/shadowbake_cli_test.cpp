@@ -198,6 +198,19 @@ TEST(ShadowbakeCli, BadInputsExit2WithOneLineAndNoOutputs) {
     EXPECT_EQ(e["tool"], "shadowbake");
 }
 
+// An unknown --light: libprobe lists the scene's lights, shadowbake adds its options.
+TEST(ShadowbakeCli, UnknownLightHintNamesTheOptions) {
+    std::string dir = scratchDir("sbcli_light");
+    std::string scene = writeScene(dir + "/in", "scene");
+    fs::create_directories(dir + "/out");
+    auto r = run(tool("shadowbake") + " " + q(scene) + " --size 8 --light nosuch -o " + q(dir + "/out/o"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("no light is named or numbered 'nosuch' (lights: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("; choose one with --light, or give one with --sun"), std::string::npos) << r.err;
+    EXPECT_EQ(countFiles(dir + "/out"), 0);
+}
+
 TEST(ShadowbakeCli, UsageAndOutputErrors) {
     std::string dir = scratchDir("sbcli_usage");
     std::string scene = writeScene(dir + "/in", "scene");

@@ -14,6 +14,13 @@
 
 namespace probe::cli {
 
+std::string versionString(const std::string& tool) { return tool + " " + PROBE_VERSION; }
+
+std::string Reporter::describe(const Error& e) const {
+    const auto it = m_hints.find(e.hint);
+    return it == m_hints.end() ? e.message : e.message + it->second;
+}
+
 int Reporter::error(int exit_code, const std::string& path, const std::string& message) const {
     if (m_json) {
         nlohmann::json j = {{"tool", m_tool}, {"code", exit_code}, {"path", path}, {"message", message}};
@@ -51,6 +58,8 @@ void initProcess() {
     std::setlocale(LC_ALL, "C");
     std::ios::sync_with_stdio(false);
 }
+
+void addVersionFlag(CLI::App& app, const std::string& tool) { app.set_version_flag("--version", versionString(tool)); }
 
 void addCommonFlags(CLI::App& app, bool& quiet) {
     app.add_flag("-q,--quiet", quiet, "only print errors");
@@ -161,6 +170,32 @@ Result<std::string> readTextInput(const std::string& path) {
     ss << f.rdbuf();
     if (f.bad()) return makeError(ErrorCode::InputUnreadable, "read error", path);
     return ss.str();
+}
+
+Result<std::vector<std::string>> expandFaces(const std::string& faces) {
+    std::vector<std::string> out;
+    const size_t pct = faces.find("%s");
+    if (pct != std::string::npos) {
+        if (faces.find("%s", pct + 2) != std::string::npos)
+            return makeError(ErrorCode::InvalidArgument, "--faces pattern must contain exactly one %s");
+        for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"})
+            out.push_back(faces.substr(0, pct) + f + faces.substr(pct + 2));
+        return out;
+    }
+    size_t start = 0;
+    while (true) {
+        const size_t comma = faces.find(',', start);
+        out.push_back(faces.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    if (out.size() != 6)
+        return makeError(ErrorCode::InvalidArgument,
+                         "--faces needs six comma-separated files (+X,-X,+Y,-Y,+Z,-Z) or a pattern with %s; got " +
+                             std::to_string(out.size()));
+    for (const auto& f : out)
+        if (f.empty()) return makeError(ErrorCode::InvalidArgument, "--faces has an empty file name");
+    return out;
 }
 
 }  // namespace probe::cli

@@ -3,7 +3,9 @@
 // the terminal progress bar, and the CLI11 conventions every tool follows.
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -20,11 +22,19 @@ constexpr int kExitOutput = 4;
 /// probediff: the inputs were compared and differ beyond the tolerances (docs/probediff.md#exit-codes).
 constexpr int kExitDiffers = 5;
 
+/// "TOOL VERSION": what --version prints and the "generator" member of a tool's JSON outputs.
+std::string versionString(const std::string& tool);
+
+/// What a tool appends to the message of an Error that carries a hint: the command-line form of
+/// the ErrorHint, with its separator ("; pass --layout"). A hint a tool has no option for is
+/// absent from its table and adds nothing.
+using HintTable = std::map<ErrorHint, std::string>;
+
 /// Error/warning reporter of one tool: `TOOL: error: PATH: message` on stderr, or one JSON
 /// object {"tool","code","path","message"} per line with --json-errors.
 class Reporter {
 public:
-    explicit Reporter(std::string tool) : m_tool(std::move(tool)) {}
+    explicit Reporter(std::string tool, HintTable hints = {}) : m_tool(std::move(tool)), m_hints(std::move(hints)) {}
     void setJson(bool json) { m_json = json; }
     void setQuiet(bool quiet) { m_quiet = quiet; }
     bool quiet() const { return m_quiet; }
@@ -32,7 +42,10 @@ public:
 
     /// Reports an error and returns its exit code.
     int error(int exit_code, const std::string& path, const std::string& message) const;
-    int error(const Error& e) const { return error(exitCodeFor(e.code), e.path, e.message); }
+    /// Reports a libprobe error: its message with the tool's hint for e.hint appended.
+    int error(const Error& e) const { return error(exitCodeFor(e.code), e.path, describe(e)); }
+    /// The message of `e` with the tool's hint appended.
+    std::string describe(const Error& e) const;
     /// A warning (suppressed by -q).
     void warning(const std::string& path, const std::string& message) const;
     /// A note (suppressed by -q).
@@ -40,12 +53,16 @@ public:
 
 private:
     std::string m_tool;
+    HintTable m_hints;
     bool m_json = false;
     bool m_quiet = false;
 };
 
 /// Process-wide set-up every tool does first: classic locale (reproducible text output).
 void initProcess();
+
+/// Sets --version to print versionString(tool).
+void addVersionFlag(CLI::App& app, const std::string& tool);
 
 /// Adds the flags every tool has: -q/--quiet (bound to `quiet`) and --json-errors (which
 /// parse() applies to the reporter).
@@ -73,6 +90,10 @@ private:
 /// JSON text with 2-space indentation where arrays of scalars stay on one line (so an RGB triple
 /// or a matrix row reads as one line). Numbers keep nlohmann's round-trip formatting.
 std::string prettyJson(const nlohmann::ordered_json& j);
+
+/// Expands `--faces` syntax: "A,B,C,D,E,F" or a pattern with one %s replaced by px nx py ny pz nz.
+/// Errors: InvalidArgument.
+Result<std::vector<std::string>> expandFaces(const std::string& faces);
 
 /// Reads a whole file or "-" (stdin). Errors: InputUnreadable.
 Result<std::string> readTextInput(const std::string& path);

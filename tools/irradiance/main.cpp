@@ -3,27 +3,25 @@
 // coefficients, by SH evaluation or the exact cosine convolution, and their comparison (docs/irradiance.md).
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include "cli_common.h"
-#include <probe/color.h>
+#include <probe/env_input.h>
 #include <probe/image_io.h>
 #include <probe/irradiance.h>
 #include <probe/sh.h>
+#include <probe/sh_document.h>
 
 using namespace probe;
 using namespace probe::cli;
 using nlohmann::json;
-
-#if defined(PROBE_VERSION)
-#define PROBE_TOOL_VERSION PROBE_VERSION
-#else
-#define PROBE_TOOL_VERSION "0.1.0"
-#endif
 
 namespace {
 
@@ -36,11 +34,6 @@ struct Options {
     int face = 0, order = -1, prefilter = 1, threads = 0;
     long long max_pixels = 1LL << 30;
     bool compare = false, quiet = false;
-};
-
-struct Failure {
-    int code;
-    std::string path, message;
 };
 
 // Output layout from --layout/--latlong-convention/--size/--face (defaults: 128x64 lat-long,
@@ -99,76 +92,102 @@ Result<EnvLayout> outputLayout(const Options& o) {
     return env;
 }
 
-// Reads an environment map into the lin_rec709 working space; the layout comes from the file
-// unless --input-layout is given.
-struct EnvInput {
-    EnvLayout layout;
-    Image image;
+// The command-line form of the hints libprobe's errors carry (docs/irradiance.md#errors-and-exit-codes).
+const HintTable kHints = {
+    {ErrorHint::Layout, "; pass --input-layout"},
+    {ErrorHint::LayoutSquare, ": pass --input-layout angular or --input-layout mirrorball"},
+    {ErrorHint::LatLongConvention, "; pass --input-latlong-convention"},
+    {ErrorHint::MaxPixels, "; raise --max-pixels"},
+    {ErrorHint::NonfiniteZero, " (use --nonfinite zero to treat them as black)"},
+    {ErrorHint::NonfiniteZeroOrClamp, "; use --nonfinite zero to accept them"},
+    {ErrorHint::ShDocument, " (expected shproject's --format json output)"},
 };
 
-Result<EnvInput> readEnv(const std::string& path, const Options& o, const Reporter& rep) {
-    ReadOptions ro;
-    ro.max_pixels = o.max_pixels;
-    ro.threads = o.threads;
-    Result<Image> img = readImage(path, ro);
-    if (!img) return img.error();
-    EnvInput e;
-    e.image = std::move(*img);
-    if (o.input_layout == "auto") {
-        Result<EnvLayout> l = detectLayout(e.image.info.hints, e.image.width, e.image.height);
-        if (!l) return makeError(l.error().code, l.error().message + " (or pass --input-layout)", path);
-        e.layout = *l;
-        if (!o.input_convention.empty()) e.layout.convention = *parseConvention(o.input_convention);
-    } else {
-        e.layout =
-            EnvLayout{*parseLayout(o.input_layout),
-                      o.input_convention.empty() ? LatLongConvention::Gltf : *parseConvention(o.input_convention),
-                      e.image.width, e.image.height};
-    }
-    if (Status st = validateLayout(e.layout); !st) return makeError(ErrorCode::InputInvalid, st.error().message, path);
-    if (e.image.info.ldr) rep.warning(path, "LDR input: clipped highlights (the sun) make the irradiance too dark");
-    Result<std::unique_ptr<ColorConverter>> cc =
-        e.image.info.chromaticities ? makeChromaticitiesConverter(*e.image.info.chromaticities, "lin_rec709")
-                                    : makeColorConverter(e.image.info.colorspace, "lin_rec709");
-    if (!cc)
-        return makeError(cc.error().code == ErrorCode::NotBuilt ? ErrorCode::NotBuilt : ErrorCode::InputInvalid,
-                         cc.error().message, path);
-    if (!(*cc)->isIdentity()) (*cc)->apply(e.image.rgb.data(), (long long)e.image.width * e.image.height);
+// The environment input of one file, as shproject reads it (env_input.h): the layout from the
+// file unless --input-layout is given, colour converted to the lin_rec709 working space.
+EnvInputOptions envOptions(const std::string& path, const Options& o) {
+    EnvInputOptions e;
+    e.paths = {path};
+    if (o.input_layout != "auto") e.layout = parseLayout(o.input_layout);
+    if (!o.input_convention.empty()) e.convention = parseConvention(o.input_convention);
+    e.read.max_pixels = o.max_pixels;
+    e.read.threads = o.threads;
+    e.project.order = o.order >= 0 ? o.order : 2;
+    e.project.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+    e.project.exec.threads = o.threads;
     return e;
 }
 
-// SH radiance of the request: from --sh or projected from the input; then order and window.
-Result<ShCoeffs> shRadiance(const Options& o, const EnvInput* env, const ShJson* sh, const Reporter&) {
-    ShCoeffs radiance;
-    std::string prior_window = "none";
-    if (sh) {
-        radiance = sh->radiance;
-        prior_window = sh->window;
-        if (o.order > radiance.order)
-            return makeError(ErrorCode::InvalidArgument,
-                             "--order " + std::to_string(o.order) + " exceeds the order of the coefficients (" +
-                                 std::to_string(radiance.order) + ")",
-                             o.sh_path);
-        if (o.order >= 0 && o.order < radiance.order) {
-            radiance.rgb.resize(shCoeffCount(o.order));
-            radiance.order = o.order;
-        }
-    } else {
-        ProjectOptions po;
-        po.order = o.order >= 0 ? o.order : 2;
-        po.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
-        po.exec.threads = o.threads;
-        Result<ShCoeffs> r = projectSh(env->layout, env->image.rgb.data(), po);
-        if (!r) return makeError(r.error().code, r.error().message, o.inputs[0]);
-        radiance = std::move(*r);
-    }
+// Refuses an exact convolution whose memory would exceed the machine's before anything is
+// allocated (docs/irradiance.md#memory).
+Status checkExactMemory(const EnvLayout& in, const EnvLayout& out, int prefilter, const std::string& path) {
+    const double need = double(exactIrradianceBytes(in, out, prefilter));
+    const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    if (!(have > 0.0) || need <= have) return {};
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "the exact method needs about %.1f GiB for a %dx%d input, more than the %.1f GiB of this machine; "
+                  "use --prefilter N (N^2 times less) or --method sh",
+                  need / double(1 << 30), in.width, in.height, have / double(1 << 30));
+    return makeError(ErrorCode::InputInvalid, text, path);
+}
+
+// Reads a whole environment map (for the exact method and for --compare); `out` set = the
+// exact method's memory is checked first.
+Result<EnvImage> readEnv(const std::string& path, const Options& o, const Reporter& rep, const EnvLayout* out) {
+    std::function<Status(const EnvLayout&)> check;
+    if (out) check = [&](const EnvLayout& in) { return checkExactMemory(in, *out, o.prefilter, path); };
+    Result<EnvImage> e = readEnvironmentFile(envOptions(path, o), check);
+    if (!e) return e.error();
+    for (const auto& w : e->warnings) rep.warning(path, w);
+    return e;
+}
+
+// Windows the radiance as asked; `prior` is the window the coefficients already carry.
+Result<ShCoeffs> windowed(const ShCoeffs& radiance, Window prior, const Options& o) {
     const Window w = *parseWindow(o.window);
-    if (w != Window::None && prior_window != "none")
-        return makeError(
-            ErrorCode::InvalidArgument,
-            "the coefficients are already windowed (convention.window = " + prior_window + "); drop --window",
-            o.sh_path);
+    if (w != Window::None && prior != Window::None)
+        return makeError(ErrorCode::InvalidArgument,
+                         "the coefficients are already windowed (convention.window = " +
+                             std::string(windowName(prior)) + "); drop --window",
+                         o.sh_path);
     return applyWindow(radiance, resolveWindow(radiance, w, o.window_cutoff));
+}
+
+// SH radiance from the --sh document: order cut to --order, then windowed.
+Result<ShCoeffs> documentRadiance(const Options& o) {
+    Result<std::string> text = readTextInput(o.sh_path);
+    if (!text) return text.error();
+    Result<ShDocument> doc = ShDocument::parse(*text);
+    if (!doc) return makeError(doc.error().code, doc.error().message, o.sh_path, doc.error().hint);
+    if (!doc->radiance)
+        return makeError(ErrorCode::InputInvalid, "no \"radiance\" array", o.sh_path, ErrorHint::ShDocument);
+    ShCoeffs radiance = *doc->radiance;
+    if (o.order > radiance.order)
+        return makeError(ErrorCode::InvalidArgument,
+                         "--order " + std::to_string(o.order) + " exceeds the order of the coefficients (" +
+                             std::to_string(radiance.order) + ")",
+                         o.sh_path);
+    if (o.order >= 0 && o.order < radiance.order) {
+        radiance.rgb.resize(shCoeffCount(o.order));
+        radiance.order = o.order;
+    }
+    return windowed(radiance, doc->convention.window, o);
+}
+
+// SH radiance of the input map: projected from the map in memory when it is there (--compare),
+// else streamed from the file like shproject; then windowed.
+Result<ShCoeffs> mapRadiance(const Options& o, const EnvImage* env, const Reporter& rep) {
+    const EnvInputOptions eo = envOptions(o.inputs[0], o);
+    if (env) {
+        Result<ShCoeffs> r = projectSh(env->layout, env->rgb.data(), eo.project);
+        if (!r) return makeError(r.error().code, r.error().message, o.inputs[0], r.error().hint);
+        return windowed(*r, Window::None, o);
+    }
+    Result<EnvProjection> p = projectEnvironmentFile(eo);
+    if (!p) return p.error();
+    for (const auto& w : p->warnings) rep.warning(o.inputs[0], w);
+    return windowed(p->radiance, Window::None, o);
 }
 
 ExrImage toExr(const IrradianceMap& map, int image, const Options& o, const std::string& method, int order) {
@@ -224,7 +243,7 @@ int printComparison(const IrradianceComparison& c, const json& meta, const Optio
     std::fflush(stdout);
     if (o.report.empty()) return kExitOk;
     json j = meta;
-    j["generator"] = "irradiance " PROBE_TOOL_VERSION;
+    j["generator"] = versionString("irradiance");
     j["definition"] =
         "rel = |A-B| / max(|B|, 1e-3 mean|B|); means and L2 weighted by texel solid angle "
         "(docs/conventions.md#errors-where-values-reach-zero)";
@@ -234,8 +253,8 @@ int printComparison(const IrradianceComparison& c, const json& meta, const Optio
     return kExitOk;
 }
 
-int run(const Options& o, const Reporter& rep) {
-    // option combinations
+// Option combinations; returns the exit code of the first problem (0 = none).
+int checkOptions(const Options& o, const Reporter& rep) {
     const bool two_maps = o.compare && o.inputs.size() == 2;
     if (o.inputs.size() > (o.compare ? 2u : 1u))
         return rep.error(kExitUsage, "", "too many inputs (one INPUT, or two maps with --compare)");
@@ -257,75 +276,79 @@ int run(const Options& o, const Reporter& rep) {
     if (o.input_layout != "auto" && !parseLayout(o.input_layout))
         return rep.error(kExitUsage, "", "unknown --input-layout '" + o.input_layout + "'");
     if (!parseWindow(o.window)) return rep.error(kExitUsage, "", "unknown --window '" + o.window + "'");
-    const IrradianceNormalization norm = *parseNormalization(o.normalize);
-    ExecOptions exec;
-    exec.threads = o.threads;
+    return kExitOk;
+}
 
-    if (two_maps) {  // compare two existing irradiance maps: A against the reference B
-        Result<EnvInput> a = readEnv(o.inputs[0], o, rep);
-        if (!a) return rep.error(a.error());
-        Result<EnvInput> b = readEnv(o.inputs[1], o, rep);
-        if (!b) return rep.error(b.error());
-        IrradianceMap ma{a->layout, std::move(a->image.rgb)}, mb{b->layout, std::move(b->image.rgb)};
-        Result<IrradianceComparison> c = compareIrradiance(ma, mb);
-        if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
-        json meta = {{"a", o.inputs[0]},
-                     {"b", o.inputs[1]},
-                     {"layout", layoutName(mb.layout.layout)},
-                     {"width", mb.layout.width},
-                     {"height", mb.layout.height}};
-        return printComparison(*c, meta, o, rep);
-    }
+// --compare A.exr B.exr: two existing irradiance maps, A against the reference B.
+int compareMaps(const Options& o, const Reporter& rep) {
+    Result<EnvImage> a = readEnv(o.inputs[0], o, rep, nullptr);
+    if (!a) return rep.error(a.error());
+    Result<EnvImage> b = readEnv(o.inputs[1], o, rep, nullptr);
+    if (!b) return rep.error(b.error());
+    IrradianceMap ma{a->layout, std::move(a->rgb)}, mb{b->layout, std::move(b->rgb)};
+    Result<IrradianceComparison> c = compareIrradiance(ma, mb);
+    if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
+    json meta = {{"a", o.inputs[0]},
+                 {"b", o.inputs[1]},
+                 {"layout", layoutName(mb.layout.layout)},
+                 {"width", mb.layout.width},
+                 {"height", mb.layout.height}};
+    return printComparison(*c, meta, o, rep);
+}
+
+// The exact map of the input in memory.
+Result<IrradianceMap> exactMap(const Options& o, const EnvImage& env, const EnvLayout& out, const Reporter& rep) {
+    ExactOptions xo;
+    xo.prefilter = o.prefilter;
+    xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+    // full resolution beyond the 1024x512 -> 128x64 budget (4.3e9 texel-normal pairs, ~0.35 s)
+    const double pairs = double(env.layout.width) * env.layout.height * imageCount(env.layout) * out.width *
+                         out.height * imageCount(out) / (double(o.prefilter) * o.prefilter);
+    if (pairs > 4.0 * 1024 * 512 * 128 * 64)
+        rep.note(o.inputs[0], "exact sum over " + std::to_string((long long)(pairs / 1e9)) +
+                                  "e9 texel-normal pairs; --prefilter N is N^2 times faster (docs/irradiance.md)");
+    Progress bar("irradiance: exact", o.quiet);
+    ExecOptions ex;
+    ex.threads = o.threads;
+    ex.progress = [&](long long done, long long total) { bar.update(done, total); };
+    const IrradianceNormalization norm = *parseNormalization(o.normalize);
+    Result<IrradianceMap> m = exactIrradianceMap(env.layout, env.rgb.data(), out, norm, xo, ex);
+    bar.finish();
+    if (!m) return makeError(m.error().code, m.error().message, o.inputs[0], m.error().hint);
+    return m;
+}
+
+// One irradiance map by --method (or both, compared, with --compare).
+int run(const Options& o, const Reporter& rep) {
+    if (int c = checkOptions(o, rep)) return c;
+    if (o.compare && o.inputs.size() == 2) return compareMaps(o, rep);
 
     Result<EnvLayout> out = outputLayout(o);
     if (!out) return rep.error(kExitUsage, "", out.error().message);
     if (out->layout == Layout::Faces && !o.output.empty() && o.output.find("%s") == std::string::npos)
         return rep.error(kExitUsage, o.output, "--layout faces writes six files: put %s in -o (px nx py ny pz nz)");
 
-    std::optional<ShJson> sh;
-    std::optional<EnvInput> env;
-    if (!o.sh_path.empty()) {
-        Result<std::string> text = readTextInput(o.sh_path);
-        if (!text) return rep.error(text.error());
-        Result<ShJson> p = parseShJson(*text);
-        if (!p) return rep.error(exitCodeFor(p.error().code), o.sh_path, p.error().message);
-        sh = std::move(*p);
-    } else {
-        Result<EnvInput> e = readEnv(o.inputs[0], o, rep);
+    // The map in memory only where the exact method needs it; the SH method alone streams it.
+    std::optional<EnvImage> env;
+    if (o.method == "exact" || o.compare) {
+        Result<EnvImage> e = readEnv(o.inputs[0], o, rep, &*out);
         if (!e) return rep.error(e.error());
         env = std::move(*e);
     }
-
-    ExactOptions xo;
-    xo.prefilter = o.prefilter;
-    xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
-    auto exact = [&]() -> Result<IrradianceMap> {
-        // full resolution beyond the 1024x512 -> 128x64 budget (4.3e9 texel-normal pairs, ~0.35 s)
-        const double pairs = double(env->image.width) * env->image.height * out->width * out->height *
-                             imageCount(*out) / (double(o.prefilter) * o.prefilter);
-        if (pairs > 4.0 * 1024 * 512 * 128 * 64)
-            rep.note(o.inputs[0], "exact sum over " + std::to_string((long long)(pairs / 1e9)) +
-                                      "e9 texel-normal pairs; --prefilter N is N^2 times faster (docs/irradiance.md)");
-        Progress bar("irradiance: exact", o.quiet);
-        ExecOptions ex = exec;
-        ex.progress = [&](long long done, long long total) { bar.update(done, total); };
-        Result<IrradianceMap> m = exactIrradianceMap(env->layout, env->image.rgb.data(), *out, norm, xo, ex);
-        bar.finish();
-        if (!m) return makeError(m.error().code, m.error().message, o.inputs[0]);
-        return m;
-    };
+    ExecOptions exec;
+    exec.threads = o.threads;
     std::optional<IrradianceMap> sh_map, exact_map;
     int order = 0;
     if (o.method == "sh" || o.compare) {
-        Result<ShCoeffs> r = shRadiance(o, env ? &*env : nullptr, sh ? &*sh : nullptr, rep);
+        Result<ShCoeffs> r = o.sh_path.empty() ? mapRadiance(o, env ? &*env : nullptr, rep) : documentRadiance(o);
         if (!r) return rep.error(r.error());
         order = r->order;
-        Result<IrradianceMap> m = shIrradianceMap(*r, *out, norm, exec);
+        Result<IrradianceMap> m = shIrradianceMap(*r, *out, *parseNormalization(o.normalize), exec);
         if (!m) return rep.error(kExitInput, o.sh_path.empty() ? o.inputs[0] : o.sh_path, m.error().message);
         sh_map = std::move(*m);
     }
     if (o.method == "exact" || o.compare) {
-        Result<IrradianceMap> m = exact();
+        Result<IrradianceMap> m = exactMap(o, *env, *out, rep);
         if (!m) return rep.error(m.error());
         exact_map = std::move(*m);
     }
@@ -350,7 +373,7 @@ int run(const Options& o, const Reporter& rep) {
 
 int main(int argc, char** argv) {
     initProcess();
-    Reporter rep("irradiance");
+    Reporter rep("irradiance", kHints);
     CLI::App app{"irradiance: irradiance environment maps (SH or exact cosine convolution), and their comparison"};
     Options o;
     app.add_option("input", o.inputs, "environment map (EXR, .hdr, ...); with --compare also two irradiance EXRs A B");
@@ -381,7 +404,7 @@ int main(int argc, char** argv) {
     app.add_option("--max-pixels", o.max_pixels, "refuse larger inputs (default 2^30)")->check(CLI::PositiveNumber);
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
     addCommonFlags(app, o.quiet);
-    app.set_version_flag("--version", "irradiance " PROBE_TOOL_VERSION);
+    addVersionFlag(app, "irradiance");
     int code = 0;
     if (!parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);

@@ -38,14 +38,14 @@ Result<Input> readJson(const std::string& path) {
     Input in;
     in.path = path;
     if (j.is_object() && j.contains("radiance")) {
-        Result<ShJson> sh = parseShJson(*text);
-        if (!sh) return makeError(sh.error().code, sh.error().message, path);
+        Result<ShDocument> sh = ShDocument::parse(*text);
+        if (!sh) return makeError(sh.error().code, sh.error().message, path, sh.error().hint);
         in.kind = Kind::Sh;
         in.sh = std::move(*sh);
         return in;
     }
     if (j.is_object() && j.contains("lights")) {
-        Result<ShadowSidecar> s = parseShadowSidecar(*text);
+        Result<ShadowSidecar> s = ShadowSidecar::parse(*text);
         if (!s) return makeError(s.error().code, s.error().message, path);
         in.kind = Kind::Shadow;
         in.shadow = std::move(*s);
@@ -66,8 +66,8 @@ Result<Input> readJson(const std::string& path) {
 // Every map's Z channel, read through libprobe's EXR reader (ReadOptions::channels = "Z").
 Status readShadowMaps(Input& in) {
     const std::filesystem::path dir = std::filesystem::path(in.path).parent_path();
-    for (SidecarLight& l : in.shadow.lights)
-        for (SidecarMap& m : l.maps) {
+    for (ShadowSidecarLight& l : in.shadow.lights)
+        for (ShadowSidecarMap& m : l.maps) {
             const std::string file = (dir / m.file).string();
             ReadOptions ro;
             ro.channels = "Z";

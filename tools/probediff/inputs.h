@@ -10,6 +10,7 @@
 #include <probe/env_input.h>
 #include <probe/error.h>
 #include <probe/irradiance.h>
+#include <probe/sh_document.h>
 #include <probe/shadow_sidecar.h>
 
 namespace probe::diff_tool {
@@ -23,7 +24,7 @@ const char* kindName(Kind k);
 struct Input {
     Kind kind = Kind::Sh;
     std::string path;
-    ShJson sh;
+    ShDocument sh;  ///< has its radiance
     EnvImage env;
     ShadowSidecar shadow;
 };

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 
+#include <probe/env_input.h>
 #include <probe/gltf_scene.h>
 #include <probe/image_io.h>
 
@@ -39,16 +40,22 @@ Result<ShLighting> loadSh(const std::string& path) {
     return parseShLighting(*text, path);
 }
 
-Result<std::pair<Image, EnvLayout>> loadEnv(const std::string& path) {
-    auto img = readImage(path);
-    if (!img) return img.error();
-    auto layout = detectLayout(img->info.hints, img->width, img->height);
-    if (!layout) {
-        Error e = layout.error();
-        e.path = path;
-        return e;
-    }
-    return std::make_pair(std::move(*img), *layout);
+// The command-line form of the hints libprobe's errors carry (docs/probeview.md#errors-and-exit-codes).
+const cli::HintTable kHints = {
+    {ErrorHint::ShDocument, " (expected shproject's JSON output, docs/shproject.md)"},
+    {ErrorHint::ShadowSidecar, " (expected shadowbake's JSON sidecar, docs/shadowbake.md)"},
+};
+
+// An environment map as shproject reads it (env_input.h): layout detected from the file, colour
+// converted to the lin_rec709 working space.
+Result<std::pair<Image, EnvLayout>> loadEnv(const std::string& path, const cli::Reporter& rep) {
+    EnvInputOptions eo;
+    eo.paths = {path};
+    auto env = readEnvironmentFile(eo);
+    if (!env) return env.error();
+    for (const auto& w : env->warnings) rep.warning(path, w);
+    Image img{env->layout.width, env->layout.height, std::move(env->rgb), env->info};
+    return std::make_pair(std::move(img), env->layout);
 }
 
 int runSheet(const Options& o, const cli::Reporter& rep) {
@@ -56,11 +63,11 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     if (auto k = outputKind(o.output); !k) return rep.error(k.error());
     auto sh = loadSh(o.sh);
     if (!sh) return rep.error(sh.error());
-    auto env = loadEnv(o.sheet_env);
+    auto env = loadEnv(o.sheet_env, rep);
     if (!env) return rep.error(env.error());
     std::optional<std::pair<Image, EnvLayout>> exact;
     if (!o.exact.empty()) {
-        auto e = loadEnv(o.exact);
+        auto e = loadEnv(o.exact, rep);
         if (!e) return rep.error(e.error());
         exact = std::move(*e);
     }
@@ -166,7 +173,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
 
 int main(int argc, char** argv) {
     cli::initProcess();
-    cli::Reporter rep("probeview");
+    cli::Reporter rep("probeview", kHints);
     CLI::App app{"probeview: render SH lighting and shadow maps with OSMesa"};
     Options o;
     app.add_option("scene", o.scene, "glTF scene (.gltf/.glb)");
@@ -193,6 +200,7 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", o.output, "output .png (tone-mapped) or .exr (linear); a folder for --light-depth");
     app.add_flag("--gl-info", o.gl_info, "print the OpenGL version and renderer and exit");
     cli::addCommonFlags(app, o.quiet);
+    cli::addVersionFlag(app, "probeview");
     int code = 0;
     if (!cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);

@@ -227,6 +227,53 @@ static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
 
 static int lightType(const std::string& t) { return t == "directional" ? 0 : t == "point" ? 1 : 2; }
 
+// Binds the shadow maps of a light (texture units 1..5) and sets their uniforms; returns the
+// u_shadow_kind: 0 unshadowed, 1 2D maps (cascades or a spot), 2 a cube. `textures` keeps them alive.
+static int bindShadowMaps(const GlProgram& prog, const ShadeLight& l, const ViewCamera& camera,
+                          std::vector<std::unique_ptr<GlTexture>>& textures) {
+    int kind = 0;
+    if (!l.maps.empty()) {
+        bool cube = l.maps[0].radial;
+        if (cube) {
+            // Six faces in order +X -X +Y -Y +Z -Z (the JSON's `face`).
+            std::vector<const float*> faces(6, nullptr);
+            for (const auto& m : l.maps)
+                if (m.face >= 0 && m.face < 6) faces[size_t(m.face)] = m.z.data();
+            if (std::find(faces.begin(), faces.end(), nullptr) == faces.end()) {
+                textures.push_back(std::make_unique<GlTexture>(l.maps[0].width, faces));
+                textures.back()->bind(5);
+                kind = 2;
+                prog.set("u_texel_size[0]", float(l.maps[0].texel_world_size_per_metre));
+                prog.set("u_bias[0].constant", float(l.maps[0].bias_constant));
+                prog.set("u_bias[0].slope", float(l.maps[0].bias_slope));
+                prog.set("u_bias[0].normal", float(l.maps[0].bias_normal));
+            }
+        } else {
+            int n = std::min<int>(4, int(l.maps.size()));
+            glm::vec4 split_far(0.0f);
+            for (int i = 0; i < n; ++i) {
+                const ShadowMapInfo& m = l.maps[size_t(i)];
+                textures.push_back(std::make_unique<GlTexture>(m.width, m.height, 1, m.z.data(), false, false));
+                textures.back()->bind(1 + i);
+                std::string s = "[" + std::to_string(i) + "]";
+                prog.set(("u_shadow_matrix" + s).c_str(), glm::mat4(m.shadow_matrix));
+                prog.set(("u_texel_size" + s).c_str(),
+                         float(m.texel_world_size > 0 ? m.texel_world_size : m.texel_world_size_per_metre));
+                prog.set(("u_bias" + s + ".constant").c_str(), float(m.bias_constant));
+                prog.set(("u_bias" + s + ".slope").c_str(), float(m.bias_slope));
+                prog.set(("u_bias" + s + ".normal").c_str(), float(m.bias_normal));
+                split_far[i] = float(m.split_far);
+            }
+            kind = 1;
+            prog.set("u_cascades", l.maps[0].cascade >= 0 ? n : 1);
+            prog.set("u_perspective", l.type == "spot" ? 1 : 0);
+            prog.set("u_split_far", split_far);
+            prog.set("u_camera_view", glm::mat4(camera.view));
+        }
+    }
+    return kind;
+}
+
 Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>& base_colors, const ShLighting& sh,
                               const std::vector<ShadeLight>& lights, const ViewCamera& camera, const ViewOptions& opt) {
     auto prog = GlProgram::build("scene.vert", "scene.frag");
@@ -295,46 +342,7 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
         prog->set("u_lamp.inner_cone", float(l.inner_cone));
         prog->set("u_lamp.outer_cone", float(l.outer_cone));
         std::vector<std::unique_ptr<GlTexture>> textures;
-        int kind = 0;
-        if (!l.maps.empty()) {
-            bool cube = l.maps[0].radial;
-            if (cube) {
-                // Six faces in order +X -X +Y -Y +Z -Z (the JSON's `face`).
-                std::vector<const float*> faces(6, nullptr);
-                for (const auto& m : l.maps)
-                    if (m.face >= 0 && m.face < 6) faces[size_t(m.face)] = m.z.data();
-                if (std::find(faces.begin(), faces.end(), nullptr) == faces.end()) {
-                    textures.push_back(std::make_unique<GlTexture>(l.maps[0].width, faces));
-                    textures.back()->bind(5);
-                    kind = 2;
-                    prog->set("u_texel_size[0]", float(l.maps[0].texel_world_size_per_metre));
-                    prog->set("u_bias[0].constant", float(l.maps[0].bias_constant));
-                    prog->set("u_bias[0].slope", float(l.maps[0].bias_slope));
-                    prog->set("u_bias[0].normal", float(l.maps[0].bias_normal));
-                }
-            } else {
-                int n = std::min<int>(4, int(l.maps.size()));
-                glm::vec4 split_far(0.0f);
-                for (int i = 0; i < n; ++i) {
-                    const ShadowMapInfo& m = l.maps[size_t(i)];
-                    textures.push_back(std::make_unique<GlTexture>(m.width, m.height, 1, m.z.data(), false, false));
-                    textures.back()->bind(1 + i);
-                    std::string s = "[" + std::to_string(i) + "]";
-                    prog->set(("u_shadow_matrix" + s).c_str(), glm::mat4(m.shadow_matrix));
-                    prog->set(("u_texel_size" + s).c_str(),
-                              float(m.texel_world_size > 0 ? m.texel_world_size : m.texel_world_size_per_metre));
-                    prog->set(("u_bias" + s + ".constant").c_str(), float(m.bias_constant));
-                    prog->set(("u_bias" + s + ".slope").c_str(), float(m.bias_slope));
-                    prog->set(("u_bias" + s + ".normal").c_str(), float(m.bias_normal));
-                    split_far[i] = float(m.split_far);
-                }
-                kind = 1;
-                prog->set("u_cascades", l.maps[0].cascade >= 0 ? n : 1);
-                prog->set("u_perspective", l.type == "spot" ? 1 : 0);
-                prog->set("u_split_far", split_far);
-                prog->set("u_camera_view", glm::mat4(camera.view));
-            }
-        }
+        const int kind = bindShadowMaps(*prog, l, camera, textures);
         prog->set("u_shadow_kind", kind);
         drawAll();
     }

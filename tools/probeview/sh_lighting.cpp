@@ -3,66 +3,23 @@
 
 #include <cmath>
 
-#include <nlohmann/json.hpp>
+#include <probe/sh_document.h>
 
 namespace probe::view {
 
-using nlohmann::json;
-
-static bool finiteNumber(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
-
 Result<ShLighting> parseShLighting(const std::string& text, const std::string& path) {
-    json j;
-    try {
-        j = json::parse(text);
-    } catch (const std::exception& e) {
-        return makeError(ErrorCode::InputInvalid, std::string("not valid JSON (") + e.what() + ")", path);
-    }
-    auto bad = [&](const std::string& what) {
-        return makeError(ErrorCode::InputInvalid, what + " (expected shproject's JSON output, docs/shproject.md)",
-                         path);
-    };
-    if (!j.is_object() || !j.contains("matrices") || !j["matrices"].is_object()) return bad("no \"matrices\" object");
+    Result<ShDocument> doc = ShDocument::parse(text);
+    if (!doc) return makeError(doc.error().code, doc.error().message, path, doc.error().hint);
+    if (!doc->matrices)
+        return makeError(ErrorCode::InputInvalid, "no \"matrices\" object", path, ErrorHint::ShDocument);
     ShLighting sh;
-    const char* names[3] = {"r", "g", "b"};
-    for (int c = 0; c < 3; ++c) {
-        const json& mj = j["matrices"].value(names[c], json());
-        if (!mj.is_array() || mj.size() != 4)
-            return bad(std::string("\"matrices\".\"") + names[c] + "\" is not a 4x4 array");
-        for (int r = 0; r < 4; ++r) {
-            const json& row = mj[size_t(r)];
-            if (!row.is_array() || row.size() != 4)
-                return bad(std::string("\"matrices\".\"") + names[c] + "\" row " + std::to_string(r) +
-                           " is not 4 numbers");
-            for (int k = 0; k < 4; ++k) {
-                if (!finiteNumber(row[size_t(k)]))
-                    return bad(std::string("\"matrices\".\"") + names[c] + "\"[" + std::to_string(r) + "][" +
-                               std::to_string(k) + "] is not a finite number");
-                sh.m[size_t(c)][k][r] = row[size_t(k)].get<double>();  // glm: [col][row]
-            }
-        }
-    }
-    if (j.contains("convention") && j["convention"].is_object() && j["convention"].contains("transform")) {
-        const json& t = j["convention"]["transform"];
-        if (!t.is_array() || t.size() != 3) return bad("\"convention\".\"transform\" is not a 3x3 array");
-        for (int r = 0; r < 3; ++r) {
-            if (!t[size_t(r)].is_array() || t[size_t(r)].size() != 3)
-                return bad("\"convention\".\"transform\" is not a 3x3 array");
-            for (int k = 0; k < 3; ++k) {
-                if (!finiteNumber(t[size_t(r)][size_t(k)])) return bad("\"convention\".\"transform\" has a non-number");
-                sh.transform[k][r] = t[size_t(r)][size_t(k)].get<double>();  // rows in JSON, glm [col][row]
-            }
-        }
-    }
-    if (j.contains("irradiance")) {
-        const json& e = j["irradiance"];
-        if (!e.is_array() || e.size() < 9) return bad("\"irradiance\" has fewer than 9 coefficients");
-        for (int i = 0; i < 9; ++i) {
-            const json& t = e[size_t(i)];
-            if (!t.is_array() || t.size() != 3 || !finiteNumber(t[0]) || !finiteNumber(t[1]) || !finiteNumber(t[2]))
-                return bad("\"irradiance\"[" + std::to_string(i) + "] is not 3 finite numbers");
-            sh.irradiance[size_t(i)] = glm::dvec3(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
-        }
+    sh.m = doc->matrices->m;
+    sh.transform = doc->convention.transform;
+    if (doc->irradiance) {
+        if (doc->irradiance->rgb.size() < 9)
+            return makeError(ErrorCode::InputInvalid, "\"irradiance\" has fewer than 9 coefficients", path,
+                             ErrorHint::ShDocument);
+        for (size_t i = 0; i < 9; ++i) sh.irradiance[i] = doc->irradiance->rgb[i];
         sh.has_irradiance = true;
     }
     return sh;

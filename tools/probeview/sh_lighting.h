@@ -19,9 +19,9 @@ struct ShLighting {
     glm::dmat3 transform{1.0};  ///< convention.transform: d_world = T d_layout of the input map
 };
 
-/// Parses a shproject JSON (text). Requires "matrices": {"r","g","b"}: 4x4 arrays of finite
-/// numbers; "irradiance" (>= 9 RGB triples) is read when present.
-/// Errors: ErrorCode::InputInvalid naming the offending field, with `path` as the error path.
+/// Reads the SH document (ShDocument::parse, sh_document.h). Requires "matrices"; "irradiance"
+/// (>= 9 RGB triples) and convention.transform are read when present.
+/// Errors: those of ShDocument::parse, and InputInvalid without "matrices", all with `path` set.
 Result<ShLighting> parseShLighting(const std::string& text, const std::string& path);
 
 /// E(n) = n^T M n in double, n = (x, y, z, 1): the CPU oracle of the shaders.

@@ -50,8 +50,7 @@ static Status expandInto(std::string_view name, std::set<std::string>& seen, std
 Result<std::string> expandShader(std::string_view name, const std::vector<std::string>& defines) {
     std::set<std::string> seen;
     std::string body;
-    Status s = expandInto(name, seen, body);
-    if (!s) return s.error();
+    PROBE_TRY(expandInto(name, seen, body));
     // Defines go right after the #version line (which must come first in GLSL).
     std::string defs;
     for (const auto& d : defines) defs += "#define " + d + "\n";

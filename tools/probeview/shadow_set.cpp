@@ -4,57 +4,57 @@
 #include <cmath>
 #include <filesystem>
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
-
+#include <probe/image_io.h>
 #include <probe/shadow_sidecar.h>
 
 namespace probe::view {
 
+namespace {
+
+ShadowMapInfo mapInfo(const ShadowSidecarMap& j, const std::filesystem::path& dir) {
+    ShadowMapInfo m;
+    m.file_name = j.file;
+    m.file = (dir / j.file).string();
+    m.width = j.width;
+    m.height = j.height;
+    m.row_zero_ndc_y = j.row_zero_ndc_y;
+    m.view = j.view;
+    m.projection = j.projection;
+    m.radial = j.radial;
+    if (j.shadow_matrix) m.shadow_matrix = *j.shadow_matrix;
+    m.near_plane = j.near_plane;
+    m.far_plane = j.far_plane;
+    m.texel_world_size = j.texel_world_size;
+    m.texel_world_size_per_metre = j.texel_world_size_per_metre;
+    m.bias_constant = j.bias_constant;
+    m.bias_slope = j.bias_slope;
+    m.bias_normal = j.bias_normal;
+    m.face = j.face;
+    m.cascade = j.cascade;
+    m.split_near = j.split_near;
+    m.split_far = j.split_far;
+    return m;
+}
+
+}  // namespace
+
 Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const std::string& path) {
-    Result<ShadowSidecar> sidecar = parseShadowSidecar(text);
-    if (!sidecar) return makeError(sidecar.error().code, sidecar.error().message, path);
+    Result<ShadowSidecar> sidecar = ShadowSidecar::parse(text);
+    if (!sidecar) return makeError(sidecar.error().code, sidecar.error().message, path, sidecar.error().hint);
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
     std::vector<ShadeLight> out;
-    for (const SidecarLight& sl : sidecar->lights) {
+    for (const ShadowSidecarLight& jl : sidecar->lights) {
         ShadeLight l;
-        l.name = sl.name;
-        l.type = sl.type;
-        l.color = sl.color;
-        l.intensity = sl.intensity;
-        l.range = sl.range;
-        l.direction = sl.direction;
-        l.position = sl.position;
-        l.inner_cone = sl.inner_cone;
-        l.outer_cone = sl.outer_cone;
-        for (const SidecarMap& sm : sl.maps) {
-            if (sm.width > 16384 || sm.height > 16384)
-                return makeError(ErrorCode::InputInvalid, "map " + sm.file + ": width/height above 16384", path);
-            ShadowMapInfo m;
-            m.file_name = sm.file;
-            m.file = (dir / sm.file).string();
-            m.width = sm.width;
-            m.height = sm.height;
-            m.row_zero_ndc_y = sm.row_zero_ndc_y;
-            m.view = sm.view;
-            m.projection = sm.projection;
-            m.radial = sm.radial;
-            if (sm.shadow_matrix) m.shadow_matrix = *sm.shadow_matrix;
-            m.near_plane = sm.near_plane;
-            m.far_plane = sm.far_plane;
-            m.texel_world_size = sm.texel_world_size;
-            m.texel_world_size_per_metre = sm.texel_world_size_per_metre;
-            m.bias_constant = sm.bias_constant;
-            m.bias_slope = sm.bias_slope;
-            m.bias_normal = sm.bias_normal;
-            m.face = sm.face;
-            m.cascade = sm.cascade;
-            m.split_near = sm.split_near;
-            m.split_far = sm.split_far;
-            l.maps.push_back(std::move(m));
-        }
+        l.name = jl.name;
+        l.type = jl.type;
+        l.color = jl.color;
+        l.intensity = jl.intensity;
+        l.range = jl.range;
+        l.direction = jl.direction;
+        if (jl.position) l.position = *jl.position;
+        l.inner_cone = jl.inner_cone;
+        l.outer_cone = jl.outer_cone;
+        for (const ShadowSidecarMap& jm : jl.maps) l.maps.push_back(mapInfo(jm, dir));
         out.push_back(std::move(l));
     }
     return out;
@@ -62,24 +62,15 @@ Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const s
 
 Result<std::vector<float>> readExrChannel(const std::string& path, const std::string& channel, int& width,
                                           int& height) {
-    try {
-        Imf::InputFile file(path.c_str());
-        const Imath::Box2i dw = file.header().dataWindow();
-        width = dw.max.x - dw.min.x + 1;
-        height = dw.max.y - dw.min.y + 1;
-        if (!file.header().channels().findChannel(channel.c_str()))
-            return makeError(ErrorCode::InputInvalid, "no channel '" + channel + "'", path);
-        std::vector<float> data(size_t(width) * height);
-        Imf::FrameBuffer fb;
-        char* base = reinterpret_cast<char*>(data.data()) -
-                     (ptrdiff_t(dw.min.x) + ptrdiff_t(dw.min.y) * width) * ptrdiff_t(sizeof(float));
-        fb.insert(channel.c_str(), Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * size_t(width)));
-        file.setFrameBuffer(fb);
-        file.readPixels(dw.min.y, dw.max.y);
-        return data;
-    } catch (const std::exception& e) {
-        return makeError(ErrorCode::InputUnreadable, std::string("cannot read the EXR (") + e.what() + ")", path);
-    }
+    ReadOptions ro;
+    ro.channels = channel;  // one channel, delivered as grey RGB
+    Result<Image> img = readImage(path, ro);
+    if (!img) return img.error();
+    width = img->width;
+    height = img->height;
+    std::vector<float> data(size_t(width) * height);
+    for (size_t k = 0; k < data.size(); ++k) data[k] = img->rgb[3 * k];
+    return data;
 }
 
 Status loadShadowMaps(std::vector<ShadeLight>& lights) {

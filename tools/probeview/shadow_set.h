@@ -43,8 +43,8 @@ struct ShadeLight {
     std::vector<ShadowMapInfo> maps;  ///< empty: unshadowed
 };
 
-/// Parses shadowbake's sidecar; map files are resolved against the sidecar's folder.
-/// Errors: InputInvalid naming the field.
+/// Reads shadowbake's sidecar (ShadowSidecar::parse, shadow_sidecar.h); map files are resolved
+/// against the sidecar's folder. Errors: those of ShadowSidecar::parse, with `path` set.
 Result<std::vector<ShadeLight>> parseShadowJson(const std::string& text, const std::string& path);
 
 /// Reads every map's Z channel (float EXR, channel "Z").
@@ -58,8 +58,8 @@ ShadowMapInfo shadowMapInfoFromPlan(const MapPlan& plan);
 /// The scene's lights, unshadowed.
 std::vector<ShadeLight> sceneLights(const Scene& scene);
 
-/// Reads the float channel `channel` of an EXR (row 0 = the data window's top row).
-/// Errors: InputUnreadable, InputInvalid.
+/// Reads the float channel `channel` of an EXR through libprobe's reader (row 0 = the data
+/// window's top row). Errors: those of readImage().
 Result<std::vector<float>> readExrChannel(const std::string& path, const std::string& channel, int& width, int& height);
 
 }  // namespace probe::view

@@ -36,30 +36,29 @@ glm::dvec3 sampleEnv(const Image& img, const EnvLayout& layout, const glm::dvec3
 
 static double luminance(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 
-Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, const ShLighting& sh, const Image* exact,
-                             const EnvLayout* exact_layout, const SheetOptions& opt, SheetStats& stats) {
-    const int s = opt.panel, pad = std::max(8, s / 16), title = 20;
-    const double pi = std::numbers::pi;
-    if (env.width <= 0 || env.height <= 0) return makeError(ErrorCode::InputInvalid, "empty environment image");
+// The false-colour scale bar of the relative error (1e-4 .. 1) at (bx, sy), bw x s pixels.
+static void drawScaleBar(Canvas& canvas, int bx, int sy, int bw, int s, int title, const glm::vec3& text_colour) {
+    for (int y = 0; y < s; ++y) {
+        float t = 1.0f - (y + 0.5f) / s;
+        canvas.fill(bx, sy + y, bw, 1, falseColor(t));
+    }
+    for (int k = 0; k <= 4; ++k) {
+        int y = sy + int(std::lround((1.0 - k / 4.0) * (s - 1)));
+        canvas.fill(bx + bw, y, 4, 1, text_colour);
+        const char* labels[5] = {"1e-4", "1e-3", "1e-2", "1e-1", "1"};
+        canvas.text(bx + bw + 6, std::clamp(y - 3, sy, sy + s - 8), labels[k], text_colour, 1);
+    }
+    canvas.text(bx, sy - title + 4, "rel", text_colour, 1);
+}
 
-    // GL: the sphere seen from +Z (normal, E from the matrices).
-    auto sphere = renderIrradianceSphere(sh, s);
-    if (!sphere) return sphere.error();
-
-    // The exact irradiance B at each covered pixel's normal: sampled from the --exact map, or
-    // computed here by libprobe's exact cosine convolution of the environment (prefiltered to at
-    // most ~64k samples, keeping bright texels).
-    const size_t n_px = size_t(s) * s;
-    std::vector<size_t> covered_px;
-    std::vector<glm::dvec3> normals;
-    for (size_t i = 0; i < n_px; ++i)
-        if (sphere->normal[i * 4 + 3] == 1.0f) {
-            covered_px.push_back(i);
-            normals.emplace_back(sphere->normal[i * 4], sphere->normal[i * 4 + 1], sphere->normal[i * 4 + 2]);
-        }
-    const bool have_exact = exact != nullptr || opt.compute_exact;
-    std::vector<glm::dvec3> exact_at(normals.size(), glm::dvec3(0.0));
-    double eps = 0.0;
+// The exact irradiance B at each normal, and the epsilon of
+// docs/conventions.md#errors-where-values-reach-zero: sampled from the --exact map, or computed
+// here by libprobe's exact cosine convolution of the environment (prefiltered to at most ~64k
+// samples, keeping bright texels). Neither: exact_at and eps stay as they are.
+static Status exactAtNormals(const Image& env, const EnvLayout& env_layout, const ShLighting& sh, const Image* exact,
+                             const EnvLayout* exact_layout, const SheetOptions& opt,
+                             const std::vector<glm::dvec3>& normals, std::vector<glm::dvec3>& exact_at, double& eps,
+                             SheetStats& stats) {
     if (exact) {
         // Mean |B| over the exact map (solid-angle weighted) for the epsilon of
         // docs/conventions.md#errors-where-values-reach-zero.
@@ -92,6 +91,35 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
         for (size_t k = 0; k < e.size(); ++k) sum += omegas[k] * std::abs(luminance(e[k])), omega += omegas[k];
         eps = omega > 0 ? 1e-3 * sum / omega : 0.0;
     }
+    return {};
+}
+
+Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, const ShLighting& sh, const Image* exact,
+                             const EnvLayout* exact_layout, const SheetOptions& opt, SheetStats& stats) {
+    const int s = opt.panel, pad = std::max(8, s / 16), title = 20;
+    const double pi = std::numbers::pi;
+    if (env.width <= 0 || env.height <= 0) return makeError(ErrorCode::InputInvalid, "empty environment image");
+
+    // GL: the sphere seen from +Z (normal, E from the matrices).
+    auto sphere = renderIrradianceSphere(sh, s);
+    if (!sphere) return sphere.error();
+
+    // The exact irradiance B at each covered pixel's normal: sampled from the --exact map, or
+    // computed here by libprobe's exact cosine convolution of the environment (prefiltered to at
+    // most ~64k samples, keeping bright texels).
+    const size_t n_px = size_t(s) * s;
+    std::vector<size_t> covered_px;
+    std::vector<glm::dvec3> normals;
+    for (size_t i = 0; i < n_px; ++i)
+        if (sphere->normal[i * 4 + 3] == 1.0f) {
+            covered_px.push_back(i);
+            normals.emplace_back(sphere->normal[i * 4], sphere->normal[i * 4 + 1], sphere->normal[i * 4 + 2]);
+        }
+    const bool have_exact = exact != nullptr || opt.compute_exact;
+    std::vector<glm::dvec3> exact_at(normals.size(), glm::dvec3(0.0));
+    double eps = 0.0;
+    if (Status st = exactAtNormals(env, env_layout, sh, exact, exact_layout, opt, normals, exact_at, eps, stats); !st)
+        return st.error();
 
     // Per pixel: SH sphere, exact sphere, relative error.
     std::vector<glm::dvec3> sh_rad(n_px, glm::dvec3(0.0)), ex_rad(n_px, glm::dvec3(0.0));
@@ -176,19 +204,7 @@ Result<RgbImage> renderSheet(const Image& env, const EnvLayout& env_layout, cons
             double t = (std::log10(std::max(rel[i], 1e-12)) - kLogMin) / (kLogMax - kLogMin);
             canvas.set(col[2] + x, sy + y, falseColor(float(std::clamp(t, 0.0, 1.0))));
         }
-    // Scale bar.
-    const int bx = pad + 3 * (s + pad), bw = bar_w / 3;
-    for (int y = 0; y < s; ++y) {
-        float t = 1.0f - (y + 0.5f) / s;
-        canvas.fill(bx, sy + y, bw, 1, falseColor(t));
-    }
-    for (int k = 0; k <= 4; ++k) {
-        int y = sy + int(std::lround((1.0 - k / 4.0) * (s - 1)));
-        canvas.fill(bx + bw, y, 4, 1, kText);
-        const char* labels[5] = {"1e-4", "1e-3", "1e-2", "1e-1", "1"};
-        canvas.text(bx + bw + 6, std::clamp(y - 3, sy, sy + s - 8), labels[k], kText, 1);
-    }
-    canvas.text(bx, sy - title + 4, "rel", kText, 1);
+    drawScaleBar(canvas, pad + 3 * (s + pad), sy, bar_w / 3, s, title, kText);
     return img;
 }
 

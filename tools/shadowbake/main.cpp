@@ -21,6 +21,15 @@ namespace {
 using namespace probe;
 using namespace probe::cli;
 
+// The command-line form of the hints libprobe's errors carry (docs/shadowbake.md#errors-and-exit-codes).
+constexpr const char* kGiveLight =
+    "give one with --sun DX,DY,DZ, --sun-to DX,DY,DZ, --spot X,Y,Z:DX,DY,DZ:OUTER_DEG or --point X,Y,Z";
+const HintTable kHints = {
+    {ErrorHint::SceneIndex, "; choose one with --scene"},
+    {ErrorHint::Light, std::string("; ") + kGiveLight},
+    {ErrorHint::LightNotFound, std::string("; choose one with --light, or ") + kGiveLight},
+};
+
 struct Options {
     std::string input, prefix, light = "all", sun, sun_to, spot, point, camera, cull = "none", blend = "opaque",
                                moments = "none", planar, depfile;
@@ -130,11 +139,12 @@ int run(const Options& opt, const Reporter& rep) {
     ExecOptions exec;
     exec.threads = opt.threads;
     exec.progress = [&](long long d, long long t) { progress.update(d, t); };
-    auto json_text = bakeShadows(*scene, bo, exec, [&](const MapPlan& m, const ExrImage& img) -> Status {
+    auto sidecar = bakeShadows(*scene, bo, exec, [&](const MapPlan& m, const ExrImage& img) -> Status {
         return writeExr(files.add(m.file), img);
     });
     progress.finish();
-    if (!json_text) return rep.error(json_text.error());
+    if (!sidecar) return rep.error(sidecar.error());
+    sidecar->generator = versionString("shadowbake");
     auto writeText = [&](const std::string& target, const std::string& text) -> Status {
         std::string tmp = files.add(target);
         std::ofstream f(tmp, std::ios::binary);
@@ -152,7 +162,7 @@ int run(const Options& opt, const Reporter& rep) {
         Status s = writeText(opt.depfile, dep + "\n");
         if (!s) return rep.error(s.error());
     }
-    Status s = writeText(json_path, *json_text);
+    Status s = writeText(json_path, sidecar->toText());
     if (!s) return rep.error(s.error());
     s = files.commit();
     if (!s) return rep.error(s.error());
@@ -164,7 +174,7 @@ int run(const Options& opt, const Reporter& rep) {
 int main(int argc, char** argv) {
     initProcess();
     CLI::App app{"shadowbake: light-space shadow maps (float EXR + JSON) for glTF 2.0 scenes"};
-    app.set_version_flag("--version", std::string("shadowbake ") + PROBE_VERSION_STRING);
+    addVersionFlag(app, "shadowbake");
     Options opt;
     app.add_option("scene", opt.input, "glTF scene (.gltf or .glb)")->required();
     app.add_option("-o,--output", opt.prefix,
@@ -207,7 +217,7 @@ int main(int argc, char** argv) {
     app.add_option("--depfile", opt.depfile, "write a Make-syntax depfile");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     addCommonFlags(app, opt.quiet);
-    Reporter rep("shadowbake");
+    Reporter rep("shadowbake", kHints);
     int code = 0;
     if (!parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(opt.quiet);

@@ -14,6 +14,7 @@
 #include <probe/image_io.h>
 #include <probe/parallel.h>
 #include <probe/sh.h>
+#include <probe/sh_document.h>
 #include <probe/sh_profiles.h>
 
 #include "cli_common.h"
@@ -22,7 +23,6 @@ namespace {
 
 using probe::cli::Reporter;
 namespace fs = std::filesystem;
-constexpr const char* kGenerator = "shproject " PROBE_VERSION;
 
 struct Options {
     std::vector<std::string> inputs;
@@ -44,71 +44,43 @@ struct Job {
     probe::UnityFrame unity_frame = probe::UnityFrame::GltfImport;
 };
 
-nlohmann::ordered_json vec3(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+// The command-line form of the hints libprobe's errors carry (docs/shproject.md#errors-and-exit-codes).
+const probe::cli::HintTable kHints = {
+    {probe::ErrorHint::Layout, "; pass --layout"},
+    {probe::ErrorHint::LayoutSquare, ": pass --layout angular or --layout mirrorball"},
+    {probe::ErrorHint::LatLongConvention, "; pass --latlong-convention"},
+    {probe::ErrorHint::Channels, "; pick a layer or part with --channels"},
+    {probe::ErrorHint::MaxPixels, "; raise --max-pixels"},
+    {probe::ErrorHint::NonfiniteZeroOrClamp, "; use --nonfinite zero or --nonfinite clamp to accept them"},
+};
 
-nlohmann::ordered_json coeffArray(const probe::ShCoeffs& c) {
-    nlohmann::ordered_json a = nlohmann::ordered_json::array();
-    for (const auto& v : c.rgb) a.push_back(vec3(v));
-    return a;
-}
-
-nlohmann::ordered_json conventionJson(const Job& job, const probe::WindowChoice& w, const glm::dmat3& t, int order) {
-    nlohmann::ordered_json tr = nlohmann::ordered_json::array();
-    for (int r = 0; r < 3; ++r) tr.push_back({t[0][r], t[1][r], t[2][r]});
-    nlohmann::ordered_json cutoff = nullptr;
-    if (w.window != probe::Window::None) cutoff = w.cutoff;
-    return {{"frame", "gltf: right-handed, +Y up"},
-            {"basis", "real SH, no Condon-Shortley"},
-            {"order", order},
-            {"index", "l*(l+1)+m"},
-            {"window", probe::windowName(w.window)},
-            {"cutoff", cutoff},
-            {"transform", tr},
-            {"workingSpace", job.env.working_space}};
-}
-
-// Renders the output document for one projected input.
-probe::Result<std::string> render(const Job& job, const std::string& path_label, const probe::EnvProjection& p) {
+// The SH document of one projected input (docs/shproject.md#json-output).
+probe::ShDocument shDocument(const Job& job, const std::string& path_label, const probe::EnvProjection& p) {
     const probe::WindowChoice w = probe::resolveWindow(p.radiance, job.window, job.cutoff);
-    const probe::ShCoeffs L = probe::applyWindow(p.radiance, w);
-    const nlohmann::ordered_json convention = conventionJson(job, w, p.transform, L.order);
-    if (job.profile != probe::ShProfile::Json) {
-        auto text = probe::renderShProfile(job.profile, L, job.unity_frame);
-        if (!text) return text.error();
-        if (!probe::shProfileIsJson(job.profile)) return *text;
-        nlohmann::ordered_json doc = {{"generator", kGenerator},
-                                      {"convention", convention},
-                                      {"profile", probe::shProfileName(job.profile)},
-                                      {"data", nlohmann::ordered_json::parse(*text)}};
-        return probe::cli::prettyJson(doc);
-    }
-    const probe::IrradianceMatrices m = probe::irradianceMatrices(L);
-    nlohmann::ordered_json mats;
-    const char* names[3] = {"r", "g", "b"};
-    for (int ch = 0; ch < 3; ++ch) {
-        nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-        for (int r = 0; r < 4; ++r) rows.push_back({m.m[ch][0][r], m.m[ch][1][r], m.m[ch][2][r], m.m[ch][3][r]});
-        mats[names[ch]] = rows;
-    }
-    nlohmann::ordered_json input = {{"path", path_label},           {"layout", probe::layoutName(p.layout.layout)},
-                                    {"latlongConvention", nullptr}, {"width", p.layout.width},
-                                    {"height", p.layout.height},    {"colorspace", p.colorspace}};
-    if (p.layout.layout == probe::Layout::LatLong)
-        input["latlongConvention"] = probe::conventionName(p.layout.convention);
-    nlohmann::ordered_json stats = {{"solid_angle", p.stats.solid_angle},
-                                    {"min", vec3(p.stats.min)},
-                                    {"max", vec3(p.stats.max)},
-                                    {"mean_radiance", vec3(p.stats.mean_radiance)},
-                                    {"nonfinite_pixels", p.stats.nonfinite_pixels},
-                                    {"negative_pixels", p.stats.negative_pixels}};
-    nlohmann::ordered_json doc = {{"generator", kGenerator},
-                                  {"input", input},
-                                  {"convention", convention},
-                                  {"radiance", coeffArray(L)},
-                                  {"irradiance", coeffArray(probe::irradianceFromRadiance(L))},
-                                  {"matrices", mats},
-                                  {"stats", stats}};
-    return probe::cli::prettyJson(doc);
+    probe::ShDocumentConvention conv;
+    conv.window = w.window;
+    conv.cutoff = w.cutoff;
+    conv.transform = p.transform;
+    conv.working_space = job.env.working_space;
+    probe::ShDocument doc = probe::ShDocument::fromRadiance(probe::cli::versionString("shproject"),
+                                                            probe::applyWindow(p.radiance, w), conv);
+    doc.input = probe::ShDocumentInput{path_label,     p.layout.layout, p.layout.convention,
+                                       p.layout.width, p.layout.height, p.colorspace};
+    doc.stats = probe::ShDocumentStats{
+        p.stats.solid_angle,    p.stats.min, p.stats.max, p.stats.mean_radiance, p.stats.nonfinite_pixels,
+        p.stats.negative_pixels};
+    return doc;
+}
+
+// Renders the output of one projected input: the SH document, a profile document, or a text profile.
+probe::Result<std::string> render(const Job& job, const std::string& path_label, const probe::EnvProjection& p) {
+    const probe::ShDocument doc = shDocument(job, path_label, p);
+    if (job.profile == probe::ShProfile::Json) return probe::cli::prettyJson(doc.toJson());
+    if (!probe::shProfileIsJson(job.profile))
+        return probe::renderShProfile(job.profile, *doc.radiance, job.unity_frame);
+    auto profile = doc.toProfileJson(job.profile, job.unity_frame);
+    if (!profile) return profile.error();
+    return probe::cli::prettyJson(*profile);
 }
 
 std::string extensionFor(probe::ShProfile p) {
@@ -222,7 +194,7 @@ int runOne(const Job& base, const std::vector<std::string>& paths, const std::st
     if (!p) return rep.error(p.error());
     for (const auto& wmsg : p->warnings) rep.warning(label, wmsg);
     auto text = render(job, label, *p);
-    if (!text) return rep.error(probe::cli::kExitUsage, label, text.error().message);
+    if (!text) return rep.error(probe::cli::kExitUsage, label, rep.describe(text.error()));
     if (out_path.empty()) {
         std::cout << *text << std::flush;
         if (!std::cout) return rep.error(probe::cli::kExitOutput, "-", "cannot write to standard output");
@@ -240,7 +212,7 @@ int main(int argc, char** argv) {
     CLI::App app{
         "shproject: project HDR environment maps onto spherical harmonics (SH coefficients, "
         "Ramamoorthi-Hanrahan irradiance matrices, engine profiles)"};
-    app.set_version_flag("--version", kGenerator);
+    probe::cli::addVersionFlag(app, "shproject");
     Options o;
     app.add_option("input", o.inputs, "environment map(s): EXR, Radiance .hdr, PFM, or any OpenImageIO format");
     app.add_option("--faces", o.faces, "six cube faces: PX,NX,PY,NY,PZ,NZ or a pattern with %s (px nx py ny pz nz)");
@@ -272,7 +244,7 @@ int main(int argc, char** argv) {
     app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
     probe::cli::addCommonFlags(app, o.quiet);
 
-    Reporter rep("shproject");
+    Reporter rep("shproject", kHints);
     int code = 0;
     if (!probe::cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);
@@ -283,7 +255,7 @@ int main(int argc, char** argv) {
     if (int c = buildJob(o, rep, job)) return c;
 
     if (!o.faces.empty()) {
-        auto faces = probe::expandFaces(o.faces);
+        auto faces = probe::cli::expandFaces(o.faces);
         if (!faces) return rep.error(probe::cli::kExitUsage, "", faces.error().message);
         std::string out = o.output;
         if (!o.out_dir.empty()) out = (fs::path(o.out_dir) / ("faces" + extensionFor(job.profile))).string();

@@ -18,6 +18,7 @@
 #include <probe/envmap_layout.h>
 #include <probe/error.h>
 #include <probe/irradiance.h>
+#include <probe/sh_document.h>
 #include <probe/shadow_sidecar.h>
 
 namespace probe {
@@ -68,8 +69,8 @@ struct ShDiff {
 };
 
 /// Compares the coefficients of A against the reference B.
-/// Errors: InvalidArgument (a coefficient count that is not shCoeffCount(order)).
-Result<ShDiff> diffSh(const ShJson& a, const ShJson& b);
+/// Errors: InvalidArgument (no radiance, or a coefficient count that is not shCoeffCount(order)).
+Result<ShDiff> diffSh(const ShDocument& a, const ShDocument& b);
 
 /// Maximum over the unit sphere of f(n) = sum_lm c_lm Y_lm(n) (c of order <= kMaxShOrder), with
 /// its direction: exact for order <= 2, else the best of a 10242-vertex icosphere refined by a
@@ -160,9 +161,9 @@ struct ShadowDiff {
 };
 
 /// Key of a map: the light's name, its node and the face or cascade (stable across prefixes).
-std::string shadowMapKey(const SidecarLight& light, const SidecarMap& map);
+std::string shadowMapKey(const ShadowSidecarLight& light, const ShadowSidecarMap& map);
 
-/// Compares the set A against the reference B. Every SidecarMap::z must hold width * height
+/// Compares the set A against the reference B. Every ShadowSidecarMap::z must hold width * height
 /// values. Errors: InvalidArgument (a z that does not match its size, a negative tol_depth).
 Result<ShadowDiff> diffShadows(const ShadowSidecar& a, const ShadowSidecar& b, const ShadowDiffOptions& opt = {});
 

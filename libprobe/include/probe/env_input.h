@@ -4,6 +4,7 @@
 // irradiance share.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,10 +40,6 @@ struct EnvProjection {
     std::vector<std::string> warnings;  ///< for people (LDR clipping, negative pixels)
 };
 
-/// Expands `--faces` syntax: "A,B,C,D,E,F" or a pattern with one %s replaced by px nx py ny pz nz.
-/// Errors: InvalidArgument.
-Result<std::vector<std::string>> expandFaces(const std::string& faces);
-
 /// Projects an environment file (or six faces) onto SH. Peak memory is O(width x rows in flight).
 /// Errors: every error of openImage / detectLayout / validateLayout / colour conversion, and
 /// NonFinite from the projection; Error::path names the offending file.
@@ -57,6 +54,9 @@ struct EnvImage {
     std::string colorspace;
     std::vector<std::string> warnings;
 };
-Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt);
+/// `check`, when set, sees the layout once the files are open and before the pixels are allocated;
+/// its error is returned as it is (a caller refuses an input too large for what it will do).
+Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt,
+                                     const std::function<Status(const EnvLayout&)>& check = {});
 
 }  // namespace probe

@@ -22,12 +22,34 @@ enum class ErrorCode {
     OutputFailed,     ///< an output could not be written (exit 4)
 };
 
+/// What the caller can change to get past an error, for a front end to phrase in its own terms
+/// (a command-line tool names its option). libprobe's messages describe the file and the problem
+/// and name no option and no tool (docs/architecture.md#the-dependency-rule); the hint is
+/// where that knowledge lives instead.
+enum class ErrorHint {
+    None,
+    Layout,                ///< the environment layout could not be detected: give it
+    LayoutSquare,          ///< a square map: give the layout, angular or mirror ball
+    LatLongConvention,     ///< the lat-long convention attribute is unknown: give it
+    Channels,              ///< the EXR holds several layers or parts: choose one
+    MaxPixels,             ///< the image exceeds the pixel limit: raise it
+    NonfiniteZero,         ///< NaN/Inf pixels: accept them as black
+    NonfiniteZeroOrClamp,  ///< NaN/Inf pixels: accept them as black or clamped
+    ShDocument,            ///< the file is not the SH JSON document (docs/shproject.md#json-output)
+    ShadowSidecar,         ///< the file is not the shadow-map sidecar (docs/shadowbake.md#json-sidecar)
+    SceneIndex,            ///< the requested glTF scene does not exist: choose one of the file's
+    Light,                 ///< the scene has no light to bake: give one
+    LightNotFound,         ///< no scene light has the requested name or index: choose another or give one
+};
+
 /// An error: the code is for programs, the message for people. `path` names the file
-/// concerned (may be empty); the message does not repeat it.
+/// concerned (may be empty); the message does not repeat it. `hint` says what the caller can
+/// change (ErrorHint::None when nothing).
 struct Error {
     ErrorCode code = ErrorCode::InputInvalid;
     std::string message;
     std::string path;
+    ErrorHint hint = ErrorHint::None;
 };
 
 /// CLI exit code for an error code (1 usage, 2 input, 3 not built, 4 output:
@@ -45,8 +67,8 @@ constexpr int exitCodeFor(ErrorCode c) {
     }
 }
 
-inline Error makeError(ErrorCode code, std::string message, std::string path = {}) {
-    return Error{code, std::move(message), std::move(path)};
+inline Error makeError(ErrorCode code, std::string message, std::string path = {}, ErrorHint hint = ErrorHint::None) {
+    return Error{code, std::move(message), std::move(path), hint};
 }
 
 /// std::expected-style result: holds either a T or an Error.
@@ -88,6 +110,17 @@ private:
 using Status = Result<void>;
 
 }  // namespace probe
+
+/// Returns the error of a Status-valued expression from the enclosing function (whose result is
+/// a Status or a Result<T>): `PROBE_TRY(checkSomething(x));`.
+#define PROBE_CAT2(a, b) a##b
+#define PROBE_CAT(a, b) PROBE_CAT2(a, b)
+#define PROBE_TRY_IMPL(expr, var)     \
+    do {                              \
+        Status var = (expr);          \
+        if (!var) return var.error(); \
+    } while (0)
+#define PROBE_TRY(expr) PROBE_TRY_IMPL(expr, PROBE_CAT(probe_try_, __COUNTER__))
 
 /// Always-on check for programmer errors (never for bad input).
 #define PROBE_ASSERT(cond, msg)                                                                           \

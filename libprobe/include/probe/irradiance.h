@@ -72,28 +72,6 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
                                       IrradianceNormalization norm = IrradianceNormalization::E,
                                       const ExecOptions& exec = {});
 
-/// Coefficients read from `shproject`'s `--format json` output (docs/shproject.md).
-struct ShJson {
-    ShCoeffs radiance;            ///< the "radiance" array: (order+1)^2 [r, g, b] triples
-    std::string window = "none";  ///< convention.window ("none" when absent): already applied
-    /// The other "convention" fields; when absent, the values shproject writes (docs/shproject.md).
-    std::string frame = "gltf: right-handed, +Y up";
-    std::string basis = "real SH, no Condon-Shortley";
-    std::string index = "l*(l+1)+m";
-    std::string working_space = "lin_rec709";
-    std::optional<double> cutoff;  ///< convention.cutoff (null or absent: none)
-    glm::dmat3 transform{1.0};     ///< convention.transform (row-major in the JSON), identity when absent
-};
-
-/// Parses shproject's JSON: the "radiance" array (its length sets the order and must be a square
-/// (order+1)^2 <= 81) and "convention" ("order" must agree when present; "window", "frame",
-/// "basis", "index", "workingSpace", "cutoff", "transform").
-/// Errors: InputInvalid (malformed JSON, NaN/Infinity tokens, no "radiance" array, a count that is
-/// not (order+1)^2, entries that are not [r, g, b] numbers — null included —, an order mismatch,
-/// convention fields of the wrong type),
-/// NonFinite (numbers that overflow to Inf). Messages name the offending entry; no path is set.
-Result<ShJson> parseShJson(std::string_view text);
-
 // ---------------------------------------------------------------------------------------------
 // Exact method
 
@@ -129,6 +107,12 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
 /// progress (done/total normals) through exec.progress from the calling thread.
 std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
                                         const ExecOptions& exec = {});
+
+/// The memory exactIrradianceMap() needs at least for an input of layout `in` (its pixels
+/// included, 12 bytes a texel) and an output `out`: per input texel 12 + 32 (direction and solid
+/// angle) + 24 / prefilter^2 (the samples) bytes, per output texel 100 bytes
+/// (docs/irradiance.md#memory). Bright texels that the prefilter keeps add 24 bytes each.
+long long exactIrradianceBytes(const EnvLayout& in, const EnvLayout& out, int prefilter = 1);
 
 /// The exact irradiance map of `out` (texel centres) for an input map.
 /// Errors: those of cosineSamples(); InvalidArgument for an invalid output layout.

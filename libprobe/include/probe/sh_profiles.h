@@ -24,6 +24,8 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 #include <probe/error.h>
 #include <probe/sh.h>
 
@@ -60,9 +62,15 @@ std::string_view unityFrameName(UnityFrame f);
 /// their factors are reported as 0 (no per-coefficient description exists).
 std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame = UnityFrame::GltfImport);
 
+/// The `data` member of a JSON profile (shProfileIsJson) from windowed glTF-frame radiance
+/// coefficients, as structured JSON (the same values renderShProfile() prints).
+/// Errors: those of renderShProfile(); InvalidArgument for a text profile (filament, glsl, hlsl).
+Result<nlohmann::ordered_json> shProfileData(ShProfile p, const ShCoeffs& radiance,
+                                             UnityFrame frame = UnityFrame::GltfImport);
+
 /// Renders a profile from windowed glTF-frame radiance coefficients (`radiance.order` >= 2; only
 /// bands 0..2 are used, higher bands are ignored).
-/// - JSON profiles: the compact JSON text of the `data` member (shproject wraps it):
+/// - JSON profiles: the compact JSON text of shProfileData() (ShDocument::toProfileJson wraps it):
 ///   json      9 x [r,g,b] bare radiance L_i (shproject writes the full document itself);
 ///   threejs   27 numbers, coefficient-major [L0r, L0g, L0b, L1r, ...];
 ///   gltf      {"irradianceCoefficients": 9 x [r,g,b], "intensity": 1, "rotation": [0,0,0,1]};

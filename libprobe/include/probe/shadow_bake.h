@@ -27,6 +27,7 @@
 #include <probe/exr_image.h>
 #include <probe/parallel.h>
 #include <probe/shadow_raster.h>
+#include <probe/shadow_sidecar.h>
 
 namespace probe {
 
@@ -74,7 +75,8 @@ struct BiasRecommendation {
 };
 
 /// The lights to bake: the command-line light, or the scene's lights selected by `options.light`.
-/// Errors: InputInvalid when there is none (the message lists the options and the scene's lights).
+/// Errors: InputInvalid when there is none (hint ErrorHint::Light), or none matches
+/// `options.light` (the message lists the scene's lights; hint ErrorHint::LightNotFound).
 Result<std::vector<SceneLight>> selectLights(const Scene& scene, const BakeOptions& options);
 
 /// The view matrix of a light (see the conventions above); `eye` is its world position.
@@ -98,11 +100,12 @@ Result<ExrImage> renderShadowMap(const Scene& scene, const MapPlan& plan, const 
                                  const ExecOptions& exec = {});
 
 /// Bakes everything: plans, renders each map and hands it to `sink` (which writes it; the
-/// image is freed afterwards), then returns the JSON sidecar text. `exec.progress` is called
+/// image is freed afterwards), then returns the JSON sidecar (ShadowSidecar::toText() is what
+/// shadowbake writes). `exec.progress` is called
 /// after each map with (maps done, maps total).
 /// Errors: those of the steps above and whatever `sink` returns.
-Result<std::string> bakeShadows(const Scene& scene, const BakeOptions& options, const ExecOptions& exec,
-                                const std::function<Status(const MapPlan&, const ExrImage&)>& sink);
+Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& options, const ExecOptions& exec,
+                                  const std::function<Status(const MapPlan&, const ExrImage&)>& sink);
 
 /// A command-line light (node = -1): type "directional" (named "sun"), "spot" or "point";
 /// `direction` is where the light travels (ignored for points), `outer_cone` in radians (spots).

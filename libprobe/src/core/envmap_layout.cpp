@@ -644,21 +644,21 @@ Result<EnvLayout> detectLayout(const LayoutHints& hints, int width, int height) 
     env.width = width;
     env.height = height;
     auto checked = [&](EnvLayout e) -> Result<EnvLayout> {
-        Status st = validateLayout(e);
-        if (!st) return st.error();
+        PROBE_TRY(validateLayout(e));
         return e;
     };
     if (!hints.probe_layout.empty()) {
         auto l = parseLayout(hints.probe_layout);
         if (!l || *l == Layout::Faces)
-            return makeError(ErrorCode::InputInvalid,
-                             "unknown probe:layout attribute '" + hints.probe_layout + "'; pass --layout");
+            return makeError(ErrorCode::InputInvalid, "unknown probe:layout attribute '" + hints.probe_layout + "'", {},
+                             ErrorHint::Layout);
         env.layout = *l;
         if (!hints.probe_convention.empty()) {
             auto c = parseConvention(hints.probe_convention);
             if (!c)
-                return makeError(ErrorCode::InputInvalid, "unknown probe:latlongConvention attribute '" +
-                                                              hints.probe_convention + "'; pass --latlong-convention");
+                return makeError(ErrorCode::InputInvalid,
+                                 "unknown probe:latlongConvention attribute '" + hints.probe_convention + "'", {},
+                                 ErrorHint::LatLongConvention);
             env.convention = *c;
         }
         return checked(env);
@@ -686,8 +686,9 @@ Result<EnvLayout> detectLayout(const LayoutHints& hints, int width, int height) 
         else if (width == 6 * height)
             env.layout = Layout::HStrip;
         else
-            return makeError(ErrorCode::InputInvalid, "cube map of unexpected shape " + std::to_string(width) + "x" +
-                                                          std::to_string(height) + "; pass --layout");
+            return makeError(ErrorCode::InputInvalid,
+                             "cube map of unexpected shape " + std::to_string(width) + "x" + std::to_string(height), {},
+                             ErrorHint::Layout);
         return checked(env);
     }
     const long long w = width, h = height;
@@ -702,13 +703,13 @@ Result<EnvLayout> detectLayout(const LayoutHints& hints, int width, int height) 
     else if (h == 6 * w)
         env.layout = Layout::VStrip;
     else if (w == h)
-        return makeError(
-            ErrorCode::InputInvalid,
-            "square image is ambiguous (angular or mirror ball): pass --layout angular or --layout mirrorball");
+        return makeError(ErrorCode::InputInvalid, "square image is ambiguous (angular or mirror ball)", {},
+                         ErrorHint::LayoutSquare);
     else
         return makeError(ErrorCode::InputInvalid,
                          "aspect ratio " + std::to_string(width) + "x" + std::to_string(height) +
-                             " matches no environment layout (2:1, 4:3, 3:4, 6:1, 1:6); pass --layout");
+                             " matches no environment layout (2:1, 4:3, 3:4, 6:1, 1:6)",
+                         {}, ErrorHint::Layout);
     return checked(env);
 }
 

@@ -126,21 +126,21 @@ std::string numberText(double v) {
     return buf;
 }
 
-std::vector<ConventionMismatch> conventionMismatches(const ShJson& a, const ShJson& b) {
+std::vector<ConventionMismatch> conventionMismatches(const ShDocument& a, const ShDocument& b) {
     std::vector<ConventionMismatch> out;
-    if (a.radiance.order != b.radiance.order)
-        out.push_back({"convention.order", std::to_string(a.radiance.order), std::to_string(b.radiance.order)});
+    if (a.radiance->order != b.radiance->order)
+        out.push_back({"convention.order", std::to_string(a.radiance->order), std::to_string(b.radiance->order)});
+    const std::string wa(windowName(a.convention.window)), wb(windowName(b.convention.window));
     const std::pair<const char*, std::pair<const std::string*, const std::string*>> fields[] = {
-        {"convention.frame", {&a.frame, &b.frame}},
-        {"convention.basis", {&a.basis, &b.basis}},
-        {"convention.index", {&a.index, &b.index}},
-        {"convention.window", {&a.window, &b.window}},
-        {"convention.workingSpace", {&a.working_space, &b.working_space}}};
+        {"convention.frame", {&a.convention.frame, &b.convention.frame}},
+        {"convention.basis", {&a.convention.basis, &b.convention.basis}},
+        {"convention.index", {&a.convention.index, &b.convention.index}},
+        {"convention.window", {&wa, &wb}},
+        {"convention.workingSpace", {&a.convention.working_space, &b.convention.working_space}}};
     for (const auto& [name, v] : fields)
         if (*v.first != *v.second) out.push_back({name, *v.first, *v.second});
-    if (a.cutoff != b.cutoff)
-        out.push_back({"convention.cutoff", a.cutoff ? numberText(*a.cutoff) : "null",
-                       b.cutoff ? numberText(*b.cutoff) : "null"});
+    const std::optional<double>&ca = a.convention.cutoff, &cb = b.convention.cutoff;
+    if (ca != cb) out.push_back({"convention.cutoff", ca ? numberText(*ca) : "null", cb ? numberText(*cb) : "null"});
     return out;
 }
 
@@ -158,29 +158,31 @@ SphereExtremum shMaxOnSphere(const std::vector<double>& c, int order) {
     return order <= 2 ? quadricMax(c, order) : icosphereMax(c, order);
 }
 
-Result<ShDiff> diffSh(const ShJson& a, const ShJson& b) {
-    for (const ShJson* s : {&a, &b})
-        if (s->radiance.order < 0 || s->radiance.order > kMaxShOrder ||
-            s->radiance.rgb.size() != size_t(shCoeffCount(s->radiance.order)))
+Result<ShDiff> diffSh(const ShDocument& a, const ShDocument& b) {
+    for (const ShDocument* s : {&a, &b}) {
+        if (!s->radiance) return makeError(ErrorCode::InvalidArgument, "diffSh: the document has no radiance");
+        if (s->radiance->order < 0 || s->radiance->order > kMaxShOrder ||
+            s->radiance->rgb.size() != size_t(shCoeffCount(s->radiance->order)))
             return makeError(ErrorCode::InvalidArgument, "diffSh: coefficient count does not match the order");
+    }
     ShDiff out;
     out.mismatches = conventionMismatches(a, b);
     if (!out.mismatches.empty()) return out;
-    const int order = a.radiance.order;
+    const int order = a.radiance->order;
     out.order = order;
     out.max_method = order <= 2 ? "exact" : "icosphere+refine";
     for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r) out.transform_differs |= a.transform[c][r] != b.transform[c][r];
-    const glm::dvec3 w = luminanceWeights(a.working_space).value_or(glm::dvec3(0.2126, 0.7152, 0.0722));
+        for (int r = 0; r < 3; ++r) out.transform_differs |= a.convention.transform[c][r] != b.convention.transform[c][r];
+    const glm::dvec3 w = luminanceWeights(a.convention.working_space).value_or(glm::dvec3(0.2126, 0.7152, 0.0722));
     for (int ch = 0; ch < 4; ++ch)
-        out.channels[size_t(ch)] = sphereDiff(irradianceOf(a.radiance, ch, w), irradianceOf(b.radiance, ch, w), order);
+        out.channels[size_t(ch)] = sphereDiff(irradianceOf(*a.radiance, ch, w), irradianceOf(*b.radiance, ch, w), order);
     const double max_e_y = out.channels[3].max_e;
     for (int l = 0; l <= order; ++l) {
         ShBandDiff band;
         band.l = l;
         double sum_sq = 0.0;
         for (int m = -l; m <= l; ++m) {
-            const glm::dvec3 d = a.radiance.rgb[size_t(shIndex(l, m))] - b.radiance.rgb[size_t(shIndex(l, m))];
+            const glm::dvec3 d = a.radiance->rgb[size_t(shIndex(l, m))] - b.radiance->rgb[size_t(shIndex(l, m))];
             band.max_abs_radiance = glm::max(band.max_abs_radiance, glm::abs(d));
             const double e = irradianceFactor(l) * glm::dot(d, w);
             sum_sq += e * e;

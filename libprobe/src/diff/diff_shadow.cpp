@@ -64,7 +64,7 @@ void compareDepths(const std::vector<float>& za, const std::vector<float>& zb, S
 
 }  // namespace
 
-std::string shadowMapKey(const SidecarLight& light, const SidecarMap& map) {
+std::string shadowMapKey(const ShadowSidecarLight& light, const ShadowSidecarMap& map) {
     std::string k = light.name;
     if (light.node) k += "/n" + std::to_string(*light.node);
     if (map.face >= 0) k += "/f" + std::to_string(map.face);
@@ -75,11 +75,11 @@ std::string shadowMapKey(const SidecarLight& light, const SidecarMap& map) {
 Result<ShadowDiff> diffShadows(const ShadowSidecar& a, const ShadowSidecar& b, const ShadowDiffOptions& opt) {
     if (opt.tol_depth && !(*opt.tol_depth >= 0.0))
         return makeError(ErrorCode::InvalidArgument, "tol_depth must be >= 0");
-    using Entry = std::pair<const SidecarLight*, const SidecarMap*>;
+    using Entry = std::pair<const ShadowSidecarLight*, const ShadowSidecarMap*>;
     auto index = [](const ShadowSidecar& s, std::vector<std::string>& order) {
         std::map<std::string, Entry> m;
-        for (const SidecarLight& l : s.lights)
-            for (const SidecarMap& mp : l.maps) {
+        for (const ShadowSidecarLight& l : s.lights)
+            for (const ShadowSidecarMap& mp : l.maps) {
                 const std::string k = shadowMapKey(l, mp);
                 if (m.emplace(k, Entry{&l, &mp}).second) order.push_back(k);
             }
@@ -88,8 +88,8 @@ Result<ShadowDiff> diffShadows(const ShadowSidecar& a, const ShadowSidecar& b, c
     std::vector<std::string> order_a, order_b;
     const auto ia = index(a, order_a), ib = index(b, order_b);
     for (const ShadowSidecar* s : {&a, &b})
-        for (const SidecarLight& l : s->lights)
-            for (const SidecarMap& m : l.maps)
+        for (const ShadowSidecarLight& l : s->lights)
+            for (const ShadowSidecarMap& m : l.maps)
                 if (m.z.size() != size_t(m.width) * size_t(m.height))
                     return makeError(ErrorCode::InvalidArgument,
                                      "depth image of " + shadowMapKey(l, m) + " does not match its size");
@@ -135,8 +135,8 @@ Result<ShadowDiff> diffShadows(const ShadowSidecar& a, const ShadowSidecar& b, c
         out.maps.push_back(std::move(d));
     }
     // planar projection-shadow matrices, per light present in both
-    for (const SidecarLight& la : a.lights)
-        for (const SidecarLight& lb : b.lights)
+    for (const ShadowSidecarLight& la : a.lights)
+        for (const ShadowSidecarLight& lb : b.lights)
             if (la.name == lb.name && la.node == lb.node && la.planar && lb.planar) {
                 MatrixDiff md;
                 compareMatrix("planar", *la.planar, *lb.planar, md);

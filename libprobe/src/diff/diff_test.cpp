@@ -19,10 +19,10 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-ShJson furnace(int order) {
-    ShJson s;
+ShDocument furnace(int order) {
+    ShDocument s;
     s.radiance = ShCoeffs::zero(order);
-    s.radiance.rgb[0] = glm::dvec3(2.0 * std::sqrt(kPi));  // radiance 1: E = pi everywhere
+    s.radiance->rgb[0] = glm::dvec3(2.0 * std::sqrt(kPi));  // radiance 1: E = pi everywhere
     return s;
 }
 
@@ -38,8 +38,8 @@ std::vector<glm::dvec3> fibonacci(int n) {
 }
 
 TEST(DiffSh, IdenticalIsExactlyZero) {
-    ShJson a = furnace(2);
-    a.radiance.rgb[3] = glm::dvec3(0.3, -0.2, 0.1);
+    ShDocument a = furnace(2);
+    a.radiance->rgb[3] = glm::dvec3(0.3, -0.2, 0.1);
     const Result<ShDiff> d = diffSh(a, a);
     ASSERT_TRUE(d.ok());
     EXPECT_TRUE(d->mismatches.empty());
@@ -58,10 +58,10 @@ TEST(DiffSh, IdenticalIsExactlyZero) {
 
 // dL00 = delta: dE = A0 delta Y00 = (sqrt(pi)/2) delta everywhere; max E of the furnace is pi.
 TEST(DiffSh, BandZeroIsAConstantOffset) {
-    const ShJson b = furnace(2);
-    ShJson a = b;
+    const ShDocument b = furnace(2);
+    ShDocument a = b;
     const double delta = 0.01;
-    a.radiance.rgb[0].y += delta;
+    a.radiance->rgb[0].y += delta;
     const ShDiff d = *diffSh(a, b);
     const double de = std::sqrt(kPi) / 2.0 * delta;
     EXPECT_NEAR(d.channels[1].max_abs, de, 1e-15);
@@ -76,10 +76,10 @@ TEST(DiffSh, BandZeroIsAConstantOffset) {
 
 // dL10 = delta (red): dE = A1 delta sqrt(3/4pi) z, extreme at +-Z; rms = A1 delta / sqrt(4 pi).
 TEST(DiffSh, BandOneIsALobeAlongZ) {
-    const ShJson b = furnace(2);
-    ShJson a = b;
+    const ShDocument b = furnace(2);
+    ShDocument a = b;
     const double delta = 0.2;
-    a.radiance.rgb[shIndex(1, 0)].x = delta;
+    a.radiance->rgb[shIndex(1, 0)].x = delta;
     const ShDiff d = *diffSh(a, b);
     const double a1 = 2.0 * kPi / 3.0;
     EXPECT_NEAR(d.channels[0].max_abs, a1 * delta * std::sqrt(3.0 / (4.0 * kPi)), 1e-14);
@@ -91,10 +91,10 @@ TEST(DiffSh, BandOneIsALobeAlongZ) {
 // Order 4 goes through the icosphere and the local search: dL40 = delta gives
 // dE = A4 delta Y40, |dE| largest at the poles, |A4| delta sqrt(9/4pi) with A4 = -pi/24.
 TEST(DiffSh, OrderFourPeakAtThePoles) {
-    const ShJson b = furnace(4);
-    ShJson a = b;
+    const ShDocument b = furnace(4);
+    ShDocument a = b;
     const double delta = 0.5;
-    a.radiance.rgb[shIndex(4, 0)] = glm::dvec3(delta);
+    a.radiance->rgb[shIndex(4, 0)] = glm::dvec3(delta);
     const ShDiff d = *diffSh(a, b);
     EXPECT_EQ(d.max_method, "icosphere+refine");
     const double expect = kPi / 24.0 * delta * 3.0 / std::sqrt(4.0 * kPi);
@@ -108,14 +108,14 @@ TEST(DiffSh, OrderFourPeakAtThePoles) {
 // of a dense set exceeds it, and the dense set comes within its own spacing error of it.
 void checkAgainstDenseOracle(int order, uint64_t seed) {
     test::SplitMix64 rng{seed};
-    ShJson a = furnace(order), b = furnace(order);
-    for (size_t i = 1; i < a.radiance.rgb.size(); ++i) {
-        a.radiance.rgb[i] = glm::dvec3(rng.uniform(), rng.uniform(), rng.uniform());
-        b.radiance.rgb[i] = glm::dvec3(rng.uniform(), rng.uniform(), rng.uniform());
+    ShDocument a = furnace(order), b = furnace(order);
+    for (size_t i = 1; i < a.radiance->rgb.size(); ++i) {
+        a.radiance->rgb[i] = glm::dvec3(rng.uniform(), rng.uniform(), rng.uniform());
+        b.radiance->rgb[i] = glm::dvec3(rng.uniform(), rng.uniform(), rng.uniform());
     }
     const ShDiff d = *diffSh(a, b);
     const ShSphereDiff& r = d.channels[0];
-    auto dE = [&](const glm::dvec3& n) { return shIrradiance(a.radiance, n).x - shIrradiance(b.radiance, n).x; };
+    auto dE = [&](const glm::dvec3& n) { return shIrradiance(*a.radiance, n).x - shIrradiance(*b.radiance, n).x; };
     EXPECT_NEAR(std::abs(dE(r.worst_dir)), r.max_abs, 1e-12 * r.max_abs);
     double dense = 0.0;
     for (const glm::dvec3& n : fibonacci(200000)) dense = std::max(dense, std::abs(dE(n)));
@@ -130,10 +130,10 @@ TEST(DiffSh, MaximumAgreesWithDenseDirectionsOrder3) { checkAgainstDenseOracle(3
 TEST(DiffSh, MaximumAgreesWithDenseDirectionsOrder6) { checkAgainstDenseOracle(6, 13); }
 
 TEST(DiffSh, ConventionMismatchesAreReportedNotMeasured) {
-    ShJson a = furnace(2), b = furnace(2);
-    a.window = "hann";
-    a.cutoff = 3.0;
-    b.working_space = "ACEScg";
+    ShDocument a = furnace(2), b = furnace(2);
+    a.convention.window = Window::Hann;
+    a.convention.cutoff = 3.0;
+    b.convention.working_space = "ACEScg";
     const ShDiff d = *diffSh(a, b);
     ASSERT_EQ(d.mismatches.size(), 3u);
     EXPECT_EQ(d.mismatches[0].field, "convention.window");
@@ -147,17 +147,17 @@ TEST(DiffSh, ConventionMismatchesAreReportedNotMeasured) {
 }
 
 TEST(DiffSh, TransformIsNotAMismatch) {
-    ShJson a = furnace(2);
-    a.transform = glm::dmat3(glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0), glm::dvec3(1, 0, 0));
+    ShDocument a = furnace(2);
+    a.convention.transform = glm::dmat3(glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0), glm::dvec3(1, 0, 0));
     const ShDiff d = *diffSh(a, furnace(2));
     EXPECT_TRUE(d.mismatches.empty());
     EXPECT_TRUE(d.transform_differs);
 }
 
 TEST(DiffSh, ToleranceVerdict) {
-    const ShJson b = furnace(2);
-    ShJson a = b;
-    a.radiance.rgb[0].x += 0.01;
+    const ShDocument b = furnace(2);
+    ShDocument a = b;
+    a.radiance->rgb[0].x += 0.01;
     const ShDiff d = *diffSh(a, b);
     const double rel = d.channels[0].max_rel;
     EXPECT_EQ(shExcess(d, DiffTolerances{rel, 0.0, 1.0}), "");
@@ -288,7 +288,7 @@ TEST(Resample, SmoothMapFromCubeToLatLong) {
 // ---------------------------------------------------------------------------------------------
 
 ShadowSidecar oneMapSet(int w, int h) {
-    SidecarMap m;
+    ShadowSidecarMap m;
     m.file = "s_sun.exr";
     m.width = w;
     m.height = h;
@@ -297,7 +297,7 @@ ShadowSidecar oneMapSet(int w, int h) {
     m.bias_constant = 8.0 / 16777216.0 * 10.0;
     m.z.assign(size_t(w) * h, 3.0f);
     for (int x = 0; x < w; ++x) m.z[size_t(x)] = INFINITY;  // row 0 empty
-    SidecarLight l;
+    ShadowSidecarLight l;
     l.name = "sun";
     l.type = "directional";
     l.node = 2;
@@ -324,7 +324,7 @@ TEST(DiffShadows, IdenticalAgreesEverywhere) {
 TEST(DiffShadows, KnownBlockCoverageAndMatrixElement) {
     const ShadowSidecar b = oneMapSet(16, 8);
     ShadowSidecar a = b;
-    SidecarMap& m = a.lights[0].maps[0];
+    ShadowSidecarMap& m = a.lights[0].maps[0];
     for (int y = 3; y < 5; ++y)
         for (int x = 5; x < 8; ++x) m.z[size_t(y) * 16 + x] += 0.5f;
     for (int x = 0; x < 4; ++x) m.z[size_t(x)] = 2.0f;
@@ -372,10 +372,10 @@ TEST(ShadowSidecar, ParsesTheFieldsAndRejectsBadOnes) {
         "view": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,-5,1], "projection": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1],
         "shadowMatrix": [0.5,0,0,0, 0,0.5,0,0, 0,0,1,0, 0.5,0.5,0,1], "near": 0.1, "far": 9,
         "depth": "view-z", "texelWorldSize": 0.25, "bias": {"constant": 1e-6, "slope": 1, "normal": 0.5}}]}]})";
-    const Result<ShadowSidecar> s = parseShadowSidecar(ok);
+    const Result<ShadowSidecar> s = ShadowSidecar::parse(ok);
     ASSERT_TRUE(s.ok()) << s.error().message;
     ASSERT_EQ(s->lights.size(), 1u);
-    const SidecarMap& m = s->lights[0].maps[0];
+    const ShadowSidecarMap& m = s->lights[0].maps[0];
     EXPECT_EQ(*s->lights[0].node, 2);
     EXPECT_EQ(m.view[3][2], -5.0);
     EXPECT_EQ((*m.shadow_matrix)[3][0], 0.5);
@@ -384,7 +384,7 @@ TEST(ShadowSidecar, ParsesTheFieldsAndRejectsBadOnes) {
     for (const char* bad :
          {"{", R"({"lights": 3})", R"({"lights": [{"type": "area", "maps": []}]})", R"({"lights": [{"type": "spot"}]})",
           R"({"lights": [{"type": "spot", "maps": [{"file": "a"}]}]})"})
-        EXPECT_EQ(parseShadowSidecar(bad).error().code, ErrorCode::InputInvalid) << bad;
+        EXPECT_EQ(ShadowSidecar::parse(bad).error().code, ErrorCode::InputInvalid) << bad;
 }
 
 }  // namespace

@@ -181,7 +181,7 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
     } else if (opt.layout) {
         env.layout = EnvLayout{*opt.layout, LatLongConvention::Gltf, info.width, info.height};
         if (*opt.layout == Layout::Faces)
-            return makeError(ErrorCode::InvalidArgument, "--layout faces needs --faces with six files", info.path);
+            return makeError(ErrorCode::InvalidArgument, "the faces layout needs six files, one per face", info.path);
         // A file that names its own convention keeps it unless --latlong-convention says otherwise.
         if (*opt.layout == Layout::LatLong) {
             if (info.hints.probe_convention == "openexr" ||
@@ -230,32 +230,6 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
 }
 
 }  // namespace
-
-Result<std::vector<std::string>> expandFaces(const std::string& faces) {
-    std::vector<std::string> out;
-    const size_t pct = faces.find("%s");
-    if (pct != std::string::npos) {
-        if (faces.find("%s", pct + 2) != std::string::npos)
-            return makeError(ErrorCode::InvalidArgument, "--faces pattern must contain exactly one %s");
-        for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"})
-            out.push_back(faces.substr(0, pct) + f + faces.substr(pct + 2));
-        return out;
-    }
-    size_t start = 0;
-    while (true) {
-        const size_t comma = faces.find(',', start);
-        out.push_back(faces.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-    }
-    if (out.size() != 6)
-        return makeError(ErrorCode::InvalidArgument,
-                         "--faces needs six comma-separated files (+X,-X,+Y,-Y,+Z,-Z) or a pattern with %s; got " +
-                             std::to_string(out.size()));
-    for (const auto& f : out)
-        if (f.empty()) return makeError(ErrorCode::InvalidArgument, "--faces has an empty file name");
-    return out;
-}
 
 Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     auto opened = openEnv(opt);
@@ -327,10 +301,11 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     return out;
 }
 
-Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt) {
+Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt, const std::function<Status(const EnvLayout&)>& check) {
     auto opened = openEnv(opt);
     if (!opened) return opened.error();
     OpenedEnv& env = *opened;
+    if (check) PROBE_TRY(check(env.layout));
     EnvImage out;
     out.layout = env.layout;
     out.info = env.readers[0]->info();

@@ -403,7 +403,8 @@ TEST(ExrIoRead, LayerSelectionAndGrey) {
     auto zr = openImage(dir + "/z.exr");
     ASSERT_FALSE(zr);
     EXPECT_EQ(zr.error().code, ErrorCode::InputInvalid);
-    EXPECT_EQ(zr.error().message, "no R,G,B or Y channels (channels: Z); pick a layer or part with --channels");
+    EXPECT_EQ(zr.error().message, "no R,G,B or Y channels (channels: Z)");
+    EXPECT_EQ(zr.error().hint, ErrorHint::Channels);
 }
 
 TEST(ExrIoRead, MultiPartSelection) {
@@ -462,7 +463,8 @@ TEST(ExrIoRead, MultiPartSelection) {
     opt.channels = "part:7";
     auto p7 = openImage(path, opt);
     ASSERT_FALSE(p7);
-    EXPECT_EQ(p7.error().message, "--channels part:7: the file has 2 part(s), numbered from 0");
+    EXPECT_EQ(p7.error().message, "layer or part 'part:7': the file has 2 part(s), numbered from 0");
+    EXPECT_EQ(p7.error().hint, ErrorHint::Channels);
 }
 
 TEST(ExrIoRead, ChromaticitiesAndMaxPixels) {
@@ -482,7 +484,8 @@ TEST(ExrIoRead, ChromaticitiesAndMaxPixels) {
     auto big = openImage(path, opt);
     ASSERT_FALSE(big);
     EXPECT_EQ(big.error().code, ErrorCode::InputInvalid);
-    EXPECT_EQ(big.error().message, "image is 7x5 = 35 pixels, more than --max-pixels 34");
+    EXPECT_EQ(big.error().message, "image is 7x5 = 35 pixels, more than the limit of 34");
+    EXPECT_EQ(big.error().hint, ErrorHint::MaxPixels);
     opt.max_pixels = 35;
     EXPECT_TRUE(openImage(path, opt));
 }

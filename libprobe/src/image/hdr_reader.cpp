@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -101,8 +102,8 @@ private:
 Error tooManyPixels(long long w, long long h, long long max_pixels, const std::string& path) {
     return makeError(ErrorCode::InputInvalid,
                      "image is " + std::to_string(w) + "x" + std::to_string(h) + " = " + std::to_string(w * h) +
-                         " pixels, more than --max-pixels " + std::to_string(max_pixels),
-                     path);
+                         " pixels, more than the limit of " + std::to_string(max_pixels),
+                     path, ErrorHint::MaxPixels);
 }
 
 // Parses a positive decimal integer token (no sign), with overflow checking.
@@ -177,6 +178,30 @@ private:
     std::vector<unsigned char> m_whole;  // every scanline (orientations that need the whole image)
 };
 
+// The PRIMARIES= value when it is a plausible gamut other than the default. Optional in a file:
+// Radiance's default primaries are (close to) Rec.709, and files in the wild carry placeholders
+// such as "0 0 0 0 0 0 0 0" (Photoshop). Recorded only when plausible and non-default, so the
+// caller can convert.
+std::optional<std::array<float, 8>> nonDefaultPrimaries(std::string_view value) {
+    auto words = splitWords(value);
+    std::array<float, 8> p{};
+    bool ok = words.size() == 8;
+    for (size_t k = 0; ok && k < 8; ++k) {
+        double v = 0;
+        ok = parseDouble(words[k], v) && v > 0.0 && v < 1.0;
+        p[k] = float(v);
+    }
+    const std::array<float, 8> radiance_default = {0.640f, 0.330f, 0.290f, 0.600f, 0.150f, 0.060f, 0.333f, 0.333f};
+    const std::array<float, 8> rec709 = {0.640f, 0.330f, 0.300f, 0.600f, 0.150f, 0.060f, 0.3127f, 0.3290f};
+    auto near = [&](const std::array<float, 8>& q) {
+        for (size_t k = 0; k < 8; ++k)
+            if (std::fabs(p[k] - q[k]) > 2e-3f) return false;
+        return true;
+    };
+    if (ok && !near(radiance_default) && !near(rec709)) return p;
+    return std::nullopt;
+}
+
 Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
     m_info.path = path;
     m_info.format = "hdr";
@@ -228,26 +253,7 @@ Status HdrReader::init(const std::string& path, const ReadOptions& opt) {
                                  "EXPOSURE=" + std::string(l.substr(9)) + " is not a positive number", path);
             exposure *= e;
         } else if (l.rfind("PRIMARIES=", 0) == 0) {
-            // Optional. Radiance's default primaries are (close to) Rec.709; files in the wild
-            // carry placeholders such as "0 0 0 0 0 0 0 0" (Photoshop). Recorded only when
-            // they are a plausible, non-default gamut, so the caller can convert.
-            auto words = splitWords(l.substr(10));
-            std::array<float, 8> p{};
-            bool ok = words.size() == 8;
-            for (size_t k = 0; ok && k < 8; ++k) {
-                double v = 0;
-                ok = parseDouble(words[k], v) && v > 0.0 && v < 1.0;
-                p[k] = float(v);
-            }
-            const std::array<float, 8> radiance_default = {0.640f, 0.330f, 0.290f, 0.600f,
-                                                           0.150f, 0.060f, 0.333f, 0.333f};
-            const std::array<float, 8> rec709 = {0.640f, 0.330f, 0.300f, 0.600f, 0.150f, 0.060f, 0.3127f, 0.3290f};
-            auto near = [&](const std::array<float, 8>& q) {
-                for (size_t k = 0; k < 8; ++k)
-                    if (std::fabs(p[k] - q[k]) > 2e-3f) return false;
-                return true;
-            };
-            if (ok && !near(radiance_default) && !near(rec709)) m_info.chromaticities = p;
+            if (auto p = nonDefaultPrimaries(l.substr(10))) m_info.chromaticities = *p;
         }
         // Everything else (comments, GAMMA=, SOFTWARE=, VIEW=, PIXASPECT=, COLORCORR=, ...) is
         // tolerated and ignored.

@@ -366,7 +366,8 @@ TEST(HdrReader, MalformedFilesAreErrors) {
     writeFile(dir + "/six.hdr", hdrHeader("-Y 2 +X 3") + Bytes(24, char(100)));
     auto six = openImage(dir + "/six.hdr", small);
     ASSERT_FALSE(six);
-    EXPECT_EQ(six.error().message, "image is 3x2 = 6 pixels, more than --max-pixels 5");
+    EXPECT_EQ(six.error().message, "image is 3x2 = 6 pixels, more than the limit of 5");
+    EXPECT_EQ(six.error().hint, ErrorHint::MaxPixels);
 }
 
 TEST(HdrReader, RandomMutationsNeverCrash) {

@@ -141,7 +141,7 @@ Status AtomicFileSet::commit() {
 Result<std::unique_ptr<ImageReader>> openImage(const std::string& path, const ReadOptions& opt) {
     // Dispatch on the first bytes, never on the name: a text file called x.exr must get a clear
     // error, and a .hdr renamed .png still reads.
-    if (opt.max_pixels <= 0) return makeError(ErrorCode::InvalidArgument, "--max-pixels must be positive", path);
+    if (opt.max_pixels <= 0) return makeError(ErrorCode::InvalidArgument, "the pixel limit must be positive", path);
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) {
         const int err = errno;

@@ -138,8 +138,8 @@ Result<std::unique_ptr<ImageReader>> openOiioReader(const std::string& path, con
                              "image is " + std::to_string(w) + "x" + std::to_string(h) + " pixels", path);
         return makeError(ErrorCode::InputInvalid,
                          "image is " + std::to_string(w) + "x" + std::to_string(h) + " = " + std::to_string(w * h) +
-                             " pixels, more than --max-pixels " + std::to_string(opt.max_pixels),
-                         path);
+                             " pixels, more than the limit of " + std::to_string(opt.max_pixels),
+                         path, ErrorHint::MaxPixels);
     }
     ImageInfo info;
     info.path = path;

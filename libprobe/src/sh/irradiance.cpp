@@ -16,8 +16,6 @@
 #include <numbers>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 namespace probe {
 
 namespace {
@@ -238,88 +236,6 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
 }
 
 // ---------------------------------------------------------------------------------------------
-// shproject JSON
-
-// The "convention" object of shproject's JSON into `in` (absent fields keep their defaults).
-static Status parseShConvention(const nlohmann::json& c, ShJson& in) {
-    for (auto [key, field] : {std::pair<const char*, std::string*>{"window", &in.window},
-                              {"frame", &in.frame},
-                              {"basis", &in.basis},
-                              {"index", &in.index},
-                              {"workingSpace", &in.working_space}}) {
-        if (!c.contains(key)) continue;
-        if (!c[key].is_string())
-            return makeError(ErrorCode::InputInvalid, std::string("convention.") + key + " is not a string");
-        *field = c[key].get<std::string>();
-    }
-    if (c.contains("cutoff") && !c["cutoff"].is_null()) {
-        if (!c["cutoff"].is_number())
-            return makeError(ErrorCode::InputInvalid, "convention.cutoff is not a number or null");
-        in.cutoff = c["cutoff"].get<double>();
-    }
-    if (c.contains("transform")) {
-        const nlohmann::json& t = c["transform"];
-        bool ok = t.is_array() && t.size() == 3;
-        for (size_t r = 0; ok && r < 3; ++r) {
-            ok = t[r].is_array() && t[r].size() == 3;
-            for (size_t k = 0; ok && k < 3; ++k) {
-                ok = t[r][k].is_number();
-                if (ok) in.transform[int(k)][int(r)] = t[r][k].get<double>();  // rows in the JSON
-            }
-        }
-        if (!ok) return makeError(ErrorCode::InputInvalid, "convention.transform is not a 3x3 array of numbers");
-    }
-    return {};
-}
-
-Result<ShJson> parseShJson(std::string_view text) {
-    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-    if (j.is_discarded()) {
-        bool nan = text.find("NaN") != std::string_view::npos || text.find("Infinity") != std::string_view::npos;
-        return makeError(
-            ErrorCode::InputInvalid,
-            nan ? "coefficients contain NaN or Infinity (not valid JSON; the producer had non-finite values)"
-                : "malformed JSON (expected shproject's --format json output)");
-    }
-    if (!j.is_object() || !j.contains("radiance") || !j["radiance"].is_array())
-        return makeError(ErrorCode::InputInvalid, "no \"radiance\" array (expected shproject's --format json output)");
-    const nlohmann::json& r = j["radiance"];
-    const size_t n = r.size();
-    int order = -1;
-    for (int k = 0; k <= kMaxShOrder; ++k)
-        if (size_t(shCoeffCount(k)) == n) order = k;
-    if (order < 0)
-        return makeError(ErrorCode::InputInvalid, "\"radiance\" has " + std::to_string(n) +
-                                                      " coefficients; expected (order+1)^2, e.g. 9 for order 2");
-    if (j.contains("convention") && j["convention"].is_object()) {
-        const nlohmann::json& c = j["convention"];
-        if (c.contains("order") && !(c["order"].is_number_integer() && c["order"].get<int>() == order))
-            return makeError(ErrorCode::InputInvalid,
-                             "convention.order does not match the " + std::to_string(n) + " radiance coefficients");
-    }
-    ShJson in;
-    if (j.contains("convention") && j["convention"].is_object())
-        if (Status st = parseShConvention(j["convention"], in); !st) return st.error();
-    in.radiance = ShCoeffs::zero(order);
-    for (size_t i = 0; i < n; ++i) {
-        if (!r[i].is_array() || r[i].size() != 3)
-            return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "] is not an [r, g, b] triple");
-        for (int c = 0; c < 3; ++c) {
-            const nlohmann::json& v = r[i][c];
-            if (!v.is_number())
-                return makeError(ErrorCode::InputInvalid, "radiance[" + std::to_string(i) + "][" + std::to_string(c) +
-                                                              "] is not a number" +
-                                                              (v.is_null() ? " (null: NaN/Inf in the producer?)" : ""));
-            double d = v.get<double>();
-            if (!std::isfinite(d))
-                return makeError(ErrorCode::NonFinite, "radiance[" + std::to_string(i) + "] is not finite");
-            in.radiance.rgb[i][c] = d;
-        }
-    }
-    return in;
-}
-
-// ---------------------------------------------------------------------------------------------
 // Exact method
 
 Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
@@ -346,8 +262,9 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
         where += std::to_string(rem / in.width);
         where += ")";
         if (images > 1) where += " of face " + std::to_string(im);
-        return makeError(ErrorCode::NonFinite, std::to_string(nonfinite) + " non-finite (NaN/Inf) pixels, first at " +
-                                                   where + " (use --nonfinite zero to treat them as black)");
+        return makeError(ErrorCode::NonFinite,
+                         std::to_string(nonfinite) + " non-finite (NaN/Inf) pixels, first at " + where, {},
+                         ErrorHint::NonfiniteZero);
     }
     auto texel = [&](size_t k) -> glm::dvec3 {
         const float* p = rgb + 3 * k;
@@ -484,6 +401,14 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
     for (size_t q = 0; q < where.size(); ++q)
         for (int c = 0; c < 3; ++c) map.rgb[where[q] * 3 + c] = float(e[q][c] * scale);
     return map;
+}
+
+long long exactIrradianceBytes(const EnvLayout& in, const EnvLayout& out, int prefilter) {
+    const double texels = double(in.width) * in.height * imageCount(in);
+    const double normals = double(out.width) * out.height * imageCount(out);
+    const double p = std::max(1, prefilter);
+    const double bytes = texels * (12.0 + 32.0 + 24.0 / (p * p)) + normals * 100.0;
+    return bytes >= 9.0e18 ? (long long)9.0e18 : (long long)bytes;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -495,40 +495,18 @@ TEST(IrradianceBothMethods, LinearRadianceInEveryOutputLayout) {
     }
 }
 
-TEST(IrradianceJson, ParsesShprojectOutputAndRefusesBadCoefficients) {
-    const std::string nine = "[[1,2,3],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0.5,0,0]]";
-    Result<ShJson> ok =
-        parseShJson("{\"radiance\": " + nine + ", \"convention\": {\"order\": 2, \"window\": \"hann\"}}");
-    ASSERT_TRUE(ok) << ok.error().message;
-    EXPECT_EQ(ok->radiance.order, 2);
-    EXPECT_EQ(ok->radiance.rgb[0], glm::dvec3(1, 2, 3));
-    EXPECT_EQ(ok->radiance.rgb[8].x, 0.5);
-    EXPECT_EQ(ok->window, "hann");
-    EXPECT_EQ(parseShJson("{\"radiance\": [[1,1,1]]}")->radiance.order, 0);
-    struct Bad {
-        std::string text, needle;
-        ErrorCode code;
-    };
-    for (const Bad& b :
-         {Bad{"{\"radiance\": [[1,2,3],", "malformed", ErrorCode::InputInvalid},
-          Bad{"{\"radiance\": [[1,1,1],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}", "has 8 coefficients",
-              ErrorCode::InputInvalid},
-          Bad{"{\"radiance\": [[NaN,1,1]" + nine.substr(8) + "}", "NaN", ErrorCode::InputInvalid},
-          Bad{"{\"radiance\": [[null,1,1]" + nine.substr(8) + "}", "radiance[0][0]", ErrorCode::InputInvalid},
-          Bad{"{\"radiance\": [[1e999,1,1]" + nine.substr(8) + "}", "", ErrorCode::InputInvalid},
-          Bad{"{\"radiance\": [[1,1]" + nine.substr(8) + "}", "radiance[0]", ErrorCode::InputInvalid},
-          Bad{"{\"radiance\": " + nine + ", \"convention\": {\"order\": 3}}", "order", ErrorCode::InputInvalid},
-          Bad{"[1, 2]", "radiance", ErrorCode::InputInvalid}}) {
-        Result<ShJson> r = parseShJson(b.text);
-        ASSERT_FALSE(r) << b.text;
-        // 1e999 overflows: nlohmann refuses it as malformed or yields Inf (NonFinite); both are exit 2
-        if (b.needle.empty()) {
-            EXPECT_TRUE(r.error().code == ErrorCode::InputInvalid || r.error().code == ErrorCode::NonFinite);
-            continue;
-        }
-        EXPECT_EQ(r.error().code, b.code) << b.text;
-        EXPECT_NE(r.error().message.find(b.needle), std::string::npos) << r.error().message;
-    }
+// The lower bound of the exact method's memory (docs/irradiance.md#memory): per input texel the
+// float RGB pixel, a dvec3 direction and a double solid angle, and six float samples / N^2.
+TEST(IrradianceMemory, ExactBytesCountInputAndOutputTexels) {
+    const EnvLayout in{Layout::LatLong, LatLongConvention::Gltf, 1024, 512};
+    const EnvLayout out{Layout::LatLong, LatLongConvention::Gltf, 128, 64};
+    EXPECT_EQ(exactIrradianceBytes(in, out, 1), 1024LL * 512 * (12 + 24 + 8 + 24) + 128LL * 64 * 100);
+    EXPECT_EQ(exactIrradianceBytes(in, out, 4), 1024LL * 512 * 44 + 1024LL * 512 * 24 / 16 + 128LL * 64 * 100);
+    const EnvLayout faces{Layout::Faces, LatLongConvention::Gltf, 256, 256};
+    EXPECT_EQ(exactIrradianceBytes(faces, out, 1), 6LL * 256 * 256 * 68 + 128LL * 64 * 100);
+    // saturates instead of overflowing
+    const EnvLayout huge{Layout::LatLong, LatLongConvention::Gltf, 1 << 30, 1 << 29};
+    EXPECT_GT(exactIrradianceBytes(huge, out, 1), 0);
 }
 
 }  // namespace

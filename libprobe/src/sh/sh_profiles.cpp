@@ -205,10 +205,12 @@ std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame) {
     return f;
 }
 
-Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame) {
+namespace {
+
+Status checkProfileInput(ShProfile p, const ShCoeffs& radiance) {
     if (radiance.order < 2)
-        return makeError(ErrorCode::InvalidArgument, "--format " + std::string(shProfileName(p)) +
-                                                         " needs --order 2 or higher (got " +
+        return makeError(ErrorCode::InvalidArgument, "the " + std::string(shProfileName(p)) +
+                                                         " profile needs SH order 2 or higher (got " +
                                                          std::to_string(radiance.order) + ")");
     if (radiance.rgb.size() < static_cast<size_t>(shCoeffCount(radiance.order)))
         return makeError(ErrorCode::InvalidArgument, "SH coefficient set has fewer entries than its order needs");
@@ -216,12 +218,18 @@ Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, Unity
         for (int c = 0; c < 3; ++c)
             if (!std::isfinite(radiance.rgb[i][c]))
                 return makeError(ErrorCode::InvalidArgument, "SH coefficient " + std::to_string(i) + " is not finite");
+    return {};
+}
 
+}  // namespace
+
+Result<nlohmann::ordered_json> shProfileData(ShProfile p, const ShCoeffs& radiance, UnityFrame frame) {
+    PROBE_TRY(checkProfileInput(p, radiance));
     const std::array<glm::dvec3, 9> c = scaled(radiance, shProfileFactors(p, frame));
     switch (p) {
         case ShProfile::Json:
         case ShProfile::Babylon:
-            return coefficientList(c).dump();
+            return coefficientList(c);
         case ShProfile::ThreeJs: {
             nlohmann::ordered_json a = nlohmann::ordered_json::array();
             for (const auto& v : c) {
@@ -229,23 +237,39 @@ Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, Unity
                 a.push_back(v.g);
                 a.push_back(v.b);
             }
-            return a.dump();
+            return a;
         }
         case ShProfile::Gltf: {
             nlohmann::ordered_json d;
             d["irradianceCoefficients"] = coefficientList(c);
             d["intensity"] = 1.0;
             d["rotation"] = nlohmann::ordered_json::array({0.0, 0.0, 0.0, 1.0});
-            return d.dump();
+            return d;
         }
         case ShProfile::Unity:
-            return unityData(c).dump();
+            return unityData(c);
+        default:
+            break;
+    }
+    return makeError(ErrorCode::InvalidArgument, "the " + std::string(shProfileName(p)) + " profile is text, not JSON");
+}
+
+Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame) {
+    if (shProfileIsJson(p)) {
+        Result<nlohmann::ordered_json> d = shProfileData(p, radiance, frame);
+        if (!d) return d.error();
+        return d->dump();
+    }
+    PROBE_TRY(checkProfileInput(p, radiance));
+    switch (p) {
         case ShProfile::Filament:
-            return filamentText(c);
+            return filamentText(scaled(radiance, shProfileFactors(p, frame)));
         case ShProfile::Glsl:
             return shaderText(radiance, true);
         case ShProfile::Hlsl:
             return shaderText(radiance, false);
+        default:
+            break;
     }
     return makeError(ErrorCode::InvalidArgument, "unknown SH profile");
 }

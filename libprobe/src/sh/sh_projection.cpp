@@ -291,9 +291,9 @@ Result<ShCoeffs> ShProjector::finish(const glm::dmat3& transform) {
         std::string where =
             "(" + std::to_string(s.first_nonfinite_x) + ", " + std::to_string(s.first_nonfinite_y) + ")";
         if (im.env.layout == Layout::Faces) where += " of face " + std::to_string(s.first_nonfinite_image);
-        return makeError(ErrorCode::NonFinite, std::to_string(s.nonfinite_pixels) +
-                                                   " pixel(s) are NaN or infinite, the first at " + where +
-                                                   "; use --nonfinite zero or --nonfinite clamp to accept them");
+        return makeError(ErrorCode::NonFinite,
+                         std::to_string(s.nonfinite_pixels) + " pixel(s) are NaN or infinite, the first at " + where,
+                         {}, ErrorHint::NonfiniteZeroOrClamp);
     }
     ShCoeffs c = ShCoeffs::zero(im.opt.order);
     const size_t nblocks = im.block_acc.size() / im.n;
@@ -314,8 +314,7 @@ const ProjectionStats& ShProjector::stats() const { return m_impl->stats; }
 
 Result<ShCoeffs> projectSh(const EnvLayout& env, const float* rgb, const ProjectOptions& opt,
                            const glm::dmat3& transform, ProjectionStats* stats) {
-    Status st = validateLayout(env);
-    if (!st) return st.error();
+    PROBE_TRY(validateLayout(env));
     ShProjector proj(env, opt);
     const size_t image_floats = size_t(env.width) * env.height * 3;
     for (int im = 0; im < imageCount(env); ++im)

@@ -13,24 +13,14 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <nlohmann/json.hpp>
 
 namespace probe {
 namespace {
-
-using json = nlohmann::ordered_json;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kWideSpot = kPi / 3.0;  // outerConeAngle above 60° → cube
 const glm::dvec3 kFaceDir[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 const glm::dvec3 kFaceUp[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
-
-json matJson(const glm::dmat4& m) {
-    json a = json::array();
-    const double* p = glm::value_ptr(m);
-    for (int k = 0; k < 16; ++k) a.push_back(p[k] == 0.0 ? 0.0 : p[k]);  // no -0
-    return a;
-}
 
 glm::dvec3 lightPosition(const SceneLight& l) { return glm::dvec3(l.world[3]); }
 
@@ -340,25 +330,56 @@ std::vector<float> gaussianBlur(const std::vector<float>& src, int w, int h, dou
     return dst;
 }
 
-json lightJson(const SceneLight& l) {
-    json j;
-    j["name"] = l.name;
-    j["type"] = l.type;
-    j["node"] = l.node >= 0 ? json(l.node) : json(nullptr);
-    if (l.light_index >= 0) j["lightIndex"] = l.light_index;
-    j["color"] = {l.color.x, l.color.y, l.color.z};
-    j["intensity"] = l.intensity;
-    if (l.range > 0) j["range"] = l.range;
+ShadowSidecarLight sidecarLight(const SceneLight& l, const BakeOptions& o) {
+    ShadowSidecarLight j;
+    j.name = l.name;
+    j.type = l.type;
+    if (l.node >= 0) j.node = l.node;
+    j.light_index = l.light_index;
+    j.color = l.color;
+    j.intensity = l.intensity;
+    j.range = l.range;
     glm::dvec3 x, y, z;
     lightBasis(l, x, y, z);
-    j["direction"] = {-z.x, -z.y, -z.z};
-    if (l.type != "directional") {
-        glm::dvec3 p = lightPosition(l);
-        j["position"] = {p.x, p.y, p.z};
+    j.direction = -z;
+    if (l.type != "directional") j.position = lightPosition(l);
+    j.inner_cone = l.inner_cone;
+    j.outer_cone = l.outer_cone;
+    if (o.planar) {
+        j.planar_plane = *o.planar;
+        j.planar = planarShadowMatrix(*o.planar, l);
     }
-    if (l.type == "spot") {
-        j["innerConeAngle"] = l.inner_cone;
-        j["outerConeAngle"] = l.outer_cone;
+    return j;
+}
+
+ShadowSidecarMap sidecarMap(const MapPlan& m, const BakeOptions& o) {
+    ShadowSidecarMap j;
+    j.file = baseName(m.file);
+    j.width = m.raster.width;
+    j.height = m.raster.height;
+    j.row_zero_ndc_y = m.raster.row_zero_ndc_y;
+    j.face = m.face;
+    j.cascade = m.cascade;
+    j.split_near = m.split_near;
+    j.split_far = m.split_far;
+    j.view = m.raster.view;
+    j.projection = m.raster.projection;
+    j.view_projection = m.raster.projection * m.raster.view;
+    if (!m.radial) j.shadow_matrix = shadowMatrix(m);
+    j.near_plane = m.near_plane;
+    j.far_plane = m.far_plane;
+    j.radial = m.radial;
+    j.texel_world_size = m.texel_world_size;
+    j.texel_world_size_per_metre = m.texel_world_size_per_metre;
+    j.bias_constant = m.bias_constant;
+    j.bias_slope = m.bias_slope;
+    j.bias_normal = m.bias_normal;
+    if (o.moments == MomentsMode::Vsm) {
+        j.moments = "vsm";
+        j.moments_blur = o.moments_blur;
+    } else if (o.moments == MomentsMode::Esm) {
+        j.moments = "esm";
+        j.esm_exponent = o.esm_exponent;
     }
     return j;
 }
@@ -397,10 +418,9 @@ glm::dmat4 lightViewMatrix(const SceneLight& light) {
 
 Result<std::vector<SceneLight>> selectLights(const Scene& scene, const BakeOptions& o) {
     if (o.cli_light) return std::vector<SceneLight>{*o.cli_light};
-    const std::string kHow =
-        "give one with --sun DX,DY,DZ, --sun-to DX,DY,DZ, --spot X,Y,Z:DX,DY,DZ:OUTER_DEG or --point X,Y,Z";
     if (scene.lights.empty())
-        return makeError(ErrorCode::InputInvalid, "the scene has no KHR_lights_punctual light; " + kHow, scene.path);
+        return makeError(ErrorCode::InputInvalid, "the scene has no KHR_lights_punctual light", scene.path,
+                         ErrorHint::Light);
     std::vector<SceneLight> out;
     bool numeric =
         !o.light.empty() && std::all_of(o.light.begin(), o.light.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
@@ -412,18 +432,21 @@ Result<std::vector<SceneLight>> selectLights(const Scene& scene, const BakeOptio
             names += (names.empty() ? "" : ", ") + (l.name.empty() ? std::string("(unnamed)") : l.name) + " [" +
                      std::to_string(l.light_index) + "]";
         return makeError(ErrorCode::InputInvalid,
-                         "no light matches --light '" + o.light + "' (lights: " + names + "); or " + kHow, scene.path);
+                         "no light is named or numbered '" + o.light + "' (lights: " + names + ")", scene.path,
+                         ErrorHint::LightNotFound);
     }
     return out;
 }
 
 Result<std::vector<MapPlan>> planShadowMaps(const Scene& scene, const std::vector<SceneLight>& lights,
                                             const BakeOptions& o) {
-    if (o.size < 1 || o.size > 32768) return makeError(ErrorCode::InvalidArgument, "--size must be in 1..32768");
+    if (o.size < 1 || o.size > 32768) return makeError(ErrorCode::InvalidArgument, "the map size must be in 1..32768");
     if (o.cascades > 0 && o.camera.empty())
-        return makeError(ErrorCode::InvalidArgument, "--cascades needs --camera NAME|INDEX");
-    if (o.cascades < 0 || o.cascades > 16) return makeError(ErrorCode::InvalidArgument, "--cascades must be in 1..16");
-    if (!o.camera.empty() && o.size < 2) return makeError(ErrorCode::InvalidArgument, "cascades need --size >= 2");
+        return makeError(ErrorCode::InvalidArgument, "cascades need a camera (its name or index)");
+    if (o.cascades < 0 || o.cascades > 16)
+        return makeError(ErrorCode::InvalidArgument, "the cascade count must be in 1..16");
+    if (!o.camera.empty() && o.size < 2)
+        return makeError(ErrorCode::InvalidArgument, "cascades need a map size of 2 or more");
     std::vector<MapPlan> out;
     for (std::size_t li = 0; li < lights.size(); ++li) {
         const SceneLight& l = lights[li];
@@ -509,93 +532,50 @@ Result<ExrImage> renderShadowMap(const Scene& scene, const MapPlan& m, const Bak
             img.channel_names.push_back("E");
             img.data.push_back(std::move(*z));
             img.data.push_back(std::move(t));
-            img.float_attributes["esmExponent"] = float(o.esm_exponent);
         }
     } else {
         img.data.push_back(std::move(*z));
     }
     glm::dmat4 flip(1.0);
     flip[2][2] = -1.0;
-    img.m44f_attributes["worldToCamera"] = glm::mat4(flip * m.raster.view);
-    glm::dmat4 S = shadowMatrix(m);
-    glm::dmat4 ndc = S;
+    ShadowMapAttributes a;
+    a.world_to_camera = glm::mat4(flip * m.raster.view);
+    glm::dmat4 ndc = shadowMatrix(m);
     for (int c = 0; c < 4; ++c) ndc[c][2] = 0.0;  // z unused
-    img.m44f_attributes["worldToNDC"] = glm::mat4(ndc);
-    img.string_attributes["probe:depth"] = m.radial ? "radial" : "view-z";
-    img.float_attributes["probe:near"] = float(m.near_plane);
-    img.float_attributes["probe:far"] = float(m.far_plane);
-    img.float_attributes["probe:rowZeroNdcY"] = float(m.raster.row_zero_ndc_y);
+    a.world_to_ndc = glm::mat4(ndc);
+    a.radial = m.radial;
+    a.near_plane = float(m.near_plane);
+    a.far_plane = float(m.far_plane);
+    a.row_zero_ndc_y = float(m.raster.row_zero_ndc_y);
+    if (o.moments == MomentsMode::Esm) a.esm_exponent = float(o.esm_exponent);
+    a.applyTo(img);
     return img;
 }
 
-Result<std::string> bakeShadows(const Scene& scene, const BakeOptions& o, const ExecOptions& exec,
-                                const std::function<Status(const MapPlan&, const ExrImage&)>& sink) {
+Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& o, const ExecOptions& exec,
+                                  const std::function<Status(const MapPlan&, const ExrImage&)>& sink) {
     if (o.esm_exponent > 88.0 || !(o.esm_exponent > 0.0))
-        return makeError(ErrorCode::InvalidArgument, "--esm-exponent must be in (0, 88] (exp(88 t) must fit a float)");
+        return makeError(ErrorCode::InvalidArgument,
+                         "the ESM exponent must be in (0, 88] (exp(88 t) must fit a float)");
     if (o.moments_blur < 0.0 || o.moments_blur > 64.0)
-        return makeError(ErrorCode::InvalidArgument, "--moments-blur must be in [0, 64]");
+        return makeError(ErrorCode::InvalidArgument, "the moments blur must be in [0, 64] texels");
     auto lights = selectLights(scene, o);
     if (!lights) return lights.error();
     auto plans = planShadowMaps(scene, *lights, o);
     if (!plans) return plans.error();
-    json root;
-    root["generator"] = std::string("shadowbake ") + PROBE_VERSION;
-    root["scene"] = o.scene_name;
-    root["lights"] = json::array();
-    for (const SceneLight& l : *lights) {
-        json jl = lightJson(l);
-        jl["maps"] = json::array();
-        if (o.planar) {
-            auto M = planarShadowMatrix(*o.planar, l);
-            jl["planar"] =
-                M ? json{{"plane", {o.planar->x, o.planar->y, o.planar->z, o.planar->w}}, {"matrix", matJson(*M)}}
-                  : json(nullptr);
-        }
-        root["lights"].push_back(jl);
-    }
+    ShadowSidecar sidecar;
+    sidecar.scene = o.scene_name;
+    for (const SceneLight& l : *lights) sidecar.lights.push_back(sidecarLight(l, o));
     long long done = 0;
     for (const MapPlan& m : *plans) {
         auto img = renderShadowMap(scene, m, o, exec);
         if (!img) return img.error();
-        if (sink) {
-            Status s = sink(m, *img);
-            if (!s) return s.error();
-        }
-        json jm;
-        jm["file"] = baseName(m.file);
-        jm["width"] = m.raster.width;
-        jm["height"] = m.raster.height;
-        jm["rowZeroNdcY"] = m.raster.row_zero_ndc_y;
-        if (m.face >= 0) jm["face"] = m.face;
-        if (m.cascade >= 0) {
-            jm["cascade"] = m.cascade;
-            jm["splitNear"] = m.split_near;
-            jm["splitFar"] = m.split_far;
-        }
-        jm["view"] = matJson(m.raster.view);
-        jm["projection"] = matJson(m.raster.projection);
-        jm["viewProjection"] = matJson(m.raster.projection * m.raster.view);
-        if (!m.radial) jm["shadowMatrix"] = matJson(shadowMatrix(m));
-        jm["near"] = m.near_plane;
-        jm["far"] = m.far_plane;
-        jm["depth"] = m.radial ? "radial" : "view-z";
-        if (m.texel_world_size > 0)
-            jm["texelWorldSize"] = m.texel_world_size;
-        else
-            jm["texelWorldSizePerMetre"] = m.texel_world_size_per_metre;
-        jm["bias"] = {{"constant", m.bias_constant}, {"slope", m.bias_slope}, {"normal", m.bias_normal}};
-        if (o.moments == MomentsMode::Vsm) {
-            jm["moments"] = "vsm";
-            jm["momentsBlur"] = o.moments_blur;
-        } else if (o.moments == MomentsMode::Esm) {
-            jm["moments"] = "esm";
-            jm["esmExponent"] = o.esm_exponent;
-        }
-        root["lights"][m.light]["maps"].push_back(jm);
+        if (sink) PROBE_TRY(sink(m, *img));
+        sidecar.lights[m.light].maps.push_back(sidecarMap(m, o));
         ++done;
         if (exec.progress) exec.progress(done, (long long)plans->size());
     }
-    return root.dump(2) + "\n";
+    return sidecar;
 }
 
 }  // namespace probe

@@ -199,10 +199,12 @@ TEST(ShadowBake, JsonSidecarHasSpecFields) {
         names.push_back(m.file);
         EXPECT_EQ(img.channel_names, (std::vector<std::string>{"Z", "M1", "M2"}));
         EXPECT_TRUE(img.m44f_attributes.count("worldToCamera") && img.m44f_attributes.count("worldToNDC"));
+        Result<ShadowMapAttributes> a = ShadowMapAttributes::from(img);  // what the sidecar module reads back
+        EXPECT_TRUE(a && !a->radial && a->near_plane == float(m.near_plane) && a->far_plane == float(m.far_plane));
         return {};
     });
     ASSERT_TRUE(text.ok());
-    auto j = nlohmann::json::parse(*text);
+    auto j = nlohmann::json::parse(text->toText());
     EXPECT_EQ(j["scene"], "s.gltf");
     const auto& L = j["lights"][0];
     EXPECT_EQ(L["name"], "Sun light!");

@@ -193,9 +193,8 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
             if (isImagePart(p))
                 if (auto c = defaultChoice(file.header(p).channels())) return PartChoice{p, *c};
         return makeError(ErrorCode::InputInvalid,
-                         "no R,G,B or Y channels (channels: " + channelNames(file.header(0).channels()) +
-                             "); pick a layer or part with --channels",
-                         path);
+                         "no R,G,B or Y channels (channels: " + channelNames(file.header(0).channels()) + ")", path,
+                         ErrorHint::Channels);
     }
     if (want.rfind("part:", 0) == 0) {
         const std::string num = want.substr(5);
@@ -204,7 +203,8 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
         if (num.empty() || *end != '\0' || p < 0 || p >= parts)
             return makeError(
                 ErrorCode::InputInvalid,
-                "--channels " + want + ": the file has " + std::to_string(parts) + " part(s), numbered from 0", path);
+                "layer or part '" + want + "': the file has " + std::to_string(parts) + " part(s), numbered from 0",
+                path, ErrorHint::Channels);
         if (!isImagePart(int(p)))
             return makeError(ErrorCode::Unsupported, "part " + num + " holds deep data, which is not supported", path);
         if (auto c = defaultChoice(file.header(int(p)).channels())) return PartChoice{int(p), *c};
@@ -227,9 +227,9 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
         if (hasChannel(cl, want)) return PartChoice{p, ChannelChoice{want, {}, {}, true, want}};
     }
     return makeError(ErrorCode::InputInvalid,
-                     "--channels " + want +
-                         ": no such layer, part or channel (channels: " + channelNames(file.header(0).channels()) + ")",
-                     path);
+                     "layer or part '" + want + "': no such layer, part or channel (channels: " +
+                         channelNames(file.header(0).channels()) + ")",
+                     path, ErrorHint::Channels);
 }
 
 Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const ReadOptions& opt) {
@@ -251,8 +251,8 @@ Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const 
     if (w > (1LL << 31) - 1 || hh > (1LL << 31) - 1 || w * hh > opt.max_pixels)
         return makeError(ErrorCode::InputInvalid,
                          "image is " + std::to_string(w) + "x" + std::to_string(hh) + " = " + std::to_string(w * hh) +
-                             " pixels, more than --max-pixels " + std::to_string(opt.max_pixels),
-                         path);
+                             " pixels, more than the limit of " + std::to_string(opt.max_pixels),
+                         path, ErrorHint::MaxPixels);
     for (const std::string* name : {&chosen->channels.r, &chosen->channels.g, &chosen->channels.b}) {
         if (name->empty()) continue;
         const Imf::Channel* ch = h.channels().findChannel(*name);
