@@ -105,25 +105,9 @@ std::vector<ShadeLight> sceneLights(const Scene& scene) {
 }
 
 ShadowMapInfo shadowMapInfoFromPlan(const MapPlan& p) {
-    ShadowMapInfo m;
-    m.width = p.raster.width;
-    m.height = p.raster.height;
-    m.row_zero_ndc_y = p.raster.row_zero_ndc_y;
-    m.view = p.raster.view;
-    m.projection = p.raster.projection;
-    m.radial = p.radial;
-    if (!p.radial) m.shadow_matrix = shadowMatrix(p);
-    m.near_plane = p.near_plane;
-    m.far_plane = p.far_plane;
-    m.texel_world_size = p.texel_world_size;
-    m.texel_world_size_per_metre = p.texel_world_size_per_metre;
-    m.bias_constant = p.bias_constant;
-    m.bias_slope = p.bias_slope;
-    m.bias_normal = p.bias_normal;
-    m.face = p.face;
-    m.cascade = p.cascade;
-    m.split_near = p.split_near;
-    m.split_far = p.split_far;
+    ShadowMapInfo m = mapInfo(shadowSidecarMap(p, BakeOptions{}), {});
+    m.file.clear();
+    m.file_name.clear();
     return m;
 }
 

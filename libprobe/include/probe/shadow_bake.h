@@ -107,6 +107,9 @@ Result<ExrImage> renderShadowMap(const Scene& scene, const MapPlan& plan, const 
 Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& options, const ExecOptions& exec,
                                   const std::function<Status(const MapPlan&, const ExrImage&)>& sink);
 
+/// The sidecar entry of a planned map (what bakeShadows() lists for it).
+ShadowSidecarMap shadowSidecarMap(const MapPlan& plan, const BakeOptions& options);
+
 /// A command-line light (node = -1): type "directional" (named "sun"), "spot" or "point";
 /// `direction` is where the light travels (ignored for points), `outer_cone` in radians (spots).
 SceneLight commandLineLight(const std::string& type, const glm::dvec3& position, const glm::dvec3& direction,

@@ -355,7 +355,10 @@ TEST(EnvLayout, DetectLayoutOrder) {
     EXPECT_EQ(detectLayout(none, 10, 60)->layout, Layout::VStrip);
     auto sq = detectLayout(none, 64, 64);
     ASSERT_FALSE(sq.ok());
-    EXPECT_NE(sq.error().message.find("--layout"), std::string::npos);
+    // the library names no option: the hint says what to change (docs/architecture.md#the-dependency-rule)
+    EXPECT_EQ(sq.error().message, "square image is ambiguous (angular or mirror ball)");
+    EXPECT_EQ(sq.error().hint, ErrorHint::LayoutSquare);
+    EXPECT_EQ(detectLayout(none, 90, 30).error().hint, ErrorHint::Layout);
     EXPECT_FALSE(detectLayout(none, 90, 30).ok());
     LayoutHints exr;
     exr.exr_envmap = 0;

@@ -288,7 +288,10 @@ TEST(ShProfiles, RefusesOrderBelowTwoAndNonFinite) {
         const Result<std::string> r = renderShProfile(ShProfile::ThreeJs, L, UnityFrame::GltfImport);
         ASSERT_FALSE(r.ok());
         EXPECT_EQ(r.error().code, ErrorCode::InvalidArgument);
-        EXPECT_NE(r.error().message.find("--order"), std::string::npos) << r.error().message;
+        EXPECT_NE(r.error().message.find("needs SH order 2 or higher (got " + std::to_string(order) + ")"),
+                  std::string::npos)
+            << r.error().message;
+        EXPECT_FALSE(shProfileData(ShProfile::ThreeJs, L, UnityFrame::GltfImport).ok());
     }
     ShCoeffs bad = randomRadiance(2);
     bad.rgb[5].g = std::nan("");

@@ -352,7 +352,9 @@ ShadowSidecarLight sidecarLight(const SceneLight& l, const BakeOptions& o) {
     return j;
 }
 
-ShadowSidecarMap sidecarMap(const MapPlan& m, const BakeOptions& o) {
+}  // namespace
+
+ShadowSidecarMap shadowSidecarMap(const MapPlan& m, const BakeOptions& o) {
     ShadowSidecarMap j;
     j.file = baseName(m.file);
     j.width = m.raster.width;
@@ -383,8 +385,6 @@ ShadowSidecarMap sidecarMap(const MapPlan& m, const BakeOptions& o) {
     }
     return j;
 }
-
-}  // namespace
 
 std::string sanitizedLightName(const SceneLight& light, std::size_t k) {
     std::string s;
@@ -571,7 +571,7 @@ Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& o, cons
         auto img = renderShadowMap(scene, m, o, exec);
         if (!img) return img.error();
         if (sink) PROBE_TRY(sink(m, *img));
-        sidecar.lights[m.light].maps.push_back(sidecarMap(m, o));
+        sidecar.lights[m.light].maps.push_back(shadowSidecarMap(m, o));
         ++done;
         if (exec.progress) exec.progress(done, (long long)plans->size());
     }

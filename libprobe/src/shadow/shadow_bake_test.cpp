@@ -69,7 +69,8 @@ TEST(ShadowBake, NodeLightAxesAndFileNames) {
     auto bad = selectLights(s, o);
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("Sun light!"), std::string::npos);
-    EXPECT_NE(bad.error().message.find("--sun"), std::string::npos);
+    EXPECT_EQ(bad.error().message.find("--"), std::string::npos);  // no option named: the hint is the tool's
+    EXPECT_EQ(bad.error().hint, ErrorHint::LightNotFound);
 }
 
 TEST(ShadowBake, ShadowMatrixGivesTexelAndDepth) {
