@@ -120,7 +120,7 @@ const char* kindName(Kind k) {
 
 Result<Input> readInput(const std::string& path) {
     if (path.find("%s") != std::string::npos) {
-        Result<std::vector<std::string>> faces = expandFaces(path);
+        Result<std::vector<std::string>> faces = cli::expandFaces(path);
         if (!faces) return makeError(ErrorCode::InvalidArgument, faces.error().message, path);
         return readEnvironment(path, *faces);
     }

@@ -143,7 +143,7 @@ int run(const Options& o, const Reporter& rep) {
     if (o.json) {
         ordered_json tj = {{"e", tol.e}, {"matrix", tol.matrix}, {"min_agree", tol.min_agree}};
         tj["depth"] = o.tol_depth ? ordered_json(*o.tol_depth) : ordered_json("bias.constant of each map of B");
-        ordered_json doc = {{"generator", "probediff " PROBE_VERSION},
+        ordered_json doc = {{"generator", versionString("probediff")},
                             {"a", o.a},
                             {"b", o.b},
                             {"kind", kindName(a->kind)},
@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
     CLI::App app{
         "probediff: compare two outputs of probe's tools (SH JSON, environment/irradiance maps, shadow-map sets) "
         "and exit 0 when they agree within the tolerances, 5 when they differ"};
-    app.set_version_flag("--version", "probediff " PROBE_VERSION);
+    addVersionFlag(app, "probediff");
     Options o;
     app.add_option("a", o.a,
                    "the file under test (shproject JSON, EXR/.hdr map or faces pattern with %s, shadowbake JSON)")

@@ -172,10 +172,12 @@ Result<ShDiff> diffSh(const ShDocument& a, const ShDocument& b) {
     out.order = order;
     out.max_method = order <= 2 ? "exact" : "icosphere+refine";
     for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r) out.transform_differs |= a.convention.transform[c][r] != b.convention.transform[c][r];
+        for (int r = 0; r < 3; ++r)
+            out.transform_differs |= a.convention.transform[c][r] != b.convention.transform[c][r];
     const glm::dvec3 w = luminanceWeights(a.convention.working_space).value_or(glm::dvec3(0.2126, 0.7152, 0.0722));
     for (int ch = 0; ch < 4; ++ch)
-        out.channels[size_t(ch)] = sphereDiff(irradianceOf(*a.radiance, ch, w), irradianceOf(*b.radiance, ch, w), order);
+        out.channels[size_t(ch)] =
+            sphereDiff(irradianceOf(*a.radiance, ch, w), irradianceOf(*b.radiance, ch, w), order);
     const double max_e_y = out.channels[3].max_e;
     for (int l = 0; l <= order; ++l) {
         ShBandDiff band;

@@ -79,8 +79,8 @@ ojson lightJson(const ShadowSidecarLight& l) {
     for (const ShadowSidecarMap& m : l.maps) j["maps"].push_back(mapJson(m));
     if (l.planar_plane) {
         const glm::dvec4& p = *l.planar_plane;
-        j["planar"] = l.planar ? ojson{{"plane", {p.x, p.y, p.z, p.w}}, {"matrix", matJson(*l.planar)}}
-                                      : ojson(nullptr);
+        j["planar"] =
+            l.planar ? ojson{{"plane", {p.x, p.y, p.z, p.w}}, {"matrix", matJson(*l.planar)}} : ojson(nullptr);
     }
     return j;
 }
