@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     probe::BakeOptions o;
     o.size = size;
     auto plans =
-        probe::planShadowMaps(scene, {probe::commandLineLight(LightKind::Directional, {}, {0.3, -1.0, 0.2})}, o);
+        probe::planShadowMaps(scene, {probe::commandLineLight(probe::LightKind::Directional, {}, {0.3, -1.0, 0.2})}, o);
     if (!plans) return 2;
     probe::ExecOptions exec;
     exec.threads = threads;

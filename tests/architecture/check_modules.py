@@ -39,6 +39,7 @@ PUBLIC_HEADERS = {
     "sh_profiles.h": "sh",
     "irradiance.h": "sh",
     "scene.h": "scene",
+    "sh_document.h": "sh",
     "gltf_scene.h": "scene",
     "shadow_raster.h": "shadow",
     "bvh.h": "shadow",

@@ -189,7 +189,7 @@ int runLut(const Options& o, const Reporter& rep) {
 int main(int argc, char** argv) {
     probe::cli::initProcess();
     CLI::App app{"specular: GGX-prefiltered radiance cube mip chains and BRDF lookup tables for image-based lighting"};
-    app.set_version_flag("--version", kGenerator);
+    probe::cli::addVersionFlag(app, "specular");
     Options o;
     probe::cli::addEnvOptions(app, o.env);
     app.add_option("-o,--output", o.output, "output EXR name with %l (level) and %f (face: px nx py ny pz nz)");
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
     if (!o.env.faces.empty() || o.out_dir.empty()) {
         std::vector<std::string> paths{o.env.faces.empty() ? o.env.inputs[0] : std::string()};
         if (!o.env.faces.empty()) {
-            auto faces = probe::expandFaces(o.env.faces);
+            auto faces = probe::cli::expandFaces(o.env.faces);
             if (!faces) return usage(faces.error().message);
             paths = *faces;
         }
