@@ -5,12 +5,15 @@
 // docs/conventions.md#input-errors-exit-codes-and-limits.
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "cli_common.h"
+#include "depfile.h"
 
 #include <probe/gltf_scene.h>
 #include <probe/image_io.h>
@@ -20,14 +23,15 @@ namespace {
 
 using namespace probe;
 using namespace probe::cli;
+namespace fs = std::filesystem;
 
 struct Options {
     std::string input, prefix, light = "all", sun, sun_to, spot, point, camera, cull = "none", blend = "opaque",
-                               moments = "none", planar, depfile, confine;
+                               moments = "none", planar, depfile, confine, manifest;
     int size = 2048, scene = -1, cascades = 0, threads = 0;
     long long max_pixels = GltfLoadOptions{}.max_texture_pixels;
     double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
-    bool quiet = false;
+    bool quiet = false, print_outputs = false;
 };
 
 // Comma/colon-separated doubles, locale-independent.
@@ -48,17 +52,28 @@ std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, 
     return out;
 }
 
-std::string depEscape(const std::string& s) {
-    std::string o;
-    for (char c : s) {
-        if (c == ' ')
-            o += "\\ ";
-        else if (c == '$')
-            o += "$$";
-        else
-            o += c;
+// The JSON sidecar: --manifest, else PREFIX.json.
+std::string jsonPath(const Options& opt) { return opt.manifest.empty() ? opt.prefix + ".json" : opt.manifest; }
+
+// --print-outputs (docs/shadowbake.md#outputs): the files a run would write, one per line, maps
+// first, without rendering. A name with a newline cannot be listed that way: usage error.
+int printOutputs(const Scene& scene, const BakeOptions& bo, const Options& opt, const Reporter& rep) {
+    auto lights = selectLights(scene, bo);
+    if (!lights) return rep.error(lights.error());
+    auto plans = planShadowMaps(scene, *lights, bo);
+    if (!plans) return rep.error(plans.error());
+    std::vector<std::string> files;
+    for (const MapPlan& m : *plans) files.push_back(m.file);
+    if (!opt.depfile.empty()) files.push_back(opt.depfile);
+    files.push_back(jsonPath(opt));
+    std::string text;
+    for (const std::string& f : files) {
+        if (f.find('\n') != std::string::npos)
+            return rep.error(kExitUsage, f, "--print-outputs cannot list a file name containing a newline");
+        text += f + "\n";
     }
-    return o;
+    std::fputs(text.c_str(), stdout);
+    return kExitOk;
 }
 
 int run(const Options& opt, const Reporter& rep) {
@@ -101,6 +116,10 @@ int run(const Options& opt, const Reporter& rep) {
             return bad("--planar", "a plane A,B,C,D with (A,B,C) != 0");
         bo.planar = glm::dvec4((*p)[0], (*p)[1], (*p)[2], (*p)[3]);
     }
+    // the sidecar names its maps by file name only, so it must sit beside them
+    const auto folder = [](const std::string& p) { return fs::absolute(p).lexically_normal().parent_path(); };
+    if (!opt.manifest.empty() && folder(opt.manifest) != folder(opt.prefix))
+        return rep.error(kExitUsage, opt.manifest, "--manifest must be in the folder of the output prefix");
     if (opt.cascades > 0 && opt.camera.empty())
         return rep.error(kExitUsage, "", "--cascades needs --camera NAME|INDEX");
     bo.size = opt.size;
@@ -127,6 +146,17 @@ int run(const Options& opt, const Reporter& rep) {
     auto scene = loadGltfScene(opt.input, lo);
     if (!scene) return rep.error(scene.error());
     for (const std::string& n : scene->notes) rep.note(opt.input, n);
+    if (opt.print_outputs) return printOutputs(*scene, bo, opt, rep);
+    // the depfile's text before any work: a name it cannot spell is refused, nothing is written
+    std::string dep_text, dep_bad, dep_why;
+    const std::string json_path = jsonPath(opt);
+    if (!opt.depfile.empty()) {
+        auto text = depfileText(json_path, scene->files_read, dep_bad, dep_why);
+        if (!text)
+            return rep.error(dep_bad == json_path ? kExitUsage : kExitInput, printablePath(dep_bad),
+                             "cannot be named in --depfile: " + dep_why);
+        dep_text = *text;
+    }
 
     // bake, writing every map to a temporary of one set
     AtomicFileSet files;
@@ -149,11 +179,8 @@ int run(const Options& opt, const Reporter& rep) {
                              target);
         return {};
     };
-    const std::string json_path = opt.prefix + ".json";
     if (!opt.depfile.empty()) {
-        std::string dep = depEscape(json_path) + ":";
-        for (const std::string& f : scene->files_read) dep += " " + depEscape(f);
-        Status s = writeText(opt.depfile, dep + "\n");
+        Status s = writeText(opt.depfile, dep_text);
         if (!s) return rep.error(s.error());
     }
     Status s = writeText(json_path, *json_text);
@@ -208,12 +235,14 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.001, 88.0))
         ->capture_default_str();
     app.add_option("--planar", opt.planar, "plane A,B,C,D for planar projection-shadow matrices");
-    app.add_option("--depfile", opt.depfile, "write a Make-syntax depfile");
+    app.add_option("--depfile", opt.depfile, "write a depfile for make and Ninja (OUT_PREFIX.json: inputs)");
     app.add_option("--max-pixels", opt.max_pixels, "pixels all decoded textures may have together")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     app.add_option("--confine", opt.confine, "read buffers and images only from inside directory DIR")
         ->type_name("DIR");
+    app.add_option("--manifest", opt.manifest, "write the JSON sidecar to FILE instead of OUT_PREFIX.json");
+    app.add_flag("--print-outputs", opt.print_outputs, "list the files a run would write, one per line, and exit");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     addCommonFlags(app, opt.quiet);
     Reporter rep("shadowbake");
