@@ -28,7 +28,9 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)  # only for the probe_tbb plugin
 find_package(Threads REQUIRED)
 find_package(TinyGLTF CONFIG QUIET)
-find_package(CLI11 CONFIG REQUIRED)
+if(PROBE_BUILD_TOOLS)
+  find_package(CLI11 CONFIG REQUIRED)  # the tools' command lines only
+endif()
 # OpenImageIO is only for the on-demand plugin (libprobe/oiio_plugin).
 find_package(OpenImageIO CONFIG QUIET)
 probe_drop_missing_includes(OpenImageIO::OpenImageIO)

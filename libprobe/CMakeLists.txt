@@ -47,27 +47,38 @@ add_library(probe STATIC ${PROBE_LIB_SOURCES})
 # a * b + c into an FMA (GCC does by default for C++, Clang within an expression).
 set_source_files_properties(src/sh/sh_row_kernel.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(probe::probe ALIAS probe)
-target_include_directories(probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(probe PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Only glm reaches the public headers; the rest is private (header-only JSON, libdl, tinygltf).
 target_link_libraries(probe
   PUBLIC glm::glm
-  PRIVATE probe_warnings
-          nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE $<BUILD_INTERFACE:probe_warnings>
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${CMAKE_DL_LIBS})
+# Plugins are looked for relative to the executable (docs/build.md#plugins): the install layout's
+# ${CMAKE_INSTALL_LIBDIR}/probe seen from ${CMAKE_INSTALL_BINDIR}. No absolute path in libprobe.
+file(RELATIVE_PATH PROBE_PLUGIN_RELATIVE_DIR /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR}/probe)
+set(PROBE_PLUGIN_RELATIVE_DIR ${PROBE_PLUGIN_RELATIVE_DIR} PARENT_SCOPE)
 target_compile_definitions(probe PRIVATE
-  PROBE_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
+  PROBE_PLUGIN_RELATIVE_DIR="${PROBE_PLUGIN_RELATIVE_DIR}"
   PROBE_VERSION="${PROJECT_VERSION}")
 probe_add_sanitizers(probe)
+# The build tree's plugin folder, for executables that are never installed (tests, benchmarks):
+# link this object library and the loader tries ${PROJECT_BINARY_DIR}/lib last.
+add_library(probe_build_tree OBJECT src/core/build_tree_plugins.cpp)
+target_compile_definitions(probe_build_tree PRIVATE PROBE_PLUGIN_BUILD_DIR="${PROJECT_BINARY_DIR}/lib")
 # glTF loading: Debian ships tinygltf as a shared library (no TINYGLTF_IMPLEMENTATION).
 # Images are decoded through tinygltf's stb_image decoder after stb_image has read their
-# dimensions (scene/gltf_materials.cpp); Debian's tinygltf links the same libstb.
+# dimensions (scene/gltf_materials.cpp); Debian's tinygltf links the same libstb. An installed
+# libprobe.a links both by name (-ltinygltf -lstb), so find_package(probe) needs neither package.
 if(TARGET TinyGLTF::TinyGLTF)
-  target_link_libraries(probe PRIVATE TinyGLTF::TinyGLTF)
+  target_link_libraries(probe PRIVATE $<BUILD_INTERFACE:TinyGLTF::TinyGLTF> $<INSTALL_INTERFACE:tinygltf>)
 endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PROBE_LIBSTB REQUIRED IMPORTED_TARGET GLOBAL stb)
-target_link_libraries(probe PRIVATE PkgConfig::PROBE_LIBSTB)
+target_link_libraries(probe PRIVATE $<BUILD_INTERFACE:PkgConfig::PROBE_LIBSTB> $<INSTALL_INTERFACE:stb>)
 
-# The on-demand plugins: MODULEs in ${CMAKE_BINARY_DIR}/lib, each linking one heavy library that
+# The on-demand plugins: MODULEs in ${PROJECT_BINARY_DIR}/lib (installed in ${CMAKE_INSTALL_LIBDIR}/probe), each linking one heavy library that
 # libprobe itself never links (it dlopen()s them, plugin_loader.h). Built with the library so the
 # unit tests and every tool find them there. Only their entry points are exported.
 #   probe_add_plugin(NAME SOURCE LIBRARIES...)
@@ -75,10 +86,13 @@ function(probe_add_plugin name source)
   add_library(${name} MODULE ${source})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE probe_warnings ${ARGN})
-  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
                         CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   probe_add_sanitizers(${name})
   add_dependencies(probe ${name})
+  if(PROBE_INSTALL)
+    install(TARGETS ${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/probe)
+  endif()
 endfunction()
 
 # image I/O: the OpenImageIO-backed reader for every non-EXR/.hdr/.pfm format (oiio_loader.h).

@@ -14,9 +14,10 @@ foreach(f IN LISTS PROBE_UNIT_TEST_SOURCES)
 endforeach()
 add_executable(probe_unit_tests ${unit_sources})
 target_include_directories(probe_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(probe_unit_tests PRIVATE probe::probe GTest::gtest_main GTest::gmock probe_warnings
-                      OpenEXR::OpenEXR nlohmann_json::nlohmann_json PkgConfig::PROBE_LIBSTB)
+target_link_libraries(probe_unit_tests PRIVATE probe::probe probe_build_tree GTest::gtest_main GTest::gmock
+                      probe_warnings OpenEXR::OpenEXR nlohmann_json::nlohmann_json PkgConfig::PROBE_LIBSTB)
 target_compile_definitions(probe_unit_tests PRIVATE
+  PROBE_PLUGIN_RELATIVE_DIR="${PROBE_PLUGIN_RELATIVE_DIR}"
   PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
   PROBE_SHARED_DATA_DIR="${PROBE_SHARED_DATA_DIR}"
   PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}")
@@ -31,7 +32,7 @@ set_tests_properties(specular_oracle_small_roughness PROPERTIES LABELS "unit;slo
 # OpenColorIO, so that /proc/self/maps shows what the plugins load (probe_unit_tests links OpenEXR).
 add_executable(probe_plugin_maps_tests ${CMAKE_SOURCE_DIR}/libprobe/src/image/exr_plugin_maps_test.cpp)
 target_include_directories(probe_plugin_maps_tests PRIVATE ${CMAKE_SOURCE_DIR}/libprobe/src)
-target_link_libraries(probe_plugin_maps_tests PRIVATE probe::probe GTest::gtest_main probe_warnings)
+target_link_libraries(probe_plugin_maps_tests PRIVATE probe::probe probe_build_tree GTest::gtest_main probe_warnings)
 target_compile_definitions(probe_plugin_maps_tests PRIVATE PROBE_TEST_DATA_DIR="${PROBE_TEST_DATA_DIR}"
   PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}" PROBE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 probe_add_sanitizers(probe_plugin_maps_tests)
@@ -175,6 +176,10 @@ endif()
 
 # The module rule of docs/architecture.md#the-dependency-rule, checked on the sources.
 find_package(Python3 COMPONENTS Interpreter)
+
+if(PROBE_INSTALL AND PROBE_BUILD_TOOLS AND TARGET shadowbake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/install/install_tests.cmake)
+endif()
 if(Python3_Interpreter_FOUND)
   add_test(NAME ArchitectureModuleRule
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_modules.py ${CMAKE_SOURCE_DIR})

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-add_library(probe_cli_common STATIC common/cli_common.cpp common/env_options.cpp)
+add_library(probe_cli_common STATIC common/cli_common.cpp common/env_options.cpp common/depfile.cpp
+                                     common/completion.cpp)
 target_include_directories(probe_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(probe_cli_common PUBLIC probe::probe CLI11::CLI11 nlohmann_json::nlohmann_json
                                        PRIVATE probe_warnings)
@@ -9,7 +10,7 @@ function(probe_add_tool name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE probe::probe probe_cli_common probe_warnings)
   target_compile_definitions(${name} PRIVATE PROBE_VERSION="${PROJECT_VERSION}")
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   probe_add_sanitizers(${name})
   if(TARGET probe_oiio)
     add_dependencies(${name} probe_oiio)
@@ -30,3 +31,11 @@ probe_add_tool(specular specular/main.cpp)
 add_subdirectory(probeview)
 # probediff: semantic comparison of the tools' outputs (docs/probediff.md)
 probe_add_tool(probediff probediff/main.cpp probediff/inputs.cpp probediff/report.cpp)
+
+# probe::<tool>, the names the exported package gives them (ProbeAssets.cmake uses these), also
+# inside this build (add_subdirectory with the tools on).
+foreach(t shproject irradiance shadowbake probeview probediff)
+  if(TARGET ${t})
+    add_executable(probe::${t} ALIAS ${t})
+  endif()
+endforeach()

@@ -72,7 +72,7 @@ TEST(ShadowbakeCli, WritesMapsAndJsonThatAgree) {
     EXPECT_EQ(r.out, "");
     EXPECT_EQ(countFiles(dir + "/out"), 2);  // s.json + s_Sun_n1.exr, no temporaries
     json j = json::parse(slurp(dir + "/out/s.json"));
-    EXPECT_EQ(j["generator"], "shadowbake 0.1.0");
+    EXPECT_EQ(j["generator"], "shadowbake 0.2.0");
     EXPECT_EQ(j["scene"], "scene.gltf");
     const json& m = j["lights"][0]["maps"][0];
     EXPECT_EQ(m["file"], "s_Sun_n1.exr");

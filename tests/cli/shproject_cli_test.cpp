@@ -75,7 +75,7 @@ TEST(ShprojectCli, FurnaceJsonMatchesTheClosedForm) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;
     const auto j = nlohmann::json::parse(r.out);
-    EXPECT_EQ(j["generator"], "shproject 0.1.0");
+    EXPECT_EQ(j["generator"], "shproject 0.2.0");
     EXPECT_EQ(j["input"]["layout"], "latlong");
     EXPECT_EQ(j["input"]["latlongConvention"], "gltf");
     EXPECT_EQ(j["convention"]["order"], 2);

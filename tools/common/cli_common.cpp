@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "cli_common.h"
+#include "completion.h"
 
 #include <clocale>
 #include <cstdio>
@@ -58,6 +59,11 @@ void addCommonFlags(CLI::App& app, bool& quiet) {
 }
 
 bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_code) {
+    if (argc == 2 && std::string(argv[1]) == "--bash-completion") {  // docs/build.md#completions
+        std::cout << bashCompletion(app, reporter.tool());
+        exit_code = kExitOk;
+        return false;
+    }
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--json-errors") reporter.setJson(true);
     try {

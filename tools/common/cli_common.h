@@ -53,7 +53,8 @@ void addCommonFlags(CLI::App& app, bool& quiet);
 
 /// Parses argv with CLI11; on --help/--version returns 0 through `exit_code` and false; on a
 /// parse error reports a one-line usage error and sets exit_code = 1. --json-errors anywhere
-/// in argv switches `reporter` to JSON first, so that it shapes even the parse errors.
+/// in argv switches `reporter` to JSON first, so that it shapes even the parse errors. The sole
+/// argument `--bash-completion` prints the tool's bash completion script (completion.h), exit 0.
 bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_code);
 
 /// A progress bar on stderr, drawn only when stderr is a terminal and not quiet.

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "env_options.h"
 
+#include "completion.h"
+
 #include <cmath>
 #include <sstream>
 
@@ -10,7 +12,9 @@ void addEnvOptions(CLI::App& app, EnvFlags& f) {
     app.add_option("input", f.inputs, "environment map(s): EXR, Radiance .hdr, PFM, or any OpenImageIO format");
     app.add_option("--faces", f.faces, "six cube faces: PX,NX,PY,NY,PZ,NZ or a pattern with %s (px nx py ny pz nz)");
     app.add_option("--layout", f.layout,
-                   "auto, latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball");
+                   "auto, latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, angular, mirrorball")
+        ->check(listedValues({"auto", "latlong", "hcross", "vcross", "hstrip", "vstrip", "cube3x2", "exrcube",
+                              "angular", "mirrorball"}));
     app.add_option("--latlong-convention", f.convention, "gltf (three.js, Blender) or openexr (ImfEnvmap, USD, cmgen)")
         ->check(CLI::IsMember({"gltf", "openexr"}));
     app.add_option("--up", f.up, "up axis of the map: y (default) or z (pbrt, Mitsuba, V-Ray)");

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "completion.h"
 #include <probe/color.h>
 #include <probe/image_io.h>
 #include <probe/irradiance.h>
@@ -358,8 +359,10 @@ int main(int argc, char** argv) {
     app.add_option("--sh", o.sh_path, "shproject JSON coefficients instead of INPUT ('-' = stdin)");
     app.add_option("--method", o.method, "sh (default) or exact")->check(CLI::IsMember({"sh", "exact"}));
     app.add_option(
-        "--layout", o.layout,
-        "output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular, mirrorball");
+           "--layout", o.layout,
+           "output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular, mirrorball")
+        ->check(listedValues({"latlong", "hcross", "vcross", "hstrip", "vstrip", "cube3x2", "exrcube", "faces",
+                              "angular", "mirrorball"}));
     app.add_option("--latlong-convention", o.convention, "output lat-long convention: gltf (default) or openexr");
     app.add_option("--input-layout", o.input_layout, "input layout (default auto: file attributes, then aspect ratio)");
     app.add_option("--input-latlong-convention", o.input_convention, "input lat-long convention (gltf or openexr)");

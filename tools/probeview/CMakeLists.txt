@@ -53,7 +53,7 @@ target_include_directories(probeview_glad PUBLIC ${_gen}/glad/include)
 
 # Shaders embedded at build time.
 file(GLOB _probe_shader_files CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
+     ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
 list(SORT _probe_shader_files)
 string(REPLACE ";" "|" _probe_shader_arg "${_probe_shader_files}")
 add_custom_command(

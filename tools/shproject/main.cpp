@@ -17,6 +17,7 @@
 #include <probe/sh_profiles.h>
 
 #include "cli_common.h"
+#include "completion.h"
 #include "env_options.h"
 
 namespace {
@@ -202,7 +203,8 @@ int main(int argc, char** argv) {
                    "none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff)");
     app.add_option("--window-cutoff", o.cutoff,
                    "window cutoff w, or auto (default order + 1; the upper bound of --window auto)");
-    app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl");
+    app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl")
+        ->check(probe::cli::listedValues({"json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"}));
     app.add_option("--unity-frame", o.unity_frame,
                    "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
     probe::cli::addCommonFlags(app, o.quiet);

@@ -9,6 +9,10 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+// Defined only in executables that link the probe_build_tree object (tests, benchmarks): the build
+// tree's plugin folder. Installed tools never carry that path (docs/build.md#plugins).
+extern "C" const char* probe_build_tree_plugin_dir() __attribute__((weak));
+
 namespace probe::detail {
 
 namespace {
@@ -43,8 +47,9 @@ std::vector<std::string> pluginCandidates(const std::string& file_name) {
         const std::string dir = directoryOf(exe);
         out.push_back(dir + "/" + file_name);
         out.push_back(dir + "/../lib/" + file_name);
+        out.push_back(dir + "/" PROBE_PLUGIN_RELATIVE_DIR "/" + file_name);
     }
-    out.push_back(std::string(PROBE_PLUGIN_BUILD_DIR) + "/" + file_name);
+    if (probe_build_tree_plugin_dir) out.push_back(std::string(probe_build_tree_plugin_dir()) + "/" + file_name);
     return out;
 }
 

@@ -25,8 +25,9 @@ constexpr const char* kPluginBuildId =
 
 /// Where a plugin file named `file_name` ("probe_oiio.so") is looked for, in order: each entry
 /// of $PROBE_PLUGIN_PATH (':'-separated; an entry ending in ".so" is a file, tried for every
-/// plugin, otherwise a directory), the directory of /proc/self/exe, ../lib beside it, and the
-/// build tree's lib/ (compile definition PROBE_PLUGIN_BUILD_DIR).
+/// plugin, otherwise a directory), the directory of /proc/self/exe, ../lib beside it, the plugin
+/// folder of the install layout relative to it (PROBE_PLUGIN_RELATIVE_DIR, e.g. ../lib/probe), and,
+/// in executables that link the probe_build_tree object, the build tree's lib/.
 std::vector<std::string> pluginCandidates(const std::string& file_name);
 
 /// Checks a freshly dlopen()ed candidate: returns "" when it is the wanted plugin (and keeps what

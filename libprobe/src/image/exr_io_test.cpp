@@ -586,12 +586,13 @@ TEST(ImageIoPlugin, CandidateOrder) {
     ::setenv("PROBE_PLUGIN_PATH", "/opt/a:/opt/b/custom.so", 1);
     const std::vector<std::string> c = detail::oiioPluginCandidates();
     ::unsetenv("PROBE_PLUGIN_PATH");
-    ASSERT_GE(c.size(), 5u);
+    ASSERT_EQ(c.size(), 6u);
     EXPECT_EQ(c[0], "/opt/a/probe_oiio.so");
     EXPECT_EQ(c[1], "/opt/b/custom.so");
     const std::string exe_dir = fs::read_symlink("/proc/self/exe").parent_path().string();
     EXPECT_EQ(c[2], exe_dir + "/probe_oiio.so");
     EXPECT_EQ(c[3], exe_dir + "/../lib/probe_oiio.so");
+    EXPECT_EQ(c[4], exe_dir + "/" PROBE_PLUGIN_RELATIVE_DIR "/probe_oiio.so");
     EXPECT_EQ(c.back(), std::string(PROBE_BUILD_DIR) + "/lib/probe_oiio.so");
 }
 

@@ -42,7 +42,7 @@ namespace probe::detail {
 constexpr const char* kOiioPluginName = "probe_oiio.so";
 
 /// Where the loader looks, in order: each entry of $PROBE_PLUGIN_PATH (':'-separated files
-/// or directories), the directory of /proc/self/exe, ../lib beside it, PROBE_PLUGIN_BUILD_DIR.
+/// or directories), then the places of plugin_loader.h (pluginCandidates).
 std::vector<std::string> oiioPluginCandidates();
 
 /// True once the plugin has been loaded into this process.

@@ -1,0 +1,128 @@
+irradiance(1)
+
+; SPDX-License-Identifier: Apache-2.0
+; The one source of the man page: converted by scdoc at build time (docs/build.md#man-pages).
+
+# NAME
+
+irradiance - irradiance environment maps from SH coefficients or by exact convolution
+
+# SYNOPSIS
+
+*irradiance* _INPUT_ | *--sh* _JSON_ *-o* _OUT.exr_ [_OPTIONS_]
+
+*irradiance* _INPUT_ *--compare* [*--report* _JSON_] [_OPTIONS_]
+
+*irradiance* *--compare* _A.exr_ _B.exr_ [*--report* _JSON_]
+
+# DESCRIPTION
+
+*irradiance* writes, for every output texel of direction n, the irradiance E(n) of a surface
+whose normal is n. *--method sh* (default) evaluates the SH approximation of an environment
+map or of *shproject*(1)'s JSON; *--method exact* sums the cosine integral over every input
+texel. *--compare* measures one against the other, or two irradiance maps against each other.
+
+# OPTIONS
+
+*-h*, *--help*
+	Print the options and exit.
+
+*--version*
+	Print the version and exit.
+
+*-o*, *--output* _OUT.exr_
+	Output EXR (with *--layout faces*: a name containing %s).
+
+*--sh* _JSON_
+	shproject JSON coefficients instead of INPUT (- = standard input).
+
+*--method* _M_
+	sh (default) or exact.
+
+*--layout* _L_
+	Output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular,
+	mirrorball.
+
+*--latlong-convention* _C_
+	Output lat-long convention: gltf (default) or openexr.
+
+*--input-layout* _L_
+	Input layout (default auto: file attributes, then aspect ratio).
+
+*--input-latlong-convention* _C_
+	Input lat-long convention (gltf or openexr).
+
+*--size* _WxH_
+	Output size (default 128x64 lat-long).
+
+*--face* _N_
+	Output cube face size (default 32).
+
+*--order* _N_
+	SH order of the sh method (default 2, or that of *--sh*).
+
+*--window* _W_
+	SH window: none (default), hann, lanczos, sinc4, auto.
+
+*--window-cutoff* _C_
+	Window cutoff (default order + 1).
+
+*--normalize* _N_
+	E (default: a white furnace gives pi) or E/pi.
+
+*--prefilter* _N_
+	Exact method: downsample the input by N, bright texels kept.
+
+*--compare*
+	The SH map against the exact one (or two given irradiance EXRs A B): a table on standard
+	output.
+
+*--report* _JSON_
+	With *--compare*: write the comparison as JSON.
+
+*--nonfinite* _MODE_
+	NaN/Inf pixels: error (default) or zero.
+
+*--max-pixels* _N_
+	Refuse larger inputs (default 2^30).
+
+*--threads* _N_
+	Worker threads (0 = all).
+
+*-q*, *--quiet*
+	Only print errors.
+
+*--json-errors*
+	Errors as JSON objects on standard error, one per line.
+
+# EXIT STATUS
+
+*0* success; *1* usage error; *2* unreadable or invalid input; *3* a feature this build or
+installation lacks (a plugin not found); *4* an output that cannot be written (nothing is left
+behind).
+
+# EXAMPLES
+
+```
+irradiance sky.exr -o irr.exr
+irradiance --sh sky.json --layout hcross --face 32 -o irr_cross.exr
+irradiance sky.exr --method exact --size 128x64 -o exact.exr
+irradiance sky.exr --compare --report report.json
+```
+
+# FILES
+
+_LIBDIR/probe/probe_exr.so_, _probe_oiio.so_, _probe_ocio.so_, _probe_tbb.so_
+	Plugins loaded on demand, found relative to the executable (../lib/probe).
+
+_/usr/share/doc/probe/irradiance.md_
+	The full description of the command line, the methods and the error report.
+
+# ENVIRONMENT
+
+*PROBE_PLUGIN_PATH*
+	Colon-separated folders (or .so files) searched for plugins first.
+
+# SEE ALSO
+
+*shproject*(1), *shadowbake*(1), *probeview*(1)

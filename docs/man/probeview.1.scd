@@ -1,0 +1,103 @@
+probeview(1)
+
+; SPDX-License-Identifier: Apache-2.0
+; The one source of the man page: converted by scdoc at build time (docs/build.md#man-pages).
+
+# NAME
+
+probeview - render and cross-check probe's outputs with OpenGL (OSMesa)
+
+# SYNOPSIS
+
+*probeview* _SCENE.gltf_ *--sh* _SH.json_ [*--shadows* _OUT_PREFIX.json_] *-o* _VIEW.png_|_VIEW.exr_ [_OPTIONS_]
+
+*probeview* *--sheet* _ENV_ *--sh* _SH.json_ [*--exact* _EXACT.exr_] *-o* _SHEET.png_
+
+*probeview* *--light-depth* _OUT_PREFIX.json_ _SCENE.gltf_ *-o* _DIR_
+
+# DESCRIPTION
+
+*probeview* renders a glTF scene lit by SH irradiance and shadow maps the way an engine would,
+with the GLSL installed in _/usr/share/probe/shaders_, makes comparison sheets of an environment
+(SH against exact irradiance), and renders every light view of a shadowbake sidecar.
+
+# OPTIONS
+
+*-h*, *--help*
+	Print the options and exit.
+
+*--sh* _JSON_
+	shproject JSON (its matrices).
+
+*--shadows* _JSON_
+	shadowbake's OUT\_PREFIX.json (lights and maps).
+
+*--filter* _F_
+	Shadow filter: hard, pcf3 (default), pcf5, poisson.
+
+*--camera* _NAME_|_INDEX_|auto
+	Camera (default: the glTF's first camera, else auto-framed).
+
+*--view-from* _X,Y,Z_
+	Direction of the auto-framed camera from the scene centre (default 1,0.8,1.4).
+
+*--crease* _DEG_
+	Smooth normals across edges below this angle in degrees (0 = flat; default 40).
+
+*--size* _WxH_
+	Image size (default 1280x720).
+
+*--ev* _EV_
+	PNG exposure: values are multiplied by 2^EV before the tone map.
+
+*--sheet* _ENV_
+	Make a comparison sheet of this environment map.
+
+*--exact* _EXR_
+	With *--sheet*: the exact irradiance map (irradiance --method exact).
+
+*--no-exact*
+	With *--sheet* and no *--exact*: do not compute the exact irradiance.
+
+*--panel* _N_
+	With *--sheet*: sphere panel size in pixels (default 256).
+
+*--light-depth* _JSON_
+	Render every light view of this shadowbake JSON into the folder *-o*.
+
+*-o*, *--output* _OUT_
+	Output .png (tone-mapped) or .exr (linear); a folder for *--light-depth*.
+
+*--gl-info*
+	Print the OpenGL version and renderer and exit.
+
+*-q*, *--quiet*
+	Only print errors.
+
+*--json-errors*
+	Errors as JSON objects on standard error, one per line.
+
+# EXIT STATUS
+
+*0* success; *1* usage error; *2* unreadable or invalid input; *3* no OSMesa core context at
+run time; *4* an output that cannot be written.
+
+# EXAMPLES
+
+```
+probeview scene.gltf --sh sky.json --shadows sun.json --filter pcf3 --ev -2.5 -o view.png
+probeview --sheet sky.exr --sh sky.json --exact exact.exr -o sheet.png
+probeview --light-depth sun.json scene.gltf -o gl_depth/
+```
+
+# FILES
+
+_/usr/share/probe/shaders/_
+	The GLSL probeview uses (embedded in the executable), offered to engines.
+
+_/usr/share/doc/probe/probeview.md_
+	The full description of the renderer and its checks.
+
+# SEE ALSO
+
+*shproject*(1), *irradiance*(1), *shadowbake*(1)
