@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // shadowbake end to end: outputs and their agreement with the JSON, exit codes and one-line
-// errors, no partial outputs, --threads determinism, --depfile, the Draco sample.
+// errors, no partial outputs, --threads determinism, --depfile, --print-outputs, --manifest, the
+// Draco sample.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <filesystem>
@@ -128,6 +130,51 @@ TEST(ShadowbakeCli, DepfileEscapesSpacesAndDollars) {
     EXPECT_EQ(d.rfind(dir + "/o.json:", 0), 0u) << d;
     EXPECT_NE(d.find("my\\ $$dir/scene.gltf"), std::string::npos) << d;
     EXPECT_NE(d.find("my\\ $$dir/scene.bin"), std::string::npos) << d;
+}
+
+// --print-outputs lists exactly the files a run writes (maps, depfile, JSON), and writes none.
+TEST(ShadowbakeCli, PrintOutputsListsWhatARunWrites) {
+    std::string dir = scratchDir("sbcli_print");
+    std::string scene = writeScene(dir + "/in", "scene");
+    fs::create_directories(dir + "/out");
+    const std::string args =
+        " " + q(scene) + " -o " + q(dir + "/out/s") + " --size 8 -q --point 0,2,0 --depfile " + q(dir + "/out/s.d");
+    auto listed = run(tool("shadowbake") + args + " --print-outputs");
+    ASSERT_EQ(listed.exit_code, 0) << listed.err;
+    EXPECT_EQ(countFiles(dir + "/out"), 0);
+    std::vector<std::string> want;
+    for (int f = 0; f < 6; ++f) want.push_back(dir + "/out/s_point_f" + std::to_string(f) + ".exr");
+    want.push_back(dir + "/out/s.d");
+    want.push_back(dir + "/out/s.json");
+    std::string expected;
+    for (const std::string& w : want) expected += w + "\n";
+    EXPECT_EQ(listed.out, expected);
+    auto r = run(tool("shadowbake") + args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::vector<std::string> written;
+    for (const auto& e : fs::directory_iterator(dir + "/out")) written.push_back(e.path().string());
+    std::sort(written.begin(), written.end());
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(written, want);
+}
+
+// --manifest: the sidecar under another name beside the maps; elsewhere it is a usage error.
+TEST(ShadowbakeCli, ManifestNamesTheSidecar) {
+    std::string dir = scratchDir("sbcli_manifest");
+    std::string scene = writeScene(dir + "/in", "scene");
+    fs::create_directories(dir + "/out");
+    auto r = run(tool("shadowbake") + " " + q(scene) + " -o " + q(dir + "/out/s") + " --size 8 -q --manifest " +
+                 q(dir + "/out/s.shadows.json") + " --depfile " + q(dir + "/out/s.d"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out/s.json"));
+    json j = json::parse(slurp(dir + "/out/s.shadows.json"));
+    EXPECT_EQ(j["lights"][0]["maps"][0]["file"], "s_Sun_n1.exr");
+    EXPECT_EQ(slurp(dir + "/out/s.d").rfind(dir + "/out/s.shadows.json:", 0), 0u);
+    auto bad = run(tool("shadowbake") + " " + q(scene) + " -o " + q(dir + "/out/t") + " --size 8 --manifest " +
+                   q(dir + "/in/t.json"));
+    EXPECT_EQ(bad.exit_code, 1);
+    EXPECT_NE(bad.err.find("--manifest must be in the folder of the output prefix"), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir + "/out/t_Sun_n1.exr"));
 }
 
 TEST(ShadowbakeCli, BadInputsExit2WithOneLineAndNoOutputs) {
