@@ -38,6 +38,9 @@ set_tests_properties(install_deb_package PROPERTIES LABELS install TIMEOUT 300)
 add_test(NAME readme_examples
          COMMAND bash ${_inst}/readme_examples_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin ${_work}/readme)
 set_tests_properties(readme_examples PROPERTIES LABELS "cli;install")
+add_test(NAME docs_examples
+         COMMAND bash ${_inst}/readme_examples_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin ${_work}/docs docs)
+set_tests_properties(docs_examples PROPERTIES LABELS "cli;install;slow" TIMEOUT 600)
 # add_subdirectory(probe) with PROBE_BUILD_TOOLS=OFF: configures and builds libprobe anew (label slow)
 add_test(NAME install_add_subdirectory
          COMMAND bash -c "rm -rf \"$1\" && cmake -S \"$2/tests/subproject\" -B \"$1\" -G Ninja -DPROBE_SOURCE_DIR=\"$2\" -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build \"$1\" --target app -j2 >/dev/null && \"$1/app\" \"$2/data_samples/ground_box_sun.gltf\" | grep -q '^Y00 0.282094792 triangles'"
