@@ -84,6 +84,12 @@ written as temporaries and renamed together at the end.
 	Write a depfile for make and Ninja: the JSON sidecar depends on the scene and every buffer
 	and image it reads. A name no depfile spelling can give both tools is refused.
 
+*--max-pixels* _N_
+	Pixels all decoded textures may have together.
+
+*--confine* _DIR_
+	Read buffers and images only from inside directory DIR.
+
 *--manifest* _FILE_
 	Write the JSON sidecar to FILE (in the folder of OUT\_PREFIX) instead of OUT\_PREFIX.json.
 
