@@ -44,7 +44,8 @@ gtest_discover_tests(probe_plugin_maps_tests PROPERTIES LABELS unit DISCOVERY_TI
 if(PROBE_BUILD_TOOLS)
   set(cli_sources "")
   foreach(f shproject_cli_test.cpp irradiance_cli_test.cpp shadowbake_cli_test.cpp probeview_cli_test.cpp
-            probediff_cli_test.cpp specular_cli_test.cpp)
+            probediff_cli_test.cpp specular_cli_test.cpp
+            hostile_cli_test.cpp)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/${f})
       list(APPEND cli_sources cli/${f})
     endif()
@@ -186,4 +187,12 @@ find_program(PROBE_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(PROBE_CLANG_FORMAT)
   add_test(NAME FormatCheck COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_format.sh ${PROBE_CLANG_FORMAT})
   set_tests_properties(FormatCheck PROPERTIES LABELS lint)
+endif()
+
+# The bounded CLI mutation sweep of docs/reliability.md#how-it-is-tested (label slow).
+if(Python3_Interpreter_FOUND AND TARGET shproject AND TARGET irradiance AND TARGET shadowbake)
+  add_test(NAME cli_mutation_sweep
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/reliability/cli_mutation_sweep.py
+                   ${CMAKE_BINARY_DIR}/bin ${PROBE_TEST_DATA_DIR} ${CMAKE_BINARY_DIR}/test_scratch/mutation_sweep)
+  set_tests_properties(cli_mutation_sweep PROPERTIES LABELS "cli;slow" TIMEOUT 3600)
 endif()

@@ -1,55 +1,220 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "cli_common.h"
 
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <clocale>
+#include <csignal>
+#include <cstdint>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
+#include <exception>
 #include <iostream>
 #include <locale>
-#include <sstream>
+#include <new>
+#include <vector>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <probe/image_io.h>
 
 #include <nlohmann/json.hpp>
 
 namespace probe::cli {
 
-int Reporter::error(int exit_code, const std::string& path, const std::string& message) const {
-    if (m_json) {
-        nlohmann::json j = {{"tool", m_tool}, {"code", exit_code}, {"path", path}, {"message", message}};
-        std::cerr << j.dump() << std::endl;
-    } else if (path.empty()) {
-        std::cerr << m_tool << ": error: " << message << std::endl;
+namespace {
+
+// Length of the valid UTF-8 sequence that starts at s[i] (1 to 4), or 0 when the bytes there are
+// not valid UTF-8 (overlong forms, surrogates and values above U+10FFFF included).
+size_t utf8Length(std::string_view s, size_t i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) return 1;
+    size_t n = 0;
+    uint32_t cp = 0;
+    if (c >= 0xC2 && c <= 0xDF) {
+        n = 2;
+        cp = c & 0x1Fu;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+        n = 3;
+        cp = c & 0x0Fu;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+        n = 4;
+        cp = c & 0x07u;
     } else {
-        std::cerr << m_tool << ": error: " << path << ": " << message << std::endl;
+        return 0;
     }
+    if (i + n > s.size()) return 0;
+    for (size_t k = 1; k < n; ++k) {
+        const unsigned char d = static_cast<unsigned char>(s[i + k]);
+        if ((d & 0xC0u) != 0x80u) return 0;
+        cp = (cp << 6) | (d & 0x3Fu);
+    }
+    if (n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) return 0;
+    if (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)) return 0;
+    return n;
+}
+
+void appendHexByte(std::string& out, unsigned char b) {
+    static const char kHex[] = "0123456789abcdef";
+    out += "\\x";
+    out += kHex[b >> 4];
+    out += kHex[b & 15];
+}
+
+std::string gigabytes(double bytes) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1ull << 30));
+    return buf;
+}
+
+extern "C" void onTerminatingSignal(int sig) {
+    probe::removeOutputTemporaries();
+    ::signal(sig, SIG_DFL);
+    ::raise(sig);
+}
+
+// The reporter of the running tool, for the last-resort handlers below.
+std::atomic<const Reporter*> g_reporter{nullptr};
+
+// Out of memory in any thread: no allocation from here on (a fixed buffer), temporaries removed,
+// one line in the tool's error format, exit 2 (docs/reliability.md#memory).
+void onOutOfMemory() {
+    std::set_new_handler(nullptr);
+    probe::removeOutputTemporaries();
+    const Reporter* rep = g_reporter.load();
+    const char* tool = rep ? rep->tool().c_str() : program_invocation_short_name;
+    static const char kMessage[] =
+        "out of memory: the input or the requested output is too large for the memory this process may use "
+        "(docs/reliability.md#memory)";
+    char buf[512];
+    const int n =
+        rep && rep->json()
+            ? std::snprintf(buf, sizeof buf,
+                            "{\"level\":\"error\",\"code\":2,\"tool\":\"%s\",\"path\":\"\",\"message\":\"%s\"}\n", tool,
+                            kMessage)
+            : std::snprintf(buf, sizeof buf, "%s: error: %s\n", tool, kMessage);
+    if (n > 0) [[maybe_unused]]
+        ssize_t w = ::write(STDERR_FILENO, buf, std::min(size_t(n), sizeof buf - 1));
+    ::_exit(kExitInput);
+}
+
+// An exception nothing caught: reported as an internal error (exit 2) instead of an abort, with
+// the temporaries removed.
+void onTerminate() {
+    probe::removeOutputTemporaries();
+    std::string what = "unexpected exception";
+    if (std::exception_ptr e = std::current_exception()) {
+        try {
+            std::rethrow_exception(e);
+        } catch (const std::exception& x) {
+            what = x.what();
+        } catch (...) {
+        }
+    }
+    if (const Reporter* rep = g_reporter.load())
+        rep->error(kExitInput, "", "internal error: " + what);
+    else
+        std::fprintf(stderr, "%s: error: internal error: %s\n", program_invocation_short_name,
+                     escapeText(what).c_str());
+    std::cerr.flush();
+    ::_exit(kExitInput);
+}
+
+}  // namespace
+
+bool isUtf8(std::string_view s) {
+    for (size_t i = 0; i < s.size();) {
+        const size_t n = utf8Length(s, i);
+        if (n == 0) return false;
+        i += n;
+    }
+    return true;
+}
+
+std::string escapeText(std::string_view s) {
+    std::string out;
+    out.reserve(s.size());
+    for (size_t i = 0; i < s.size();) {
+        const size_t n = utf8Length(s, i);
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        // C0 controls, DEL, and the C1 controls U+0080-U+009F (0xC2 0x80-0x9F) are escaped byte by byte.
+        const bool control =
+            (n == 1 && (c < 0x20 || c == 0x7F)) || (n == 2 && c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0);
+        if (n == 0 || control) {
+            for (size_t k = 0; k < std::max<size_t>(n, 1); ++k)
+                appendHexByte(out, static_cast<unsigned char>(s[i + k]));
+            i += std::max<size_t>(n, 1);
+        } else if (c == '\\') {
+            out += "\\\\";
+            ++i;
+        } else {
+            out.append(s.substr(i, n));
+            i += n;
+        }
+    }
+    return out;
+}
+
+void Reporter::emit(const char* level, int code, const std::string& path, const std::string& message) const {
+    const std::string p = escapeText(path), m = escapeText(message);
+    if (m_json) {
+        // Every field is valid UTF-8 after escapeText(): dump() cannot throw.
+        nlohmann::ordered_json j = {{"level", level}, {"code", code}, {"tool", m_tool}, {"path", p}, {"message", m}};
+        std::cerr << j.dump() << std::endl;
+    } else {
+        std::cerr << m_tool << ": " << level << ": " << (p.empty() ? "" : p + ": ") << m << std::endl;
+    }
+}
+
+Reporter::Reporter(std::string tool) : m_tool(std::move(tool)) { g_reporter.store(this); }
+
+Reporter::~Reporter() {
+    const Reporter* self = this;
+    g_reporter.compare_exchange_strong(self, nullptr);
+}
+
+int Reporter::error(int exit_code, const std::string& path, const std::string& message) const {
+    emit("error", exit_code, path, message);
     return exit_code;
 }
 
 void Reporter::warning(const std::string& path, const std::string& message) const {
-    if (m_quiet) return;
-    if (m_json) {
-        nlohmann::json j = {{"tool", m_tool}, {"level", "warning"}, {"path", path}, {"message", message}};
-        std::cerr << j.dump() << std::endl;
-    } else {
-        std::cerr << m_tool << ": warning: " << (path.empty() ? "" : path + ": ") << message << std::endl;
-    }
+    if (!m_quiet) emit("warning", 0, path, message);
 }
 
 void Reporter::note(const std::string& path, const std::string& message) const {
-    if (m_quiet) return;
-    if (m_json) {
-        nlohmann::json j = {{"tool", m_tool}, {"level", "note"}, {"path", path}, {"message", message}};
-        std::cerr << j.dump() << std::endl;
-    } else {
-        std::cerr << m_tool << ": note: " << (path.empty() ? "" : path + ": ") << message << std::endl;
-    }
+    if (!m_quiet) emit("note", 0, path, message);
 }
 
 void initProcess() {
     std::locale::global(std::locale::classic());
     std::setlocale(LC_ALL, "C");
     std::ios::sync_with_stdio(false);
+    ::signal(SIGPIPE, SIG_IGN);
+    std::set_new_handler(onOutOfMemory);
+    std::set_terminate(onTerminate);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+        struct sigaction old {};
+        if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;  // nohup: stay ignored
+        struct sigaction sa {};
+        sa.sa_handler = onTerminatingSignal;
+        sigemptyset(&sa.sa_mask);
+        ::sigaction(sig, &sa, nullptr);
+    }
+}
+
+Status checkMemory(double bytes, const std::string& what) {
+    double limit = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+    struct rlimit rl {};
+    if (::getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY) limit = std::min(limit, double(rl.rlim_cur));
+    if (!(limit > 0) || bytes <= limit) return {};
+    return makeError(ErrorCode::InvalidArgument, what + " needs about " + gigabytes(bytes) +
+                                                     " of memory, more than this process may use (" + gigabytes(limit) +
+                                                     ": physical memory or ulimit -v)");
 }
 
 void addCommonFlags(CLI::App& app, bool& quiet) {
@@ -149,18 +314,44 @@ std::string prettyJson(const nlohmann::ordered_json& j) {
     return out;
 }
 
-Result<std::string> readTextInput(const std::string& path) {
-    std::ostringstream ss;
-    if (path == "-") {
-        ss << std::cin.rdbuf();
-        if (std::cin.bad()) return makeError(ErrorCode::InputUnreadable, "cannot read standard input", "-");
-        return ss.str();
+Result<std::string> readTextInput(const std::string& path, size_t max_bytes) {
+    const bool is_stdin = path == "-";
+    const int fd = is_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        const int err = errno;
+        return makeError(
+            ErrorCode::InputUnreadable,
+            err == ENOENT ? std::string("no such file") : std::string("cannot open: ") + std::strerror(err), path);
     }
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return makeError(ErrorCode::InputUnreadable, "cannot open file", path);
-    ss << f.rdbuf();
-    if (f.bad()) return makeError(ErrorCode::InputUnreadable, "read error", path);
-    return ss.str();
+    struct FdCloser {
+        int fd;
+        ~FdCloser() {
+            if (fd != STDIN_FILENO) ::close(fd);
+        }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode))
+        return makeError(ErrorCode::InputUnreadable, "is a directory", path);
+    // Read with a cap: a pipe, a device or standard input may never end.
+    std::string out;
+    std::vector<char> buf(size_t(1) << 16);
+    for (;;) {
+        const ssize_t n = ::read(fd, buf.data(), buf.size());
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0)
+            return makeError(ErrorCode::InputUnreadable, std::string("cannot read: ") + std::strerror(errno), path);
+        if (n == 0) break;
+        if (out.size() + size_t(n) > max_bytes)
+            return makeError(ErrorCode::InputUnreadable,
+                             "longer than " + std::to_string(max_bytes >> 20) +
+                                 " MiB, the limit of a text input (not a probe document?)",
+                             path);
+        out.append(buf.data(), size_t(n));
+    }
+    if (out.empty())
+        return makeError(ErrorCode::InputUnreadable,
+                         is_stdin ? "no input: standard input is empty" : "no input: the file is empty", path);
+    return out;
 }
 
 }  // namespace probe::cli

@@ -3,7 +3,9 @@
 // the terminal progress bar, and the CLI11 conventions every tool follows.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -20,12 +22,24 @@ constexpr int kExitOutput = 4;
 /// probediff: the inputs were compared and differ beyond the tolerances (docs/probediff.md#exit-codes).
 constexpr int kExitDiffers = 5;
 
+/// The escaped form of a name or message (docs/reliability.md#messages): valid UTF-8 is kept, a
+/// backslash becomes `\\`, and each byte that is not part of valid UTF-8 or is a control
+/// character (U+0000-U+001F, U+007F) becomes `\xNN`. Lossless, always valid UTF-8, one line.
+std::string escapeText(std::string_view s);
+
 /// Error/warning reporter of one tool: `TOOL: error: PATH: message` on stderr, or one JSON
-/// object {"tool","code","path","message"} per line with --json-errors.
+/// object {"level","code","tool","path","message"} per line with --json-errors; path and message
+/// escaped with escapeText() in both forms.
 class Reporter {
 public:
-    explicit Reporter(std::string tool) : m_tool(std::move(tool)) {}
+    /// The last reporter constructed is the one the out-of-memory and uncaught-exception
+    /// handlers of initProcess() report through.
+    explicit Reporter(std::string tool);
+    ~Reporter();
+    Reporter(const Reporter&) = delete;
+    Reporter& operator=(const Reporter&) = delete;
     void setJson(bool json) { m_json = json; }
+    bool json() const { return m_json; }
     void setQuiet(bool quiet) { m_quiet = quiet; }
     bool quiet() const { return m_quiet; }
     const std::string& tool() const { return m_tool; }
@@ -39,13 +53,30 @@ public:
     void note(const std::string& path, const std::string& message) const;
 
 private:
+    void emit(const char* level, int code, const std::string& path, const std::string& message) const;
     std::string m_tool;
     bool m_json = false;
     bool m_quiet = false;
 };
 
-/// Process-wide set-up every tool does first: classic locale (reproducible text output).
+/// Process-wide set-up every tool does first: classic locale (reproducible text output),
+/// SIGPIPE ignored (a closed pipe is an output error, exit 4), SIGINT/SIGTERM/SIGHUP handlers
+/// that remove the output temporaries before the signal ends the process, and last-resort
+/// handlers for an allocation failure (a new_handler: one line "out of memory", exit 2, in any
+/// thread) and an uncaught exception ("internal error", exit 2); both remove the temporaries
+/// (docs/reliability.md#memory).
 void initProcess();
+
+/// True when `s` is valid UTF-8.
+bool isUtf8(std::string_view s);
+
+/// Refuses (exit 1 through InvalidArgument) a request whose estimated memory exceeds what the
+/// process may allocate: the smaller of physical memory and RLIMIT_AS. `what` names the option,
+/// e.g. "--size 65536x32768"; the message gives both figures.
+Status checkMemory(double bytes, const std::string& what);
+
+/// Bytes readTextInput() reads at most (pipes and devices included).
+constexpr size_t kMaxTextInput = size_t(64) << 20;
 
 /// Adds the flags every tool has: -q/--quiet (bound to `quiet`) and --json-errors (which
 /// parse() applies to the reporter).
@@ -74,7 +105,8 @@ private:
 /// or a matrix row reads as one line). Numbers keep nlohmann's round-trip formatting.
 std::string prettyJson(const nlohmann::ordered_json& j);
 
-/// Reads a whole file or "-" (stdin). Errors: InputUnreadable.
-Result<std::string> readTextInput(const std::string& path);
+/// Reads a whole file or "-" (stdin), pipes and devices included, at most `max_bytes`.
+/// Errors: InputUnreadable (missing, a directory, empty: "no input", longer than max_bytes).
+Result<std::string> readTextInput(const std::string& path, size_t max_bytes = kMaxTextInput);
 
 }  // namespace probe::cli

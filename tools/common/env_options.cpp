@@ -24,7 +24,7 @@ void addEnvOptions(CLI::App& app, EnvFlags& f) {
     app.add_option("--max-pixels", f.max_pixels, "refuse images with more pixels (default 2^30)")
         ->check(CLI::PositiveNumber);
     app.add_option("--channels", f.channels, "EXR layer name or part:N (default: the first RGB(A) set)");
-    app.add_option("--threads", f.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+    app.add_option("--threads", f.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
 }
 
 int buildEnvInput(const EnvFlags& o, const Reporter& rep, EnvInputOptions& env) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // irradiance: irradiance environment maps from an environment map or from shproject's SH
 // coefficients, by SH evaluation or the exact cosine convolution, and their comparison (docs/irradiance.md).
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -197,17 +198,41 @@ ExrImage toExr(const IrradianceMap& map, int image, const Options& o, const std:
     return x;
 }
 
-Status writeMap(const IrradianceMap& map, const Options& o, const std::string& method, int order) {
-    if (map.layout.layout != Layout::Faces) return writeExrAtomic(o.output, toExr(map, 0, o, method, order));
+// Adds the map's EXR (or six, for --layout faces) to the run's output set.
+Status writeMap(AtomicFileSet& set, const IrradianceMap& map, const Options& o, const std::string& method, int order) {
+    if (map.layout.layout != Layout::Faces) return set.addExr(o.output, toExr(map, 0, o, method, order));
     static const char* kNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
-    AtomicFileSet set;
     const size_t at = o.output.find("%s");
     for (int f = 0; f < 6; ++f) {
         std::string target = o.output;
         target.replace(at, 2, kNames[f]);
-        if (Status st = writeExr(set.add(target), toExr(map, f, o, method, order)); !st) return st;
+        if (Status st = set.addExr(target, toExr(map, f, o, method, order)); !st) return st;
     }
-    return set.commit();
+    return {};
+}
+
+// Refuses what the run could not write or hold: an -o the tool would not honour (it writes
+// OpenEXR only) and an output size beyond the memory the process may use
+// (docs/reliability.md#memory).
+Status checkOutputRequest(const Options& o, const EnvLayout& out) {
+    if (!o.output.empty() && o.output != "-") {
+        const size_t dot = o.output.find_last_of("./");
+        std::string ext = dot == std::string::npos || o.output[dot] != '.' ? "" : o.output.substr(dot);
+        for (char& ch : ext) ch = char(std::tolower((unsigned char)ch));
+        Result<detail::OutputTarget> t = detail::resolveOutputTarget(o.output);
+        if (ext != ".exr" && !(t && t->kind != detail::OutputKind::Regular))
+            return makeError(ErrorCode::InvalidArgument,
+                             "irradiance writes OpenEXR only: name the output .exr (or '-' for standard output)",
+                             o.output);
+    }
+    // Per output texel: 3 floats per map held (the SH map, the exact map for --compare or
+    // --method exact) and 3 more for the EXR planes being written.
+    const double texels = double(out.width) * double(out.height) * imageCount(out);
+    const int maps = (o.method == "sh" || o.compare) + (o.method == "exact" || o.compare);
+    const std::string what = !o.size.empty() ? "--size " + o.size
+                             : o.face > 0    ? "--face " + std::to_string(o.face)
+                                             : "the default output size";
+    return checkMemory(texels * 12.0 * (maps + 1), what);
 }
 
 json statsJson(const ErrorStats& s) {
@@ -215,7 +240,8 @@ json statsJson(const ErrorStats& s) {
         {"mean_rel", s.mean_rel}, {"max_rel", s.max_rel}, {"rel_l2", s.rel_l2}, {"max_rel_to_max", s.max_rel_to_max}};
 }
 
-int printComparison(const IrradianceComparison& c, const json& meta, const Options& o, const Reporter& rep) {
+int printComparison(const IrradianceComparison& c, const json& meta, const Options& o, AtomicFileSet& set,
+                    const Reporter& rep) {
     std::printf("%-10s %14s %14s %14s %14s\n", "channel", "mean_rel", "max_rel", "rel_L2", "max_rel_to_max");
     const std::pair<const char*, const ErrorStats*> rows[4] = {
         {"R", &c.r}, {"G", &c.g}, {"B", &c.b}, {"Y", &c.luminance}};
@@ -230,7 +256,7 @@ int printComparison(const IrradianceComparison& c, const json& meta, const Optio
         "(docs/conventions.md#errors-where-values-reach-zero)";
     j["errors"] = {
         {"r", statsJson(c.r)}, {"g", statsJson(c.g)}, {"b", statsJson(c.b)}, {"luminance", statsJson(c.luminance)}};
-    if (Status st = writeTextAtomic(o.report, j.dump(2) + "\n"); !st) return rep.error(st.error());
+    if (Status st = set.addText(o.report, j.dump(2) + "\n"); !st) return rep.error(st.error());
     return kExitOk;
 }
 
@@ -245,6 +271,8 @@ int run(const Options& o, const Reporter& rep) {
     if (!o.compare && o.output.empty()) return rep.error(kExitUsage, "", "-o OUT.exr is required");
     if (two_maps && !o.output.empty()) return rep.error(kExitUsage, "", "--compare A.exr B.exr writes no map: drop -o");
     if (!o.report.empty() && !o.compare) return rep.error(kExitUsage, "", "--report needs --compare");
+    if (o.compare && o.output == "-")
+        return rep.error(kExitUsage, "", "--compare prints its table on standard output: give -o a file name");
     if (o.compare && !o.sh_path.empty())
         return rep.error(kExitUsage, "", "--compare needs the environment map (INPUT), not --sh");
     if (o.method == "exact" && !o.sh_path.empty())
@@ -260,6 +288,16 @@ int run(const Options& o, const Reporter& rep) {
     const IrradianceNormalization norm = *parseNormalization(o.normalize);
     ExecOptions exec;
     exec.threads = o.threads;
+    // Every output of the run (the map or faces, the report) is committed together at the end.
+    AtomicFileSet set;
+    std::vector<std::string> inputs = o.inputs;
+    if (!o.sh_path.empty()) inputs.push_back(o.sh_path);
+    set.setInputs(inputs);
+    auto commit = [&](int code) {
+        if (code != kExitOk) return code;
+        Status st = set.commit();
+        return st ? kExitOk : rep.error(st.error());
+    };
 
     if (two_maps) {  // compare two existing irradiance maps: A against the reference B
         Result<EnvInput> a = readEnv(o.inputs[0], o, rep);
@@ -269,16 +307,17 @@ int run(const Options& o, const Reporter& rep) {
         IrradianceMap ma{a->layout, std::move(a->image.rgb)}, mb{b->layout, std::move(b->image.rgb)};
         Result<IrradianceComparison> c = compareIrradiance(ma, mb);
         if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
-        json meta = {{"a", o.inputs[0]},
-                     {"b", o.inputs[1]},
+        json meta = {{"a", escapeText(o.inputs[0])},
+                     {"b", escapeText(o.inputs[1])},
                      {"layout", layoutName(mb.layout.layout)},
                      {"width", mb.layout.width},
                      {"height", mb.layout.height}};
-        return printComparison(*c, meta, o, rep);
+        return commit(printComparison(*c, meta, o, set, rep));
     }
 
     Result<EnvLayout> out = outputLayout(o);
     if (!out) return rep.error(kExitUsage, "", out.error().message);
+    if (Status st = checkOutputRequest(o, *out); !st) return rep.error(st.error());
     if (out->layout == Layout::Faces && !o.output.empty() && o.output.find("%s") == std::string::npos)
         return rep.error(kExitUsage, o.output, "--layout faces writes six files: put %s in -o (px nx py ny pz nz)");
 
@@ -331,19 +370,19 @@ int run(const Options& o, const Reporter& rep) {
     }
     if (!o.output.empty()) {
         const IrradianceMap& m = o.method == "exact" ? *exact_map : *sh_map;
-        if (Status st = writeMap(m, o, o.method, order); !st) return rep.error(st.error());
+        if (Status st = writeMap(set, m, o, o.method, order); !st) return rep.error(st.error());
     }
-    if (!o.compare) return kExitOk;
+    if (!o.compare) return commit(kExitOk);
     Result<IrradianceComparison> c = compareIrradiance(*sh_map, *exact_map);
     if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
-    json meta = {{"input", o.inputs[0]},
+    json meta = {{"input", escapeText(o.inputs[0])},
                  {"a", {{"method", "sh"}, {"order", order}, {"window", o.window}}},
                  {"b", {{"method", "exact"}, {"prefilter", o.prefilter}}},
                  {"layout", layoutName(out->layout)},
                  {"width", out->width},
                  {"height", out->height},
                  {"normalization", o.normalize}};
-    return printComparison(*c, meta, o, rep);
+    return commit(printComparison(*c, meta, o, set, rep));
 }
 
 }  // namespace

@@ -47,7 +47,8 @@ Result<OutputKind> outputKind(const std::string& path) {
 }
 
 Status writeRendered(const std::string& path, const RgbImage& img, double ev,
-                     const std::vector<std::pair<std::string, std::string>>& exr_attributes) {
+                     const std::vector<std::pair<std::string, std::string>>& exr_attributes,
+                     const std::vector<std::string>& inputs) {
     auto kind = outputKind(path);
     if (!kind) return kind.error();
     if (*kind == OutputKind::Exr) {
@@ -59,7 +60,7 @@ Status writeRendered(const std::string& path, const RgbImage& img, double ev,
         for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
             for (int c = 0; c < 3; ++c) exr.data[size_t(c)][i] = img.rgb[i * 3 + size_t(c)];
         for (const auto& [k, v] : exr_attributes) exr.string_attributes[k] = v;
-        return writeExrAtomic(path, exr);
+        return writeExrAtomic(path, exr, inputs);
     }
     const float scale = float(std::exp2(ev));
     std::vector<unsigned char> px(size_t(img.width) * img.height * 3);
@@ -69,6 +70,7 @@ Status writeRendered(const std::string& path, const RgbImage& img, double ev,
         for (int k = 0; k < 3; ++k) px[i * 3 + size_t(k)] = (unsigned char)std::lround(srgbOetf(c[k]) * 255.0f);
     }
     AtomicFileSet files;
+    files.setInputs(inputs);
     std::string tmp = files.add(path);
     if (!stbi_write_png(tmp.c_str(), img.width, img.height, 3, px.data(), img.width * 3))
         return makeError(ErrorCode::OutputFailed, "cannot write the PNG (directory missing or not writable?)", path);

@@ -50,7 +50,9 @@ Result<OutputKind> outputKind(const std::string& path);
 /// Writes `img`: PNG as exp2(ev) * L -> pbrNeutral -> sRGB OETF -> 8 bit (display pixels: OETF only); EXR linear float
 /// RGB (ev ignored) with the given string attributes. Atomic (temporary renamed at the end). Errors:
 /// ErrorCode::OutputFailed.
+/// `inputs`: the files of the run, which the output must not be (AtomicFileSet::setInputs()).
 Status writeRendered(const std::string& path, const RgbImage& img, double ev,
-                     const std::vector<std::pair<std::string, std::string>>& exr_attributes = {});
+                     const std::vector<std::pair<std::string, std::string>>& exr_attributes = {},
+                     const std::vector<std::string>& inputs = {});
 
 }  // namespace probe::view

@@ -3,6 +3,7 @@
 //   probeview SCENE.gltf --sh SH.json [--shadows PREFIX.json] [--filter F] [--camera C] [--size WxH] [--ev EV] -o OUT
 //   probeview --sheet ENV --sh SH.json [--exact IRR.exr] [--panel N] [--ev EV] -o OUT
 //   probeview --light-depth PREFIX.json SCENE.gltf -o DIR
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -74,7 +75,8 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     auto img = renderSheet(env->first, env->second, *sh, exact ? &exact->first : nullptr,
                            exact ? &exact->second : nullptr, so, stats);
     if (!img) return rep.error(img.error());
-    Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}});
+    Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}},
+                              {o.sheet_env, o.sh, o.exact});
     if (!st) return rep.error(st.error());
     if (stats.pixels > 0)
         rep.note(o.output, "SH vs exact on " + std::to_string(stats.pixels) + " sphere pixels: mean rel " +
@@ -107,7 +109,7 @@ int runLightDepth(const Options& o, const cli::Reporter& rep) {
             exr.data = {std::move(*z)};
             exr.string_attributes["probe:generator"] = "probeview --light-depth";
             std::string target = (std::filesystem::path(o.output) / m.file_name).string();
-            Status st = writeExr(files.add(target), exr);
+            Status st = files.addExr(target, exr);
             if (!st) return rep.error(st.error());
         }
     Status st = files.commit();
@@ -155,7 +157,8 @@ int runView(const Options& o, const cli::Reporter& rep) {
     auto img = renderView(*scene, baseColors(*scene), *sh, lights, *cam, vo);
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, img->radiance, o.ev.value_or(0.0),
-                              {{"probe:generator", "probeview"}, {"probe:camera", cam->description}});
+                              {{"probe:generator", "probeview"}, {"probe:camera", cam->description}},
+                              {o.scene, o.sh, o.shadows});
     if (!st) return rep.error(st.error());
     return cli::kExitOk;
 }
@@ -194,6 +197,7 @@ int main(int argc, char** argv) {
     int code = 0;
     if (!cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);
+    if (o.ev && !std::isfinite(*o.ev)) return rep.error(cli::kExitUsage, "", "--ev must be a finite number");
     if (o.gl_info) {
         auto ctx = OsMesaContext::create();
         if (!ctx) return rep.error(ctx.error());

@@ -115,7 +115,17 @@ int run(const Options& opt, const Reporter& rep) {
     bo.esm_exponent = opt.esm_exponent;
     bo.prefix = opt.prefix;
     auto slash = opt.input.find_last_of('/');
-    bo.scene_name = slash == std::string::npos ? opt.input : opt.input.substr(slash + 1);
+    // The sidecar is JSON: the scene name in escapeText() form; the map names it lists come from
+    // the prefix, which must therefore be UTF-8 (docs/reliability.md#messages).
+    bo.scene_name = escapeText(slash == std::string::npos ? opt.input : opt.input.substr(slash + 1));
+    if (!isUtf8(opt.prefix))
+        return rep.error(kExitUsage, opt.prefix, "the output prefix must be UTF-8 (the JSON sidecar names the maps)");
+    // Per map: the depth raster and the EXR planes (depth, and two moments for VSM/ESM).
+    const int planes = 1 + (bo.moments != MomentsMode::None ? 2 : 0);
+    if (Status st =
+            checkMemory(double(opt.size) * opt.size * 4.0 * (1 + 2 * planes), "--size " + std::to_string(opt.size));
+        !st)
+        return rep.error(st.error());
 
     // scene
     GltfLoadOptions lo;
@@ -124,31 +134,25 @@ int run(const Options& opt, const Reporter& rep) {
     lo.color_textures = false;  // only the alpha of MASK materials is used
     lo.max_texture_pixels = opt.max_pixels;
     lo.confine_to = opt.confine;
+    if (Status st = checkRegularFile(opt.input); !st) return rep.error(st.error());
     auto scene = loadGltfScene(opt.input, lo);
     if (!scene) return rep.error(scene.error());
     for (const std::string& n : scene->notes) rep.note(opt.input, n);
 
     // bake, writing every map to a temporary of one set
     AtomicFileSet files;
+    std::vector<std::string> inputs = scene->files_read;
+    inputs.push_back(opt.input);
+    files.setInputs(inputs);
     Progress progress("shadowbake", opt.quiet);
     ExecOptions exec;
     exec.threads = opt.threads;
     exec.progress = [&](long long d, long long t) { progress.update(d, t); };
-    auto json_text = bakeShadows(*scene, bo, exec, [&](const MapPlan& m, const ExrImage& img) -> Status {
-        return writeExr(files.add(m.file), img);
-    });
+    auto json_text = bakeShadows(
+        *scene, bo, exec, [&](const MapPlan& m, const ExrImage& img) -> Status { return files.addExr(m.file, img); });
     progress.finish();
     if (!json_text) return rep.error(json_text.error());
-    auto writeText = [&](const std::string& target, const std::string& text) -> Status {
-        std::string tmp = files.add(target);
-        std::ofstream f(tmp, std::ios::binary);
-        f << text;
-        f.close();
-        if (!f)
-            return makeError(ErrorCode::OutputFailed, "cannot write (does the folder exist and is it writable?)",
-                             target);
-        return {};
-    };
+    auto writeText = [&](const std::string& target, const std::string& text) { return files.addText(target, text); };
     const std::string json_path = opt.prefix + ".json";
     if (!opt.depfile.empty()) {
         std::string dep = depEscape(json_path) + ":";
@@ -214,7 +218,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--confine", opt.confine, "read buffers and images only from inside directory DIR")
         ->type_name("DIR");
-    app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+    app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
     addCommonFlags(app, opt.quiet);
     Reporter rep("shadowbake");
     int code = 0;

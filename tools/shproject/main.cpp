@@ -87,9 +87,12 @@ probe::Result<std::string> render(const Job& job, const std::string& path_label,
         for (int r = 0; r < 4; ++r) rows.push_back({m.m[ch][0][r], m.m[ch][1][r], m.m[ch][2][r], m.m[ch][3][r]});
         mats[names[ch]] = rows;
     }
-    nlohmann::ordered_json input = {{"path", path_label},           {"layout", probe::layoutName(p.layout.layout)},
-                                    {"latlongConvention", nullptr}, {"width", p.layout.width},
-                                    {"height", p.layout.height},    {"colorspace", p.colorspace}};
+    nlohmann::ordered_json input = {{"path", probe::cli::escapeText(path_label)},
+                                    {"layout", probe::layoutName(p.layout.layout)},
+                                    {"latlongConvention", nullptr},
+                                    {"width", p.layout.width},
+                                    {"height", p.layout.height},
+                                    {"colorspace", p.colorspace}};
     if (p.layout.layout == probe::Layout::LatLong)
         input["latlongConvention"] = probe::conventionName(p.layout.convention);
     nlohmann::ordered_json stats = {{"solid_angle", p.stats.solid_angle},
@@ -180,7 +183,7 @@ int runOne(const Job& base, const std::vector<std::string>& paths, const std::st
         if (!std::cout) return rep.error(probe::cli::kExitOutput, "-", "cannot write to standard output");
         return 0;
     }
-    probe::Status st = probe::writeTextAtomic(out_path, *text);
+    probe::Status st = probe::writeTextAtomic(out_path, *text, paths);
     if (!st) return rep.error(st.error());
     return 0;
 }

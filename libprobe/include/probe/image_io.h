@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -80,33 +81,82 @@ struct Image {
 /// Reads a whole image (openImage + readRows).
 Result<Image> readImage(const std::string& path, const ReadOptions& opt = {});
 
+/// InputUnreadable unless `path` is a regular file (a pipe, device or socket cannot be read
+/// twice or seeked: the message says "not seekable"). Every image reader checks it.
+Status checkRegularFile(const std::string& path);
+
 // ---------------------------------------------------------------------------------------------
-// Output
+// Output (docs/reliability.md#outputs)
+//
+// Every output goes through an AtomicFileSet:
+//   - a regular file (new or existing) is written to `<target>.<random>.tmp` beside it and
+//     renamed over it on commit; a symbolic link is followed and the file it names is replaced
+//     that way, the link kept;
+//   - "-" is standard output; a character device, FIFO or socket is written directly (opened
+//     without O_CREAT or O_TRUNC, never replaced). Their data is staged in a private temporary
+//     in $TMPDIR and copied on commit, before any rename, so a failing stream leaves every
+//     regular output untouched;
+//   - a directory or block device target is refused (OutputFailed); an output that is the same
+//     file as an input (device and inode) or that the set already has is refused
+//     (InvalidArgument, exit 1);
+//   - errors name the target, never the temporary.
 
-/// Writes an EXR atomically: `<out>.<random>.tmp` beside the target, renamed over it on success,
-/// removed on failure. Errors: ErrorCode::OutputFailed.
-Status writeExrAtomic(const std::string& path, const ExrImage& image);
+namespace detail {
+enum class OutputKind { Regular, Stream, Stdout };
+struct OutputTarget {
+    std::string requested;  ///< the name the caller gave
+    std::string resolved;   ///< after symbolic links
+    OutputKind kind = OutputKind::Regular;
+};
+Result<OutputTarget> resolveOutputTarget(const std::string& requested);
+}  // namespace detail
 
-/// Writes text atomically, the same way. Errors: ErrorCode::OutputFailed.
-Status writeTextAtomic(const std::string& path, const std::string& text);
+/// Writes an EXR atomically (a set of one file; `inputs` as AtomicFileSet::setInputs()).
+/// Errors: ErrorCode::OutputFailed, InvalidArgument (see AtomicFileSet).
+Status writeExrAtomic(const std::string& path, const ExrImage& image, const std::vector<std::string>& inputs = {});
 
-/// A set of outputs committed together: each file is written to a temporary beside its target;
-/// commit() renames them all in the order they were added; the destructor removes any
-/// temporaries left (on failure or when commit() was never called).
+/// Writes text atomically, the same way. Errors: ErrorCode::OutputFailed, InvalidArgument.
+Status writeTextAtomic(const std::string& path, const std::string& text, const std::vector<std::string>& inputs = {});
+
+/// A set of outputs committed together: each file is written to a temporary; commit() copies
+/// the stream targets, then renames the rest in the order they were added, holding an advisory
+/// lock (flock) on each target folder so that concurrent runs commit one set after the other;
+/// the destructor removes any temporaries left (on failure or when commit() was never called).
 class AtomicFileSet {
 public:
     AtomicFileSet() = default;
     ~AtomicFileSet();
     AtomicFileSet(const AtomicFileSet&) = delete;
     AtomicFileSet& operator=(const AtomicFileSet&) = delete;
-    /// A fresh temporary path beside `target` (the file is not created).
+    /// Inputs of the run: an output that is the same file as one of them is refused. Call before add().
+    void setInputs(const std::vector<std::string>& inputs);
+    /// A fresh temporary (created empty) to write the data of `target` to. A refused target is
+    /// remembered and reported by commit() (and by addText()/addExr()).
     std::string add(const std::string& target);
+    /// add() and write `text` (or an EXR) to the temporary.
+    Status addText(const std::string& target, const std::string& text);
+    Status addExr(const std::string& target, const ExrImage& image);
     Status commit();
 
 private:
-    std::vector<std::pair<std::string, std::string>> m_files;  // (temporary, target)
+    struct Entry {
+        std::string tmp;
+        detail::OutputTarget target;
+    };
+    struct Input {
+        std::string path;
+        uint64_t dev = 0, ino = 0;
+    };
+    Status check(const detail::OutputTarget& t) const;
+    std::vector<Entry> m_files;
+    std::vector<Input> m_inputs;
+    std::optional<Error> m_error;
     bool m_committed = false;
 };
+
+/// Removes every temporary of every live AtomicFileSet. Async-signal-safe: the tools call it
+/// from their SIGINT/SIGTERM/SIGHUP handler.
+void removeOutputTemporaries() noexcept;
 
 /// Writes an EXR to an explicit path (no rename); used with AtomicFileSet.
 /// Errors: ErrorCode::OutputFailed; ErrorCode::InvalidArgument for an inconsistent ExrImage

@@ -4,6 +4,8 @@
 // itself never links OpenEXR (docs/image_io.md, docs/build.md).
 #include "image/exr_io.h"
 
+#include <cstdint>
+#include <cstdio>
 #include <string>
 
 #include "image/exr_plugin.h"
@@ -59,7 +61,79 @@ std::string exrPluginFailure() { return exrPlugin().failure; }
 
 bool exrPluginLoaded() { return g_exr.loaded(); }
 
+// Walks the EXR headers before OpenEXR reads them (docs/reliability.md#limits): OpenEXR allocates
+// an attribute's value (a string, an opaque blob) and the chunk table of a part from what the
+// header claims, so a 2 KB file could make it allocate gigabytes. Every attribute must fit in
+// the bytes the file has, and every data window must be within max_pixels.
+Status checkExrHeaders(const std::string& path, const ReadOptions& opt) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return makeError(ErrorCode::InputUnreadable, "cannot open", path);
+    struct Closer {
+        std::FILE* f;
+        ~Closer() { std::fclose(f); }
+    } closer{f};
+    if (std::fseek(f, 0, SEEK_END) != 0) return makeError(ErrorCode::InputUnreadable, "not seekable", path);
+    const long long file_size = std::ftell(f);
+    std::fseek(f, 0, SEEK_SET);
+    unsigned char head[8];
+    if (std::fread(head, 1, 8, f) != 8) return makeError(ErrorCode::InputUnreadable, "truncated EXR header", path);
+    const uint32_t flags = uint32_t(head[5]) | uint32_t(head[6]) << 8 | uint32_t(head[7]) << 16;
+    const bool multipart = (flags & 0x10u) != 0;         // bit 12 of the version field
+    const size_t max_name = (flags & 0x04u) ? 255 : 31;  // bit 10: long names
+    auto corrupt = [&](const std::string& what) {
+        return makeError(ErrorCode::InputUnreadable, "corrupt EXR header: " + what, path);
+    };
+    auto readName = [&](std::string& name) -> bool {
+        name.clear();
+        for (int c; (c = std::fgetc(f)) != 0;) {
+            if (c == EOF || name.size() >= max_name) return false;
+            name += char(c);
+        }
+        return true;
+    };
+    for (int part = 0; part < 1 << 16; ++part) {
+        std::string name, type;
+        if (!readName(name)) return corrupt("an attribute name is unterminated or too long");
+        if (name.empty()) {
+            if (part == 0) return corrupt("no attributes");
+            return {};  // the end of the (last) header
+        }
+        for (int attrs = 0; !name.empty(); ++attrs) {
+            if (attrs > 1 << 16) return corrupt("too many attributes");
+            if (!readName(type)) return corrupt("the type of '" + name + "' is unterminated or too long");
+            unsigned char sz[4];
+            if (std::fread(sz, 1, 4, f) != 4) return corrupt("truncated at '" + name + "'");
+            const int32_t size =
+                int32_t(uint32_t(sz[0]) | uint32_t(sz[1]) << 8 | uint32_t(sz[2]) << 16 | uint32_t(sz[3]) << 24);
+            const long long at = std::ftell(f);
+            if (size < 0 || size > file_size - at)
+                return corrupt("attribute '" + name + "' claims " + std::to_string(size) + " bytes but the file has " +
+                               std::to_string(file_size - at) + " left");
+            if ((name == "dataWindow" || name == "displayWindow") && type == "box2i" && size == 16) {
+                unsigned char b[16];
+                if (std::fread(b, 1, 16, f) != 16) return corrupt("truncated at '" + name + "'");
+                int32_t v[4];
+                for (int k = 0; k < 4; ++k)
+                    v[k] = int32_t(uint32_t(b[4 * k]) | uint32_t(b[4 * k + 1]) << 8 | uint32_t(b[4 * k + 2]) << 16 |
+                                   uint32_t(b[4 * k + 3]) << 24);
+                const long long w = (long long)v[2] - v[0] + 1, h = (long long)v[3] - v[1] + 1;
+                if (name == "dataWindow" && w > 0 && h > 0 && w * h > opt.max_pixels)
+                    return makeError(ErrorCode::InputInvalid,
+                                     "data window of " + std::to_string(w) + "x" + std::to_string(h) +
+                                         " pixels, more than --max-pixels " + std::to_string(opt.max_pixels),
+                                     path);
+            } else if (std::fseek(f, size, SEEK_CUR) != 0) {
+                return corrupt("truncated at '" + name + "'");
+            }
+            if (!readName(name)) return corrupt("an attribute name is unterminated or too long");
+        }
+        if (!multipart) return {};
+    }
+    return corrupt("too many parts");
+}
+
 Result<std::unique_ptr<ImageReader>> openExrReader(const std::string& path, const ReadOptions& opt) {
+    if (Status st = checkExrHeaders(path, opt); !st) return st.error();
     const ExrPlugin& pl = exrPlugin();
     if (!pl.api) return notBuilt("reading EXR", path);
     return pl.api->open_exr_reader(path, opt);
