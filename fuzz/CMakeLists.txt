@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-# Fuzz targets: the image readers (docs/image_io.md, "Fuzzing") and the glTF loader through
+# Fuzz targets: the image readers (docs/image_io.md, "Fuzzing"), the EXR path with its header
+# bounds and the shproject JSON reader (docs/image_io.md#fuzzing), and the glTF loader through
 # shadow baking (docs/shadowbake.md#fuzzing). For each target NAME:
 #  - probe_fuzz_NAME_replay (always, with the tests): the fuzz target with a plain main() that
 #    replays fuzz/corpus/NAME through it; ctest `fuzz_replay_NAME`, label unit.
@@ -37,3 +38,5 @@ endfunction()
 
 probe_add_fuzz_target(image image_fuzzer.cpp)
 probe_add_fuzz_target(gltf gltf_fuzzer.cpp)
+probe_add_fuzz_target(exr exr_fuzzer.cpp)
+probe_add_fuzz_target(shjson shjson_fuzzer.cpp)

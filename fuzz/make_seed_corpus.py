@@ -1,11 +1,17 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
-"""Writes the seed corpus of the image fuzzer (fuzz/corpus/image): tiny Radiance .hdr files
-(flat, new-style RLE, old-style RLE, every orientation, EXPOSURE, XYZE), PFM files (both byte
-orders, grey) and uncompressed scanline EXRs, all built byte by byte from the format specs, plus
-a few broken variants. Deterministic: rerunning it rewrites the same bytes.
+"""Writes the seed corpora of the fuzz targets (docs/reliability.md#how-it-is-tested):
+  image/   the image fuzzer: tiny Radiance .hdr files (flat, new-style RLE, old-style RLE, every
+           orientation, EXPOSURE, XYZE), PFM files (both byte orders, grey) and uncompressed
+           scanline EXRs, all built byte by byte from the format specs, plus broken variants;
+  exr/     the EXR fuzzer: the EXRs above, headers that claim more than the file holds (a string
+           attribute of 2^31 - 16 bytes, a negative size, a data window of 2^40 pixels), the
+           multi-part, tiled and long-name flags, and the repository's OpenEXR-written samples;
+  shjson/  the shproject JSON fuzzer: valid documents of orders 0 to 2, windowed ones, and the
+           malformed kinds irradiance --sh reports (NaN, null, wrong counts, deep nesting).
+Deterministic: rerunning it rewrites the same bytes.
 
-usage: fuzz/make_seed_corpus.py [OUTDIR]   (default: fuzz/corpus/image beside this script)
+usage: fuzz/make_seed_corpus.py [OUTDIR]   (default: fuzz/corpus beside this script)
 """
 import os
 import struct
@@ -83,9 +89,7 @@ def exr(w, h, channels=("B", "G", "R")):
     return b"\x76\x2f\x31\x01" + struct.pack("<I", 2) + header + offsets + lines
 
 
-def main():
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "corpus", "image")
-    os.makedirs(out, exist_ok=True)
+def image_seeds():
     seeds = {
         "flat_std.hdr": hdr("-Y 3 +X 4", flat(4, 3)),
         "rle_std.hdr": hdr("-Y 4 +X 40", rle_image(40, 4)),
@@ -107,10 +111,75 @@ def main():
         seeds["orient_%d.hdr" % k] = hdr("%s 2 %s 3" % (a, b), flat(3, 2, k))
     for k, (a, b) in enumerate([("+X", "-Y"), ("+X", "+Y"), ("-X", "-Y"), ("-X", "+Y")]):
         seeds["transposed_%d.hdr" % k] = hdr("%s 3 %s 2" % (a, b), flat(3, 2, k))
-    for name, data in sorted(seeds.items()):
-        with open(os.path.join(out, name), "wb") as f:
-            f.write(data)
-    print("wrote %d seeds to %s" % (len(seeds), out))
+    return seeds
+
+
+def exr_attr(name, typ, size, value):
+    return name.encode() + b"\0" + typ.encode() + b"\0" + struct.pack("<i", size) + value
+
+
+def exr_seeds(repo):
+    base = exr(4, 3)
+    header_end = base.index(b"screenWindowWidth")  # insert attributes before the last one
+    def with_attr(a):
+        return base[:header_end] + a + base[header_end:]
+    seeds = {
+        "rgb.exr": base,
+        "y.exr": exr(3, 2, ("Y",)),
+        "truncated.exr": base[:-9],
+        "string_bomb.exr": with_attr(exr_attr("comments", "string", 0x7FFFFFF0, b"a" * 16)),
+        "negative_size.exr": with_attr(exr_attr("comments", "string", -8, b"")),
+        "opaque_attr.exr": with_attr(exr_attr("probe:blob", "probeOpaque", 4, b"abcd")),
+        "string_attr.exr": with_attr(exr_attr("owner", "string", 5, b"probe")),
+        "huge_window.exr": base.replace(struct.pack("<iiii", 0, 0, 3, 2), struct.pack("<iiii", 0, 0, 1 << 20, 1 << 20), 1),
+        "multipart_flag.exr": base[:5] + bytes([base[5] | 0x10]) + base[6:],
+        "tiled_flag.exr": base[:5] + bytes([base[5] | 0x02]) + base[6:],
+        "long_names_flag.exr": base[:5] + bytes([base[5] | 0x04]) + base[6:],
+        "header_only.exr": base[:8],
+    }
+    for name in ("furnace_latlong.exr", "furnace_hcross.exr"):  # written by OpenEXR (compressed)
+        with open(os.path.join(repo, "data_samples", name), "rb") as f:
+            seeds["sample_" + name] = f.read()
+    return seeds
+
+
+def sh_doc(order, convention=""):
+    n = (order + 1) ** 2
+    rows = ",".join("[%g,%g,%g]" % (0.5 / (k + 1), 0.25 / (k + 1), -0.125 * k) for k in range(n))
+    return ('{"generator":"shproject 0.1.0","convention":{%s"order":%d},"radiance":[%s]}' %
+            (convention, order, rows)).encode()
+
+
+def shjson_seeds():
+    return {
+        "order0.json": sh_doc(0),
+        "order1.json": sh_doc(1),
+        "order2.json": sh_doc(2),
+        "hann.json": sh_doc(2, '"window":"hann","cutoff":3,'),
+        "bare.json": b'{"radiance":[[1,1,1]]}',
+        "nan.json": b'{"radiance":[[NaN,1,1]]}',
+        "null.json": b'{"radiance":[[null,1,1]]}',
+        "huge.json": b'{"radiance":[[1e400,1,1]]}',
+        "count.json": b'{"radiance":[[1,1,1],[2,2,2]]}',
+        "order_mismatch.json": b'{"convention":{"order":1},"radiance":[[1,1,1]]}',
+        "not_triple.json": b'{"radiance":[[1,1]]}',
+        "deep.json": b'{"radiance":' + b"[" * 1000 + b"]" * 1000 + b"}",
+        "empty.json": b"",
+        "array.json": b"[]",
+    }
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "corpus")
+    for kind, seeds in (("image", image_seeds()), ("exr", exr_seeds(os.path.dirname(here))),
+                        ("shjson", shjson_seeds())):
+        out = os.path.join(root, kind)
+        os.makedirs(out, exist_ok=True)
+        for name, data in sorted(seeds.items()):
+            with open(os.path.join(out, name), "wb") as f:
+                f.write(data)
+        print("wrote %d seeds to %s" % (len(seeds), out))
 
 
 if __name__ == "__main__":
