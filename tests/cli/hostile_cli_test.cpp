@@ -243,8 +243,8 @@ TEST(HostileOutputs, FifoTargetIsWrittenDirectly) {
     const std::string dir = scratchDir("hostile_fifo_out");
     const std::string fifo = dir + "/f";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-    auto r = run("cat " + q(fifo) + " > " + q(dir + "/got.json") + " & " + tool("shproject") + " " +
-                 q(kData + "/sky_sun_latlong.exr") + " -o " + q(fifo) + "; s=$?; wait; exit $s");
+    auto r = run("timeout 30 cat " + q(fifo) + " > " + q(dir + "/got.json") + " & timeout 30 " + tool("shproject") +
+                 " " + q(kData + "/sky_sun_latlong.exr") + " -o " + q(fifo) + "; s=$?; wait; exit $s");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(isFifo(fifo));  // not replaced by a regular file
     EXPECT_NO_THROW((void)nlohmann::json::parse(slurp(dir + "/got.json")));
@@ -258,7 +258,7 @@ TEST(HostileOutputs, FailingStreamLeavesTheRegularOutputsUntouched) {
     const std::string dir = scratchDir("hostile_fifo_fail");
     const std::string fifo = dir + "/f.exr";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-    auto r = run("head -c 1 " + q(fifo) + " > /dev/null & timeout 60 " + tool("irradiance") + " " +
+    auto r = run("timeout 30 head -c 1 " + q(fifo) + " > /dev/null & timeout 60 " + tool("irradiance") + " " +
                  q(kData + "/sky_sun_latlong.exr") + " --compare --prefilter 4 --size 1024x512 -o " + q(fifo) +
                  " --report " + q(dir + "/r.json") + "; s=$?; wait; exit $s");
     EXPECT_EQ(r.exit_code, 4) << r.err;
