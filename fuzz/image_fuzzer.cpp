@@ -6,13 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <string>
-#include <vector>
 
-#include <sys/mman.h>
-#include <unistd.h>
-
-#include <probe/image_io.h>
+#include "fuzz_open_image.h"
 
 namespace {
 
@@ -30,29 +25,6 @@ bool ownFormat(const uint8_t* d, size_t n) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    if (!ownFormat(data, size)) return 0;
-    const int fd = ::memfd_create("probe_fuzz", MFD_CLOEXEC);
-    if (fd < 0) return 0;
-    size_t done = 0;
-    while (done < size) {
-        const ssize_t k = ::write(fd, data + done, size - done);
-        if (k <= 0) break;
-        done += size_t(k);
-    }
-    const std::string path = "/proc/self/fd/" + std::to_string(fd);
-    probe::ReadOptions opt;
-    opt.max_pixels = 1 << 22;  // 16M pixels: keeps libFuzzer's default 2 GB RSS limit meaningful
-    opt.threads = 1;
-    auto reader = probe::openImage(path, opt);
-    if (reader) {
-        const probe::ImageInfo& info = (*reader)->info();
-        const int chunk = 16;
-        std::vector<float> rows(size_t(info.width) * chunk * 3);
-        for (int y = 0; y < info.height; y += chunk) {
-            const int n = info.height - y < chunk ? info.height - y : chunk;
-            if (!(*reader)->readRows(y, n, rows.data())) break;
-        }
-    }
-    ::close(fd);
+    if (ownFormat(data, size)) probe::fuzz::openAndDecode(nullptr, 0, data, size);
     return 0;
 }

@@ -260,8 +260,8 @@ int printComparison(const IrradianceComparison& c, const json& meta, const Optio
     return kExitOk;
 }
 
-int run(const Options& o, const Reporter& rep) {
-    // option combinations
+// Option combinations; returns the exit code (0 = fine).
+int checkCombinations(const Options& o, const Reporter& rep) {
     const bool two_maps = o.compare && o.inputs.size() == 2;
     if (o.inputs.size() > (o.compare ? 2u : 1u))
         return rep.error(kExitUsage, "", "too many inputs (one INPUT, or two maps with --compare)");
@@ -285,6 +285,12 @@ int run(const Options& o, const Reporter& rep) {
     if (o.input_layout != "auto" && !parseLayout(o.input_layout))
         return rep.error(kExitUsage, "", "unknown --input-layout '" + o.input_layout + "'");
     if (!parseWindow(o.window)) return rep.error(kExitUsage, "", "unknown --window '" + o.window + "'");
+    return kExitOk;
+}
+
+int run(const Options& o, const Reporter& rep) {
+    if (int c = checkCombinations(o, rep)) return c;
+    const bool two_maps = o.compare && o.inputs.size() == 2;
     const IrradianceNormalization norm = *parseNormalization(o.normalize);
     ExecOptions exec;
     exec.threads = o.threads;
