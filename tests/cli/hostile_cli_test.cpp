@@ -258,9 +258,10 @@ TEST(HostileOutputs, FailingStreamLeavesTheRegularOutputsUntouched) {
     const std::string dir = scratchDir("hostile_fifo_fail");
     const std::string fifo = dir + "/f.exr";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-    auto r = run("timeout 30 head -c 1 " + q(fifo) + " > /dev/null & timeout 60 " + tool("irradiance") + " " +
-                 q(kData + "/sky_sun_latlong.exr") + " --compare --prefilter 4 --size 1024x512 -o " + q(fifo) +
-                 " --report " + q(dir + "/r.json") + "; s=$?; wait; exit $s");
+    auto r = run("timeout 30 head -c 1 " + q(fifo) + " > " + q(dir + "/../hostile_fifo_fail.head") + " & timeout 60 " +
+                 tool("irradiance") + " " + q(kData + "/sky_sun_latlong.exr") +
+                 " --compare --prefilter 4 --size 1024x512 -o " + q(fifo) + " --report " + q(dir + "/r.json") +
+                 "; s=$?; wait; exit $s");
     EXPECT_EQ(r.exit_code, 4) << r.err;
     EXPECT_FALSE(fs::exists(dir + "/r.json"));
     EXPECT_TRUE(isFifo(fifo));
@@ -348,16 +349,26 @@ TEST(HostileOutputs, ExtensionTheToolWouldNotHonourIsAUsageError) {
     EXPECT_EQ(probe::test::countFiles(dir), 0);
 }
 
-// Starts `argv` as a child; returns its pid.
-pid_t spawn(const std::vector<std::string>& args) {
+// Starts `argv` as a child with stderr to `log`; returns its pid.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     pid_t pid = -1;
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-    if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // A test run in the background of a shell inherits SIGINT ignored: the child gets the
+    // default dispositions, as from a terminal.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t defaults;
+    sigemptyset(&defaults);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+    posix_spawnattr_setsigdefault(&attr, &defaults);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+    if (posix_spawn(&pid, argv[0], &fa, &attr, argv.data(), environ) != 0) pid = -1;
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&fa);
     return pid;
 }
@@ -368,7 +379,8 @@ TEST(HostileOutputs, SignalsRemoveTheTemporaries) {
         // A point light: six cube faces, written one after the other; the first face's temporary
         // exists long before the set commits.
         const pid_t pid = spawn({tool("shadowbake"), kData + "/ground_box_point.gltf", "--size", "2048", "--threads",
-                                 "1", "-o", dir + "/o"});
+                                 "1", "-o", dir + "/o"},
+                                dir + ".log");
         ASSERT_GT(pid, 0);
         bool seen = false;
         for (int k = 0; k < 60000 && !seen; ++k) {

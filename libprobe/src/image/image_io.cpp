@@ -93,9 +93,15 @@ Error outputError(const std::string& target, int err) {
 int createTemporary(const std::string& base, std::string& tmp) {
     for (int attempt = 0; attempt < 16; ++attempt) {
         tmp = detail::temporaryPathFor(base);
+        // Registered before it exists: a signal between open() and registration would otherwise
+        // leave the file behind.
+        registerTemporary(tmp);
         int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0) registerTemporary(tmp);
-        if (fd >= 0 || errno != EEXIST) return fd;
+        if (fd >= 0) return fd;
+        const int err = errno;
+        forgetTemporary(tmp);
+        errno = err;
+        if (err != EEXIST) return -1;
     }
     return -1;
 }
