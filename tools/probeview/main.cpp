@@ -98,6 +98,8 @@ int runLightDepth(const Options& o, const cli::Reporter& rep) {
     std::filesystem::create_directories(o.output, ec);
     if (ec) return rep.error(cli::kExitOutput, o.output, "cannot create the output folder (" + ec.message() + ")");
     AtomicFileSet files;
+    files.setInputs(scene->files_read);
+    files.setInputs({o.light_depth});
     for (const auto& l : *lights)
         for (const auto& m : l.maps) {
             auto z = renderLightDepth(*scene, m);

@@ -39,6 +39,7 @@ struct Job {
     std::optional<double> cutoff;
     probe::ShProfile profile = probe::ShProfile::Json;
     probe::UnityFrame unity_frame = probe::UnityFrame::GltfImport;
+    std::vector<std::string> inputs;  ///< every input of the run: no output may be one of them
 };
 
 nlohmann::ordered_json vec3(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
@@ -183,7 +184,7 @@ int runOne(const Job& base, const std::vector<std::string>& paths, const std::st
         if (!std::cout) return rep.error(probe::cli::kExitOutput, "-", "cannot write to standard output");
         return 0;
     }
-    probe::Status st = probe::writeTextAtomic(out_path, *text, paths);
+    probe::Status st = probe::writeTextAtomic(out_path, *text, job.inputs);
     if (!st) return rep.error(st.error());
     return 0;
 }
@@ -218,9 +219,11 @@ int main(int argc, char** argv) {
     Job job;
     if (int c = buildJob(o, rep, job)) return c;
 
+    job.inputs = o.env.inputs;
     if (!o.env.faces.empty()) {
         auto faces = probe::expandFaces(o.env.faces);
         if (!faces) return rep.error(probe::cli::kExitUsage, "", faces.error().message);
+        job.inputs = *faces;
         std::string out = o.output;
         if (!o.out_dir.empty()) out = (fs::path(o.out_dir) / ("faces" + extensionFor(job.profile))).string();
         return runOne(job, *faces, o.env.faces, out, rep, o.env.threads, true);

@@ -119,8 +119,9 @@ Status checkExrHeaders(const std::string& path, const ReadOptions& opt) {
                 const long long w = (long long)v[2] - v[0] + 1, h = (long long)v[3] - v[1] + 1;
                 if (name == "dataWindow" && w > 0 && h > 0 && w * h > opt.max_pixels)
                     return makeError(ErrorCode::InputInvalid,
-                                     "data window of " + std::to_string(w) + "x" + std::to_string(h) +
-                                         " pixels, more than --max-pixels " + std::to_string(opt.max_pixels),
+                                     "image is " + std::to_string(w) + "x" + std::to_string(h) + " = " +
+                                         std::to_string(w * h) + " pixels, more than --max-pixels " +
+                                         std::to_string(opt.max_pixels),
                                      path);
             } else if (std::fseek(f, size, SEEK_CUR) != 0) {
                 return corrupt("truncated at '" + name + "'");
