@@ -40,6 +40,7 @@ struct Job {
     std::optional<double> cutoff;
     probe::ShProfile profile = probe::ShProfile::Json;
     probe::UnityFrame unity_frame = probe::UnityFrame::GltfImport;
+    std::vector<std::string> inputs;  ///< every input of the run: no output may be one of them
 };
 
 // The command-line form of the hints libprobe's errors carry (docs/shproject.md#errors-and-exit-codes).
@@ -62,8 +63,12 @@ probe::ShDocument shDocument(const Job& job, const std::string& path_label, cons
     conv.working_space = job.env.working_space;
     probe::ShDocument doc = probe::ShDocument::fromRadiance(probe::cli::versionString("shproject"),
                                                             probe::applyWindow(p.radiance, w), conv);
-    doc.input = probe::ShDocumentInput{path_label,     p.layout.layout, p.layout.convention,
-                                       p.layout.width, p.layout.height, p.colorspace};
+    doc.input = probe::ShDocumentInput{probe::cli::escapeText(path_label),
+                                       p.layout.layout,
+                                       p.layout.convention,
+                                       p.layout.width,
+                                       p.layout.height,
+                                       p.colorspace};
     doc.stats = probe::ShDocumentStats{
         p.stats.solid_angle,    p.stats.min, p.stats.max, p.stats.mean_radiance, p.stats.nonfinite_pixels,
         p.stats.negative_pixels};
@@ -153,7 +158,7 @@ int runOne(const Job& base, const std::vector<std::string>& paths, const std::st
         if (!std::cout) return rep.error(probe::cli::kExitOutput, "-", "cannot write to standard output");
         return 0;
     }
-    probe::Status st = probe::writeTextAtomic(out_path, *text);
+    probe::Status st = probe::writeTextAtomic(out_path, *text, job.inputs);
     if (!st) return rep.error(st.error());
     return 0;
 }
@@ -189,9 +194,11 @@ int main(int argc, char** argv) {
     Job job;
     if (int c = buildJob(o, rep, job)) return c;
 
+    job.inputs = o.env.inputs;
     if (!o.env.faces.empty()) {
         auto faces = probe::cli::expandFaces(o.env.faces);
         if (!faces) return rep.error(probe::cli::kExitUsage, "", faces.error().message);
+        job.inputs = *faces;
         std::string out = o.output;
         if (!o.out_dir.empty()) out = (fs::path(o.out_dir) / ("faces" + extensionFor(job.profile))).string();
         return runOne(job, *faces, o.env.faces, out, rep, o.env.threads, true);
