@@ -26,6 +26,9 @@ with the GLSL installed in _/usr/share/probe/shaders_, makes comparison sheets o
 *-h*, *--help*
 	Print the options and exit.
 
+*--version*
+	Print the version and exit.
+
 *--sh* _JSON_
 	shproject JSON (its matrices).
 

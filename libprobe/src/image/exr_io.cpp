@@ -120,9 +120,9 @@ Status checkExrHeaders(const std::string& path, const ReadOptions& opt) {
                 if (name == "dataWindow" && w > 0 && h > 0 && w * h > opt.max_pixels)
                     return makeError(ErrorCode::InputInvalid,
                                      "image is " + std::to_string(w) + "x" + std::to_string(h) + " = " +
-                                         std::to_string(w * h) + " pixels, more than --max-pixels " +
+                                         std::to_string(w * h) + " pixels, more than the limit of " +
                                          std::to_string(opt.max_pixels),
-                                     path);
+                                     path, ErrorHint::MaxPixels);
             } else if (std::fseek(f, size, SEEK_CUR) != 0) {
                 return corrupt("truncated at '" + name + "'");
             }

@@ -226,6 +226,23 @@ TEST(ExrIoWrite, AtomicFileSetCommitsAllOrLeavesNothing) {
     EXPECT_FALSE(fs::exists(dir + "/c.exr"));
 }
 
+// One folder named two ways in one set (relative and absolute, as a build step's depfile and its
+// outputs are) is locked once at commit: a second lock of the same folder would wait forever.
+TEST(ExrIoWrite, AtomicFileSetOneFolderNamedTwoWaysCommits) {
+    const std::string dir = scratch("twonames");
+    const fs::path cwd = fs::current_path();
+    fs::current_path(fs::path(dir).parent_path());
+    {
+        AtomicFileSet set;
+        std::ofstream(set.add(fs::path(dir).filename().string() + "/rel.txt")) << "r";
+        std::ofstream(set.add(dir + "/abs.txt")) << "a";
+        EXPECT_TRUE(set.commit());
+    }
+    fs::current_path(cwd);
+    EXPECT_TRUE(fs::exists(dir + "/rel.txt"));
+    EXPECT_TRUE(fs::exists(dir + "/abs.txt"));
+}
+
 TEST(ExrIoWrite, AtomicFileSetCommitFailureNamesTarget) {
     const std::string dir = scratch("fileset_fail");
     AtomicFileSet set;

@@ -219,9 +219,19 @@ public:
     explicit FolderLocks(std::vector<std::string> dirs) {
         std::sort(dirs.begin(), dirs.end());  // one order for every process: no deadlock
         dirs.erase(std::unique(dirs.begin(), dirs.end()), dirs.end());
+        std::vector<std::pair<dev_t, ino_t>> locked;
         for (const std::string& d : dirs) {
             const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
             if (fd < 0) continue;
+            // One folder named two ways ("shadows" and "/abs/shadows") is locked once: a second
+            // flock() on another descriptor of the same folder would wait for this process itself.
+            struct stat st {};
+            if (::fstat(fd, &st) != 0 ||
+                std::find(locked.begin(), locked.end(), std::make_pair(st.st_dev, st.st_ino)) != locked.end()) {
+                ::close(fd);
+                continue;
+            }
+            locked.emplace_back(st.st_dev, st.st_ino);
             while (::flock(fd, LOCK_EX) != 0 && errno == EINTR) {
             }
             m_fds.push_back(fd);
