@@ -22,3 +22,10 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/shadow_files.txt "${shadow_files}")
 # libprobe itself: the SH of a constant environment, through the public headers only.
 add_executable(probe_consumer_lib main.cpp)
 target_link_libraries(probe_consumer_lib PRIVATE probe::probe)
+
+# A regression test of baked lighting (docs/probediff.md#a-ci-regression-test-for-baked-lighting): the SH baked by the asset step
+# against the committed reference; it fails (probediff exits 5) when the sky moves the lighting
+# by more than the default tolerances.
+enable_testing()
+add_test(NAME lighting_regression
+         COMMAND probe::probediff ${CMAKE_CURRENT_BINARY_DIR}/sh/sky.json ${CMAKE_CURRENT_SOURCE_DIR}/reference/sky.json -q)

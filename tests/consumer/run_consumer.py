@@ -6,7 +6,9 @@ asset steps (docs/build.md#asset-steps):
   - a second build runs no step (Ninja: `ninja -n` says "no work to do");
   - touching the glTF's buffer, then its texture, re-runs only the shadow step;
   - deleting one output re-creates it;
-  - the program linking probe::probe runs.
+  - the program linking probe::probe runs;
+  - the consumer's lighting regression test (probediff against tests/consumer/reference/) passes,
+    and fails once the sky changes.
 The scene is data_samples/ground_box_sun.gltf with its buffer renamed "ground box#1.bin" and an
 alpha-MASK texture "Logo$1.png", names that depfiles must escape.
   run_consumer.py PREFIX DATA_SAMPLES SOURCE_DIR WORK_DIR GENERATOR"""
@@ -126,6 +128,15 @@ def main():
     out = run([os.path.join(bdir, "probe_consumer_lib"), os.path.join(samples, "scene.gltf")])
     if not out.startswith("Y00 0.282094792 triangles ") or "lights 1" not in out:
         fail("probe_consumer_lib printed " + out)
+    # the lighting regression test: passes on the committed reference, fails once the sky changes
+    run(["ctest", "--test-dir", bdir, "-R", "lighting_regression"])
+    time.sleep(1.1)
+    shutil.copy(os.path.join(data, "studio_latlong.exr"), sky)
+    build(bdir, generator)
+    p = subprocess.run(["ctest", "--test-dir", bdir, "-R", "lighting_regression", "--output-on-failure"],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode == 0:
+        fail("lighting_regression passed after the sky changed:\n" + p.stdout)
     print("run_consumer: %s: ok (%d outputs)" % (generator, len(pairs)))
 
 
