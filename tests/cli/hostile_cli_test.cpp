@@ -235,7 +235,7 @@ TEST(HostileOutputs, DashIsStandardOutputEverywhere) {
     EXPECT_EQ(i.out.substr(0, 4), std::string("\x76\x2f\x31\x01", 4));
     auto s = run("cd " + q(dir) + " && " + tool("shproject") + " " + q(kData + "/sky_sun_latlong.exr") + " -o -");
     ASSERT_EQ(s.exit_code, 0) << s.err;
-    EXPECT_NO_THROW((void)nlohmann::json::parse(s.out));
+    EXPECT_FALSE(nlohmann::json::parse(s.out).is_discarded());
     EXPECT_EQ(probe::test::countFiles(dir), 0);  // no file called "-"
 }
 
@@ -247,7 +247,7 @@ TEST(HostileOutputs, FifoTargetIsWrittenDirectly) {
                  " " + q(kData + "/sky_sun_latlong.exr") + " -o " + q(fifo) + "; s=$?; wait; exit $s");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(isFifo(fifo));  // not replaced by a regular file
-    EXPECT_NO_THROW((void)nlohmann::json::parse(slurp(dir + "/got.json")));
+    EXPECT_FALSE(nlohmann::json::parse(slurp(dir + "/got.json")).is_discarded());
     EXPECT_TRUE(temporaries(dir).empty());
 }
 
@@ -279,7 +279,7 @@ TEST(HostileOutputs, SymlinkTargetIsReplacedAndTheLinkKept) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::is_symlink(dir + "/link.json"));
     EXPECT_EQ(fs::read_symlink(dir + "/link.json"), fs::path("real/t.json"));
-    EXPECT_NO_THROW((void)nlohmann::json::parse(slurp(dir + "/real/t.json")));
+    EXPECT_FALSE(nlohmann::json::parse(slurp(dir + "/real/t.json")).is_discarded());
     auto d = run(tool("shadowbake") + " " + q(dir + "/ground_box_sun.gltf") + " --size 8 -o " + q(dir + "/o") +
                  " --depfile " + q(dir + "/dangling.d"));
     ASSERT_EQ(d.exit_code, 0) << d.err;
@@ -303,7 +303,7 @@ TEST(HostileOutputs, OutputThatIsAnInputIsRefused) {
     const std::string env = dir + "/sky_sun_latlong.exr", before = slurp(env);
     fs::create_hard_link(env, dir + "/hard.exr");
     fs::create_symlink("sky_sun_latlong.exr", dir + "/soft.exr");
-    for (const std::string out : {env, dir + "/hard.exr", dir + "/soft.exr"}) {
+    for (const std::string& out : {env, dir + "/hard.exr", dir + "/soft.exr"}) {
         auto r = run(tool("shproject") + " " + q(env) + " -o " + q(out));
         EXPECT_EQ(r.exit_code, 1) << out << ": " << r.err;
         EXPECT_NE(r.err.find("same file as the input"), std::string::npos) << r.err;
@@ -313,7 +313,7 @@ TEST(HostileOutputs, OutputThatIsAnInputIsRefused) {
     EXPECT_EQ(slurp(env), before);
     const std::string gltf = dir + "/ground_box_sun.gltf", gltf_before = slurp(gltf);
     const std::string bin_before = slurp(dir + "/ground_box.bin");
-    for (const std::string dep : {gltf, dir + "/ground_box.bin"}) {
+    for (const std::string& dep : {gltf, dir + "/ground_box.bin"}) {
         auto r = run(tool("shadowbake") + " " + q(gltf) + " --size 8 -o " + q(dir + "/o") + " --depfile " + q(dep));
         EXPECT_EQ(r.exit_code, 1) << r.err;
     }

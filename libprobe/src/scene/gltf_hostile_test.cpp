@@ -196,7 +196,7 @@ TEST(GltfHostile, DeepNestingIsRefusedBeforeTinygltfSeesIt) {
     std::ofstream(path, std::ios::binary) << text;
     expectInvalid(loadGltfScene(path), "deeper than 64 levels", "deep");
     // within the limit: loads
-    auto ok = loadEdited("shallow", [](test::GltfBuilder& b) { b.doc["extras"] = nested(60); });
+    auto ok = loadEdited("shallow", [](test::GltfBuilder& g) { g.doc["extras"] = nested(60); });
     ASSERT_TRUE(ok.ok()) << ok.error().message;
 }
 
