@@ -189,8 +189,9 @@ void checkLightDepth(const DepthCase& c, int size) {
     ASSERT_TRUE(lights.ok()) << lights.error().message;
     auto plans = planShadowMaps(*scene, *lights, bo);
     ASSERT_TRUE(plans.ok()) << plans.error().message;
-    constexpr double kRel = 1e-5;            // float32 depth from two rasterisers
-    constexpr double kMinAgreement = 0.999;  // issue 5: >= 99.9% of texels
+    constexpr double kRel = 1e-5;  // float32 depth from two rasterisers
+    constexpr double kMinAgreement =
+        0.999;  // >= 99.9% of texels (docs/probeview.md#measured-accuracy-tests-label-render)
     long long total_finite = 0;
     const Bvh bvh = buildBvh(*scene);
     for (const MapPlan& p : *plans) {
@@ -337,7 +338,7 @@ void checkShadowMask(const std::string& gltf, int map_size) {
         agree += ray_lit == map_lit;
         shadowed += !ray_lit;
     }
-    constexpr double kMinAgreement = 0.99;  // issue 5
+    constexpr double kMinAgreement = 0.99;  // docs/probeview.md#measured-accuracy-tests-label-render
     double frac = tested ? double(agree) / tested : 0.0;
     std::printf("%s: %lld lit-facing pixels, %lld in shadow by ray cast, agreement %.4f%%\n", gltf.c_str(), tested,
                 shadowed, 100 * frac);
@@ -393,7 +394,8 @@ void regression(const std::string& name, const std::string& args) {
         GTEST_SKIP() << "reference updated: " << ref;
     }
     ASSERT_TRUE(fs::exists(ref)) << "no reference " << ref << " (PROBE_UPDATE_REFS=1 creates it)";
-    constexpr const char* kThresholds = "-fail 1e-3 -failpercent 0.1 -warn 2e-3 -warnpercent 0.1";  // issue 5
+    constexpr const char* kThresholds =
+        "-fail 1e-3 -failpercent 0.1 -warn 2e-3 -warnpercent 0.1";  // docs/probeview.md#measured-accuracy-tests-label-render
     auto c = probe::test::run("idiff " + std::string(kThresholds) + " '" + ref + "' '" + out + "'");
     EXPECT_LE(c.exit_code, 1) << "idiff says the output differs from " << ref << ":\n" << c.out << c.err;
 }

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-# probeview (issue 5): GL-vs-CPU render tests, ctest label `render`. Included from
+# probeview: GL-vs-CPU render tests, ctest label `render`. Included from
 # tests/CMakeLists.txt only when probeview is built (PROBE_WITH_OSMESA), so without OSMesa
 # these tests do not exist and the CLI tests of probeview skip.
 set(_render_sources "")

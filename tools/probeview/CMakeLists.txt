@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-# probeview (issue 5): the OSMesa offscreen renderer.
+# probeview: the OSMesa offscreen renderer.
 #
 # PROBE_WITH_OSMESA = AUTO (build when OSMesa, glad and stb are found), ON (fail when they are
 # not), OFF (never). Without it the tool is not built and its tests are skipped, not failed.
