@@ -11,9 +11,11 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <locale>
 #include <new>
+#include <set>
 #include <vector>
 
 #include <fcntl.h>
@@ -329,6 +331,23 @@ std::string prettyJson(const nlohmann::ordered_json& j) {
     prettyInto(j, 0, out);
     out += "\n";
     return out;
+}
+
+int batchOutputs(const std::vector<std::string>& inputs, const std::string& dir, const std::string& suffix,
+                 const Reporter& rep, std::vector<std::string>& outs) {
+    std::set<std::string> stems;
+    outs.clear();
+    for (const auto& in : inputs) {
+        const std::string stem = std::filesystem::path(in).stem().string();
+        if (!stems.insert(stem).second)
+            return rep.error(kExitUsage, in,
+                             "two inputs have the stem '" + stem + "': their outputs would collide in --out-dir");
+        outs.push_back((std::filesystem::path(dir) / (stem + suffix)).string());
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return rep.error(kExitOutput, dir, "cannot create the output folder: " + ec.message());
+    return 0;
 }
 
 Result<std::string> readTextInput(const std::string& path, size_t max_bytes) {

@@ -127,6 +127,13 @@ std::string prettyJson(const nlohmann::ordered_json& j);
 /// Errors: InvalidArgument.
 Result<std::vector<std::string>> expandFaces(const std::string& faces);
 
+/// The outputs of a batch (`--out-dir DIR`, several inputs): DIR/<stem of input><suffix> each, in
+/// the order of `inputs`, with DIR created. Two inputs with the same stem are a usage error (their
+/// outputs would collide), a folder that cannot be created an output error; returns the exit code
+/// (0 = fine) after reporting it.
+int batchOutputs(const std::vector<std::string>& inputs, const std::string& dir, const std::string& suffix,
+                 const Reporter& rep, std::vector<std::string>& outs);
+
 /// Reads a whole file or "-" (stdin), pipes and devices included, at most `max_bytes`.
 /// Errors: InputUnreadable (missing, a directory, empty: "no input", longer than max_bytes).
 Result<std::string> readTextInput(const std::string& path, size_t max_bytes = kMaxTextInput);

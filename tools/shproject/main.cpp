@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
-#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -206,18 +205,8 @@ int main(int argc, char** argv) {
     if (o.out_dir.empty()) return runOne(job, {o.env.inputs[0]}, o.env.inputs[0], o.output, rep, o.env.threads, true);
 
     // Batch: one output per input, named after its stem; the same stem twice is a usage error.
-    std::set<std::string> stems;
     std::vector<std::string> outs;
-    for (const auto& in : o.env.inputs) {
-        const std::string stem = fs::path(in).stem().string();
-        if (!stems.insert(stem).second)
-            return rep.error(probe::cli::kExitUsage, in,
-                             "two inputs have the stem '" + stem + "': their outputs would collide in --out-dir");
-        outs.push_back((fs::path(o.out_dir) / (stem + extensionFor(job.profile))).string());
-    }
-    std::error_code ec;
-    fs::create_directories(o.out_dir, ec);
-    if (ec) return rep.error(probe::cli::kExitOutput, o.out_dir, "cannot create the output folder: " + ec.message());
+    if (int c = probe::cli::batchOutputs(o.env.inputs, o.out_dir, extensionFor(job.profile), rep, outs)) return c;
     std::atomic<int> worst{0};
     std::atomic<long long> done{0};
     std::mutex mu;

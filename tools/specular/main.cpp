@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
-#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -237,17 +236,8 @@ int main(int argc, char** argv) {
         return runOne(o, env, paths, label, pattern, rep, o.env.threads, true, out_mu);
     }
     // Batch: one chain per input, named after its stem; the same stem twice is a usage error.
-    std::set<std::string> stems;
     std::vector<std::string> patterns;
-    for (const auto& in : o.env.inputs) {
-        const std::string stem = fs::path(in).stem().string();
-        if (!stems.insert(stem).second)
-            return rep.error(probe::cli::kExitUsage, in, "two inputs have the stem '" + stem + "'");
-        patterns.push_back((fs::path(o.out_dir) / (stem + "_%l_%f.exr")).string());
-    }
-    std::error_code ec;
-    fs::create_directories(o.out_dir, ec);
-    if (ec) return rep.error(probe::cli::kExitOutput, o.out_dir, "cannot create the output folder: " + ec.message());
+    if (int c = probe::cli::batchOutputs(o.env.inputs, o.out_dir, "_%l_%f.exr", rep, patterns)) return c;
     std::atomic<int> worst{0};
     // Inputs one after another, each using every thread (the prefilter parallelises well).
     probe::cli::Progress bar("specular", o.quiet);

@@ -108,17 +108,31 @@ std::string baseName(const std::string& p) {
     return s == std::string::npos ? p : p.substr(s + 1);
 }
 
+// How far the scene reaches from a positional light: the farthest vertex and the nearest point
+// of any triangle (the far and near planes of its cube faces or spot frustum).
+struct RadialExtent {
+    double far_d = 0.0;
+    double min_d = std::numeric_limits<double>::infinity();
+};
+
+Result<RadialExtent> radialExtent(const Scene& scene, const SceneLight& l, const glm::dvec3& pos) {
+    RadialExtent e;
+    for (const SceneTriangle& t : scene.triangles) {
+        for (const auto& p : t.p) e.far_d = std::max(e.far_d, glm::length(p - pos));
+        e.min_d = std::min(e.min_d, pointTriangleDistance(pos, t.p[0], t.p[1], t.p[2]));
+    }
+    if (!(e.far_d > 0.0))
+        return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
+    return e;
+}
+
 // Cube faces for a point light or a wide spot.
 Status planCube(const Scene& scene, const SceneLight& l, std::size_t li, const BakeOptions& o,
                 std::vector<MapPlan>& out) {
     glm::dvec3 pos = lightPosition(l);
-    double far_d = 0.0, min_d = std::numeric_limits<double>::infinity();
-    for (const SceneTriangle& t : scene.triangles) {
-        for (const auto& p : t.p) far_d = std::max(far_d, glm::length(p - pos));
-        min_d = std::min(min_d, pointTriangleDistance(pos, t.p[0], t.p[1], t.p[2]));
-    }
-    if (!(far_d > 0.0))
-        return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
+    Result<RadialExtent> extent = radialExtent(scene, l, pos);
+    if (!extent) return extent.error();
+    const double far_d = extent->far_d, min_d = extent->min_d;
     double far_p = far_d * 1.001;
     // any point at radial distance r inside a 90° face has view depth ≥ r/√3
     double near_p = std::max(0.999 * min_d / std::sqrt(3.0), 1e-4 * far_p);
@@ -148,13 +162,9 @@ Status planSpot(const Scene& scene, const SceneLight& l, std::size_t li, const B
     glm::dvec3 x, y, z;
     lightBasis(l, x, y, z);
     glm::dvec3 pos = lightPosition(l);
-    double far_d = 0.0, min_d = std::numeric_limits<double>::infinity();
-    for (const SceneTriangle& t : scene.triangles) {
-        for (const auto& p : t.p) far_d = std::max(far_d, glm::length(p - pos));
-        min_d = std::min(min_d, pointTriangleDistance(pos, t.p[0], t.p[1], t.p[2]));
-    }
-    if (!(far_d > 0.0))
-        return makeError(ErrorCode::InputInvalid, "every vertex lies at the light '" + l.name + "' position");
+    Result<RadialExtent> extent = radialExtent(scene, l, pos);
+    if (!extent) return extent.error();
+    const double far_d = extent->far_d, min_d = extent->min_d;
     const double fov = 2.0 * l.outer_cone;
     double far_p = far_d * 1.001;
     // inside the frustum view depth ≥ r·cos(half-diagonal angle)
