@@ -8,6 +8,10 @@ if(MSVC)
   endif()
 else()
   target_compile_options(probe_warnings INTERFACE -Wall -Wextra -Wshadow)
+  # __FILE__ (PROBE_ASSERT) names sources relative to the tree, so no installed binary carries
+  # the absolute source or build path (docs/build.md#install).
+  target_compile_options(probe_warnings INTERFACE -ffile-prefix-map=${PROJECT_SOURCE_DIR}/=
+                                                  -ffile-prefix-map=${PROJECT_BINARY_DIR}/=)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105651).
     target_compile_options(probe_warnings INTERFACE -Wno-restrict)
