@@ -26,6 +26,7 @@ set(PROBE_LIB_SOURCES
   src/shadow/shadow_sidecar.cpp
   # diff: comparison of the tools' outputs (probediff)
   src/diff/diff_sh.cpp
+  src/diff/diff_cube.cpp
   src/diff/diff_env.cpp
   src/diff/diff_shadow.cpp
   src/diff/diff_tolerance.cpp

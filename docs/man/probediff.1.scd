@@ -14,7 +14,8 @@ probediff - compare two outputs of probe's tools within tolerances
 # DESCRIPTION
 
 *probediff* compares two outputs of the same kind, SH coefficients from *shproject*(1), an
-environment or irradiance map, or a set of shadow maps from *shadowbake*(1), in terms a person
+environment or irradiance map, a prefiltered cube mip chain from *specular*(1) (KTX2), or a
+set of shadow maps from *shadowbake*(1), in terms a person
 can judge: irradiance over the whole sphere, relative error weighted by solid angle, the share
 of shadow texels whose depth agrees. B is the reference. The kind of each file is detected from
 its content.
@@ -64,6 +65,7 @@ input or files that cannot be compared; *3* a feature this build or installation
 ```
 probediff new/sky.json ref/sky.json
 probediff irr.exr ref_irr.exr --tol-e 1e-2 --json
+probediff sky.ktx2 ref/sky.ktx2
 probediff sun.json ref/sun.json --min-agree 0.99
 ```
 
@@ -74,4 +76,4 @@ _/usr/share/doc/probe/probediff.md_
 
 # SEE ALSO
 
-*shproject*(1), *irradiance*(1), *shadowbake*(1)
+*shproject*(1), *irradiance*(1), *specular*(1), *shadowbake*(1)

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <probe/image_io.h>
+#include <probe/ktx2.h>
 
 #include "cli_runner.h"
 
@@ -301,6 +302,91 @@ TEST_F(ProbediffEnv, LayoutsAndNormalisationsThatDiffer) {
     const double e128 = j128["environment"]["channels"]["luminance"]["max_abs"].get<double>();
     EXPECT_GT(e64 / e128, 3.0) << e64 << " " << e128;
     EXPECT_LT(e64 / e128, 5.0) << e64 << " " << e128;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Prefiltered cubes (specular's KTX2)
+
+class ProbediffCube : public ::testing::Test {
+protected:
+    void SetUp() override { dir = scratchDir("probediff_cube"); }
+    std::string specular(const std::string& name, const std::string& args) {
+        const std::string out = dir + "/" + name;
+        const RunResult r =
+            run(tool("specular") + " " + q(data("sky_sun_latlong.exr")) + " --size 16 " + args + " -q -o " + q(out));
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return out;
+    }
+    static probe::KtxCube read(const std::string& path) {
+        probe::Result<probe::KtxCube> c = probe::readKtx2CubeFile(path);
+        EXPECT_TRUE(c.ok()) << c.error().message;
+        return c.ok() ? *c : probe::KtxCube{};
+    }
+    void write(const std::string& path, const probe::KtxCube& c) {
+        // the encoder adds KTXorientation and KTXwriter itself: put the others back unchanged
+        std::vector<std::pair<std::string, std::string>> kv;
+        for (const auto& p : c.key_values)
+            if (p.first != "KTXorientation" && p.first != "KTXwriter") kv.push_back(p);
+        auto bytes = probe::encodeKtx2Cube(c.levels, c.format, kv);
+        ASSERT_TRUE(bytes.ok());
+        writeFile(path, std::string(bytes->begin(), bytes->end()));
+    }
+    std::string dir;
+};
+
+TEST_F(ProbediffCube, RerunWithAnotherThreadCountIsExactlyEqual) {
+    const std::string a = specular("a.ktx2", "--levels 3 --threads 2");
+    const std::string b = specular("b.ktx2", "--levels 3 --threads 1");
+    const json j = diffJson(a, b, 0);
+    EXPECT_EQ(j["kind"], "cube");
+    ASSERT_EQ(j["cube"]["levels"].size(), 3u);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(j["cube"]["levels"][k]["size"], 16 >> k);
+        EXPECT_EQ(j["cube"]["levels"][k]["texels"], 6 * (16 >> k) * (16 >> k));
+        for (const char* ch : {"r", "g", "b", "luminance"})
+            EXPECT_EQ(j["cube"]["levels"][k]["channels"][ch]["max_rel"], 0.0) << k << " " << ch;
+    }
+    EXPECT_NE(diff(a, b).out.find("cube 3 level(s) of 16^2"), std::string::npos);
+}
+
+// Half floats against the float32 chain: each texel is off by its half rounding, at most 2^-11
+// relative (the values of this sky are normal halves), and not 0 everywhere.
+TEST_F(ProbediffCube, HalfAgainstFloatIsWithinHalfRounding) {
+    const std::string h = specular("h.ktx2", "--levels 2 --pixel-format rgba16f");
+    const std::string f = specular("f.ktx2", "--levels 2 --pixel-format rgba32f");
+    const json j = diffJson(h, f, 0);
+    for (int k = 0; k < 2; ++k)
+        for (const char* ch : {"r", "g", "b"}) {
+            const double m = j["cube"]["levels"][k]["channels"][ch]["max_rel"].get<double>();
+            EXPECT_LE(m, std::ldexp(1.0, -11)) << k << " " << ch;
+            EXPECT_GT(m, 0.0) << k << " " << ch;
+        }
+}
+
+TEST_F(ProbediffCube, ScaledLevelAndChainsThatDiffer) {
+    const std::string b = specular("b.ktx2", "--levels 3 --pixel-format rgba32f");
+    probe::KtxCube c = read(b);
+    ASSERT_EQ(c.levels.size(), 3u);
+    for (float& v : c.levels[2].rgb) v = float(1.01 * double(v));
+    const std::string a = dir + "/scaled.ktx2";
+    write(a, c);
+    const json j = diffJson(a, b, kDiffers);
+    EXPECT_EQ(j["cube"]["levels"][0]["channels"]["luminance"]["max_rel"], 0.0);
+    EXPECT_EQ(j["cube"]["levels"][1]["channels"]["luminance"]["max_rel"], 0.0);
+    EXPECT_NEAR(j["cube"]["levels"][2]["channels"]["luminance"]["max_rel"].get<double>(), 0.01, 1.2e-7);
+    EXPECT_NE(j["reason"].get<std::string>().find("level 2: "), std::string::npos) << j["reason"];
+    EXPECT_EQ(diff(a, b, "--tol-e 0.0101").exit_code, 0);
+
+    expectOneLineError(diff(specular("two.ktx2", "--levels 2"), b), "cube chains differ: levels '2' (A) vs '3' (B)");
+    for (auto& [key, value] : c.key_values)
+        if (key == "probe:roughness") value = "0 0.25 1";
+    const std::string r = dir + "/roughness.ktx2";
+    write(r, c);
+    expectOneLineError(diff(r, b), "level 1 roughness '0.25' (A) vs '0.5' (B)");
+    const std::string bytes = slurp(b);
+    writeFile(dir + "/cut.ktx2", bytes.substr(0, bytes.size() - 100));
+    expectOneLineError(diff(dir + "/cut.ktx2", b), "cut.ktx2: KTX2: level 0 is outside the file");
+    expectOneLineError(diff(b, data("sky_sun_latlong.exr")), "different kinds: cube (A) vs environment (B)");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -114,6 +114,8 @@ const char* kindName(Kind k) {
             return "environment";
         case Kind::Shadow:
             return "shadow";
+        case Kind::Cube:
+            return "cube";
     }
     return "?";
 }
@@ -126,8 +128,15 @@ Result<Input> readInput(const std::string& path) {
     }
     Result<std::string> head = firstBytes(path, 64);
     if (!head) return head.error();
-    if (head->size() >= sizeof kKtx2Magic && std::memcmp(head->data(), kKtx2Magic, sizeof kKtx2Magic) == 0)
-        return makeError(ErrorCode::Unsupported, "a KTX2 texture: probediff does not compare KTX2 files yet", path);
+    if (head->size() >= sizeof kKtx2Magic && std::memcmp(head->data(), kKtx2Magic, sizeof kKtx2Magic) == 0) {
+        Result<KtxCube> cube = readKtx2CubeFile(path);
+        if (!cube) return cube.error();
+        Input in;
+        in.kind = Kind::Cube;
+        in.path = path;
+        in.cube = std::move(*cube);
+        return in;
+    }
     const size_t first = head->find_first_not_of(" \t\r\n");
     if (first != std::string::npos && (*head)[first] == '{') {
         Result<Input> in = readJson(path);

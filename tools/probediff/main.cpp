@@ -5,6 +5,7 @@
 // 1 (usage) or 2 (unreadable, different kinds or conventions).
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -99,6 +100,38 @@ int compareEnv(const Input& a, const Input& b, const DiffTolerances& tol, const 
     return kExitOk;
 }
 
+// The roughness of each level as the file states it (key probe:roughness, docs/specular.md#ktx2).
+std::vector<CubeChainLevel> cubeChain(const KtxCube& c) {
+    std::vector<double> roughness;
+    for (const auto& [key, value] : c.key_values)
+        if (key == "probe:roughness") {
+            std::istringstream in(value);
+            for (double r; in >> r;) roughness.push_back(r);
+        }
+    std::vector<CubeChainLevel> out;
+    for (size_t k = 0; k < c.levels.size(); ++k) {
+        CubeChainLevel l;
+        l.size = c.levels[k].size;
+        l.rgb = c.levels[k].rgb.data();
+        if (roughness.size() == c.levels.size()) l.roughness = roughness[k];
+        out.push_back(l);
+    }
+    return out;
+}
+
+int compareCube(const Input& a, const Input& b, const DiffTolerances& tol, const Options& o, const Reporter& rep,
+                Outcome& out) {
+    EnvDiffOptions eo;
+    eo.percentile = o.percentile;
+    Result<CubeDiff> d = diffCubeChains(cubeChain(a.cube), cubeChain(b.cube), eo);
+    if (!d) return rep.error(kExitInput, o.b, d.error().message);
+    if (!d->mismatches.empty()) return notComparable(rep, o, "cube chains differ: " + mismatchText(d->mismatches));
+    out.report = cubeJson(*d, o.percentile);
+    out.summary = cubeSummary(*d, o.percentile);
+    out.excess = cubeExcess(*d, tol);
+    return kExitOk;
+}
+
 int compareShadow(const Input& a, const Input& b, const DiffTolerances& tol, const Options& o, const Reporter& rep,
                   Outcome& out) {
     ShadowDiffOptions so;
@@ -137,6 +170,9 @@ int run(const Options& o, const Reporter& rep) {
         case Kind::Shadow:
             code = compareShadow(*a, *b, tol, o, rep, out);
             break;
+        case Kind::Cube:
+            code = compareCube(*a, *b, tol, o, rep, out);
+            break;
     }
     if (code != kExitOk) return code;
     const bool within = out.excess.empty();
@@ -164,12 +200,14 @@ int run(const Options& o, const Reporter& rep) {
 int main(int argc, char** argv) {
     initProcess();
     CLI::App app{
-        "probediff: compare two outputs of probe's tools (SH JSON, environment/irradiance maps, shadow-map sets) "
+        "probediff: compare two outputs of probe's tools (SH JSON, environment/irradiance maps, specular KTX2 "
+        "cubes, shadow-map sets) "
         "and exit 0 when they agree within the tolerances, 5 when they differ"};
     addVersionFlag(app, "probediff");
     Options o;
     app.add_option("a", o.a,
-                   "the file under test (shproject JSON, EXR/.hdr map or faces pattern with %s, shadowbake JSON)")
+                   "the file under test (shproject JSON, EXR/.hdr map or faces pattern with %s, specular KTX2, "
+                   "shadowbake JSON)")
         ->required();
     app.add_option("b", o.b, "the reference, of the same kind")->required();
     app.add_option("--tol", o.tol,

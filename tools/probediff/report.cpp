@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -75,6 +76,18 @@ ordered_json envJson(const EnvDiff& d, double percentile) {
     return {{"layout", layout}, {"texels", d.texels}, {"percentile", percentile}, {"channels", ch}};
 }
 
+ordered_json cubeJson(const CubeDiff& d, double percentile) {
+    ordered_json levels = ordered_json::array();
+    for (size_t k = 0; k < d.levels.size(); ++k) {
+        ordered_json l = envJson(d.levels[k], percentile);
+        l.erase("layout");
+        l.erase("percentile");
+        levels.push_back(ordered_json{{"level", k}, {"size", d.levels[k].layout.width}});
+        levels.back().update(l);
+    }
+    return {{"percentile", percentile}, {"levels", levels}};
+}
+
 ordered_json shadowJson(const ShadowDiff& d) {
     ordered_json maps = ordered_json::array();
     for (const ShadowMapDiff& m : d.maps)
@@ -128,6 +141,22 @@ std::string envSummary(const EnvDiff& d, double percentile) {
            std::to_string(d.layout.width) + "x" + std::to_string(d.layout.height) + ": max rel " + sci(w.max_rel) +
            " (" + kChannels[worst] + ", at " + dirText(w.worst_dir) + "), luminance mean " + sci(y.mean_rel) + " rms " +
            sci(y.rms_rel) + " " + pct + " " + sci(y.percentile_rel);
+}
+
+std::string cubeSummary(const CubeDiff& d, double percentile) {
+    size_t worst = 0;
+    auto level_max = [&](size_t k) {
+        double m = 0.0;
+        for (const EnvChannelDiff& c : d.levels[k].channels) m = std::max(m, c.max_rel);
+        return m;
+    };
+    for (size_t k = 1; k < d.levels.size(); ++k)
+        if (level_max(k) > level_max(worst)) worst = k;
+    std::string s = "cube " + std::to_string(d.levels.size()) + " level(s) of " +
+                    std::to_string(d.levels.empty() ? 0 : d.levels[0].layout.width) + "^2";
+    if (d.levels.empty()) return s;
+    const std::string level = envSummary(d.levels[worst], percentile);
+    return s + ", worst level " + std::to_string(worst) + level.substr(level.find(':'));
 }
 
 std::string shadowSummary(const ShadowDiff& d) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -119,6 +120,30 @@ Result<EnvDiff> diffEnvironment(const EnvLayout& layout, const float* a, const f
 Result<std::vector<float>> resampleEnvironment(const EnvLayout& src, const float* rgb, const EnvLayout& dst);
 
 // ---------------------------------------------------------------------------------------------
+// Prefiltered cube mip chains (specular's KTX2)
+
+/// One level of a cube mip chain: six size x size faces (+X -X +Y -Y +Z -Z), RGB floats,
+/// face-major, row 0 on top (the order of KtxCubeLevel), and the level's perceptual roughness
+/// (NaN when the file does not state it).
+struct CubeChainLevel {
+    int size = 0;
+    const float* rgb = nullptr;
+    double roughness = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct CubeDiff {
+    /// Non-empty: the chains differ in level count, a level's size or roughness; `levels` is empty.
+    std::vector<ConventionMismatch> mismatches;
+    std::vector<EnvDiff> levels;  ///< level k compared as a GL cube (Layout::Faces) of its size
+};
+
+/// Compares the chain A against the reference B level by level, each level as diffEnvironment
+/// compares two cubes. Where both state a level's roughness, the two must agree within 1e-6.
+/// Errors: InvalidArgument (a level without data or of size < 1, a bad percentile).
+Result<CubeDiff> diffCubeChains(const std::vector<CubeChainLevel>& a, const std::vector<CubeChainLevel>& b,
+                                const EnvDiffOptions& opt = {});
+
+// ---------------------------------------------------------------------------------------------
 // Shadow maps (shadowbake's sidecar + Z maps)
 
 struct ShadowDiffOptions {
@@ -180,6 +205,7 @@ struct DiffTolerances {
 /// mismatches is never within them (the caller reports those as not comparable first).
 std::string shExcess(const ShDiff& d, const DiffTolerances& tol);
 std::string envExcess(const EnvDiff& d, const DiffTolerances& tol);
+std::string cubeExcess(const CubeDiff& d, const DiffTolerances& tol);  ///< "level k: ..." of the first level over
 std::string shadowExcess(const ShadowDiff& d, const DiffTolerances& tol);
 
 }  // namespace probe

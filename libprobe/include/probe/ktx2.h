@@ -43,4 +43,10 @@ struct KtxCube {
 /// or supercompression it does not read, offsets outside the file).
 Result<KtxCube> decodeKtx2Cube(const std::vector<uint8_t>& bytes);
 
+/// Reads and decodes the KTX2 cube file `path` (a regular file of at most `max_bytes`).
+/// Errors: InputUnreadable (missing, a directory, not a regular file, unreadable), InputInvalid
+/// (larger than max_bytes, or what decodeKtx2Cube refuses, the message prefixed "KTX2: "), with
+/// Error::path set.
+Result<KtxCube> readKtx2CubeFile(const std::string& path, uint64_t max_bytes = uint64_t(1) << 30);
+
 }  // namespace probe

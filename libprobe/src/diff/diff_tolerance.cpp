@@ -35,6 +35,13 @@ std::string envExcess(const EnvDiff& d, const DiffTolerances& tol) {
     return {};
 }
 
+std::string cubeExcess(const CubeDiff& d, const DiffTolerances& tol) {
+    if (!d.mismatches.empty()) return "chains not comparable (" + d.mismatches.front().field + ")";
+    for (size_t k = 0; k < d.levels.size(); ++k)
+        if (std::string e = envExcess(d.levels[k], tol); !e.empty()) return "level " + std::to_string(k) + ": " + e;
+    return {};
+}
+
 std::string shadowExcess(const ShadowDiff& d, const DiffTolerances& tol) {
     if (!d.mismatches.empty()) return "maps not comparable (" + d.mismatches.front().field + ")";
     if (!d.only_in_a.empty())

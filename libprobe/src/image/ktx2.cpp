@@ -3,8 +3,12 @@
 // Specification 1.3 for the descriptor). docs/specular.md#ktx2.
 #include <probe/ktx2.h>
 
+#include <probe/image_io.h>
+
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include <glm/gtc/packing.hpp>
 
@@ -151,6 +155,7 @@ Result<KtxCube> decodeKtx2Cube(const std::vector<uint8_t>& b) {
     if (faces != 6) return bad("not a cube map (faceCount " + std::to_string(faces) + ")");
     if (get32(b, 44) != 0) return bad("supercompressed KTX2 files are not read");
     if (count == 0 || count > 32 || width == 0 || width > 65536) return bad("bad level count or size");
+    if (80 + size_t(count) * 24 > b.size()) return bad("level index outside the file");
     const int bpc = out.format == KtxPixelFormat::Rgba16f ? 2 : 4;
     const size_t kvd_at = get32(b, 56), kvd_len = get32(b, 60);
     if (kvd_at + kvd_len > b.size()) return bad("key/value data outside the file");
@@ -169,7 +174,7 @@ Result<KtxCube> decodeKtx2Cube(const std::vector<uint8_t>& b) {
         KtxCubeLevel lv;
         lv.size = std::max(1, int(width >> k));
         const size_t texels = size_t(6) * lv.size * lv.size;
-        if (len != texels * 4 * bpc || at + len > b.size())
+        if (len != texels * 4 * bpc || at > b.size() || len > b.size() - at)
             return bad("level " + std::to_string(k) + " is outside the file");
         lv.rgb.resize(texels * 3);
         for (size_t t = 0; t < texels; ++t)
@@ -185,6 +190,25 @@ Result<KtxCube> decodeKtx2Cube(const std::vector<uint8_t>& b) {
         out.levels.push_back(std::move(lv));
     }
     return out;
+}
+
+Result<KtxCube> readKtx2CubeFile(const std::string& path, uint64_t max_bytes) {
+    if (Status st = checkRegularFile(path); !st) return st.error();
+    std::error_code ec;
+    const uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec) return makeError(ErrorCode::InputUnreadable, "cannot read: " + ec.message(), path);
+    if (size > max_bytes)
+        return makeError(ErrorCode::InputInvalid,
+                         "KTX2 file of " + std::to_string(size >> 20) + " MiB, more than the limit of " +
+                             std::to_string(max_bytes >> 20) + " MiB",
+                         path);
+    std::ifstream f(path, std::ios::binary);
+    std::vector<uint8_t> bytes(static_cast<size_t>(size));
+    if (!f || !f.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)))
+        return makeError(ErrorCode::InputUnreadable, "cannot read", path);
+    Result<KtxCube> cube = decodeKtx2Cube(bytes);
+    if (!cube) return makeError(cube.error().code, "KTX2: " + cube.error().message, path);
+    return cube;
 }
 
 }  // namespace probe

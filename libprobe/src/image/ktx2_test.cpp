@@ -112,5 +112,22 @@ TEST(Ktx2, Errors) {
     EXPECT_FALSE(decodeKtx2Cube(junk).ok());
 }
 
+// Hostile headers: a level index longer than the file, and offsets near 2^64 that would wrap a
+// bounds check written as at + len > size. Refused, never read out of bounds (ASan job).
+TEST(Ktx2, HostileIndexIsRefused) {
+    auto b = encodeKtx2Cube(chain(8, 1), KtxPixelFormat::Rgba16f, {});
+    ASSERT_TRUE(b.ok());
+    std::vector<uint8_t> head(b->begin(), b->begin() + 104);  // header + one index entry
+    head[40] = 32;                                            // levelCount 32: 32 entries past the end
+    auto r = decodeKtx2Cube(head);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("level index outside the file"), std::string::npos) << r.error().message;
+    std::vector<uint8_t> wrap(*b);
+    for (int i = 0; i < 8; ++i) wrap[80 + size_t(i)] = 0xFF;  // byteOffset = 2^64 - 1
+    r = decodeKtx2Cube(wrap);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("outside the file"), std::string::npos) << r.error().message;
+}
+
 }  // namespace
 }  // namespace probe
