@@ -2,14 +2,17 @@
 # Asset steps with the probe tools (docs/build.md#asset-steps). Each function adds one custom
 # command; a target that lists its outputs (add_custom_target(... DEPENDS ...), or sources) runs it.
 # Relative INPUT/SH/GLTF paths are relative to the current source folder, relative OUTPUT/PREFIX/
-# MANIFEST paths to the current binary folder. The tools are probe::shproject, probe::irradiance
-# and probe::shadowbake (imported by find_package(probe), aliases inside probe's own build).
+# MANIFEST paths to the current binary folder. The tools are probe::shproject, probe::irradiance,
+# probe::specular and probe::shadowbake (imported by find_package(probe), aliases inside probe's
+# own build).
 #
 #   probe_sh(OUTPUT sky.json INPUT sky.exr [FORMAT json|gltf|threejs|...] [OPTIONS ...] [DEPENDS ...])
 #   probe_irradiance(OUTPUT irr.exr INPUT sky.exr | SH sky.json [OPTIONS ...] [DEPENDS ...])
+#   probe_specular(OUTPUT sky.ktx2 INPUT sky.exr [OPTIONS ...] [DEPENDS ...])
 #   probe_shadow_maps(GLTF scene.gltf PREFIX ${dir}/scene MANIFEST ${dir}/scene.shadows.json
 #                     [OUTPUTS_VAR var] [OPTIONS ...] [DEPENDS ...])
 include_guard(GLOBAL)
+set(_PROBE_ASSETS_DIR "${CMAKE_CURRENT_LIST_DIR}")  # ProbeRunToFile.cmake is installed beside this file
 # CMake 3.25 rewrites a custom command's depfile for Ninja (policy CMP0116 NEW) and writes `$` and
 # `#` back unescaped, so a texture named Logo$1.png or a buffer named a#1.bin would read as two
 # missing files and keep the step dirty forever. shadowbake's depfile is already Ninja's syntax
@@ -83,6 +86,30 @@ function(probe_irradiance)
     COMMAND ${tool} ${source} ${arg_OPTIONS} -q -o "${out}"
     DEPENDS "${in}" ${tool} ${arg_DEPENDS}
     COMMENT "probe_irradiance: ${arg_OUTPUT}" VERBATIM)
+endfunction()
+
+# A GGX-prefiltered radiance cube with every mip level in one KTX2 file: specular INPUT -o OUTPUT.
+# The JSON summary specular prints goes to OUTPUT with .json appended.
+function(probe_specular)
+  cmake_parse_arguments(PARSE_ARGV 0 arg "" "OUTPUT;INPUT" "OPTIONS;DEPENDS")
+  _probe_require(probe_specular OUTPUT INPUT)
+  if(NOT arg_OUTPUT MATCHES "\\.ktx2$")
+    message(FATAL_ERROR "probe_specular: OUTPUT must name a .ktx2 file")
+  endif()
+  _probe_tool(tool specular)
+  _probe_abs(in "${arg_INPUT}" "${CMAKE_CURRENT_SOURCE_DIR}")
+  _probe_abs(out "${arg_OUTPUT}" "${CMAKE_CURRENT_BINARY_DIR}")
+  get_filename_component(dir "${out}" DIRECTORY)
+  set(cmd "$<TARGET_FILE:${tool}>|${in}")
+  foreach(o IN LISTS arg_OPTIONS)
+    string(APPEND cmd "|${o}")
+  endforeach()
+  add_custom_command(OUTPUT "${out}" "${out}.json"
+    COMMAND ${CMAKE_COMMAND} -E make_directory "${dir}"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}|-q|-o|${out}" "-DOUT=${out}.json"
+            -P "${_PROBE_ASSETS_DIR}/ProbeRunToFile.cmake"
+    DEPENDS "${in}" ${tool} ${arg_DEPENDS}
+    COMMENT "probe_specular: ${arg_OUTPUT}" VERBATIM)
 endfunction()
 
 # Shadow maps of a glTF scene. The maps a run writes are asked at configure time

@@ -13,7 +13,7 @@ install(EXPORT probeTargets NAMESPACE probe:: DESTINATION ${PROBE_CMAKE_DIR})
 # the tools (plugins: libprobe/CMakeLists.txt, ${CMAKE_INSTALL_LIBDIR}/probe)
 if(PROBE_BUILD_TOOLS)
   set(PROBE_INSTALLED_TOOLS "")
-  foreach(t shproject irradiance shadowbake probeview probediff)
+  foreach(t shproject irradiance shadowbake specular probeview probediff)
     if(TARGET ${t})
       list(APPEND PROBE_INSTALLED_TOOLS ${t})
     endif()
@@ -56,7 +56,8 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/probeConfig.cmake.in
 # 0.x: a minor version may break the interface, so 0.2 accepts 0.2.* only.
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/probeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/probeConfig.cmake ${PROJECT_BINARY_DIR}/probeConfigVersion.cmake
-              ${PROJECT_SOURCE_DIR}/cmake/ProbeAssets.cmake DESTINATION ${PROBE_CMAKE_DIR})
+              ${PROJECT_SOURCE_DIR}/cmake/ProbeAssets.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/ProbeRunToFile.cmake DESTINATION ${PROBE_CMAKE_DIR})
 
 # pkg-config: relative to the .pc file's own folder, so a moved prefix still works.
 file(RELATIVE_PATH PROBE_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)

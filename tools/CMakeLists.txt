@@ -32,7 +32,7 @@ probe_add_tool(probediff probediff/main.cpp probediff/inputs.cpp probediff/repor
 
 # probe::<tool>, the names the exported package gives them (ProbeAssets.cmake uses these), also
 # inside this build (add_subdirectory with the tools on).
-foreach(t shproject irradiance shadowbake probeview probediff)
+foreach(t shproject irradiance shadowbake specular probeview probediff)
   if(TARGET ${t})
     add_executable(probe::${t} ALIAS ${t})
   endif()

@@ -12,11 +12,12 @@ set(PROBE_SAMPLES "${CMAKE_CURRENT_SOURCE_DIR}/../../data_samples" CACHE PATH "s
 probe_sh(OUTPUT sh/sky.json INPUT ${PROBE_SAMPLES}/sky_sun_latlong.exr)
 probe_sh(OUTPUT sh/sky.threejs.json INPUT ${PROBE_SAMPLES}/sky_sun_latlong.exr FORMAT threejs)
 probe_irradiance(OUTPUT irr/sky_irr.exr SH ${CMAKE_CURRENT_BINARY_DIR}/sh/sky.json OPTIONS --size 64x32)
+probe_specular(OUTPUT ibl/sky.ktx2 INPUT ${PROBE_SAMPLES}/sky_sun_latlong.exr OPTIONS --size 16 --levels 2)
 probe_shadow_maps(GLTF ${PROBE_SAMPLES}/scene.gltf PREFIX shadows/scene MANIFEST shadows/scene.shadows.json
                   OUTPUTS_VAR shadow_files OPTIONS --size 64)
 add_custom_target(assets ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/sh/sky.json
                   ${CMAKE_CURRENT_BINARY_DIR}/sh/sky.threejs.json ${CMAKE_CURRENT_BINARY_DIR}/irr/sky_irr.exr
-                  ${shadow_files})
+                  ${CMAKE_CURRENT_BINARY_DIR}/ibl/sky.ktx2 ${shadow_files})
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/shadow_files.txt "${shadow_files}")
 
 # libprobe itself: the SH of a constant environment, through the public headers only.

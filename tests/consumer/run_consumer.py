@@ -21,7 +21,7 @@ import sys
 import time
 import zlib
 
-STEPS = ("probe_sh:", "probe_irradiance:", "probe_shadow_maps:")
+STEPS = ("probe_sh:", "probe_irradiance:", "probe_specular:", "probe_shadow_maps:")
 
 
 def fail(msg):
@@ -89,9 +89,12 @@ def main():
     run([os.path.join(bin_, "shproject"), sky, "--format", "threejs", "-q", "-o", os.path.join(direct, "sky.threejs.json")])
     run([os.path.join(bin_, "irradiance"), "--sh", os.path.join(direct, "sky.json"), "--size", "64x32", "-q", "-o",
          os.path.join(direct, "sky_irr.exr")])
+    run([os.path.join(bin_, "specular"), sky, "--size", "16", "--levels", "2", "-q", "-o",
+         os.path.join(direct, "sky.ktx2")])
     run([os.path.join(bin_, "shadowbake"), os.path.join(samples, "scene.gltf"), "-o", os.path.join(direct, "shadows", "scene"),
          "--manifest", os.path.join(direct, "shadows", "scene.shadows.json"), "--size", "64", "-q"])
-    pairs = [("sh/sky.json", "sky.json"), ("sh/sky.threejs.json", "sky.threejs.json"), ("irr/sky_irr.exr", "sky_irr.exr")]
+    pairs = [("sh/sky.json", "sky.json"), ("sh/sky.threejs.json", "sky.threejs.json"), ("irr/sky_irr.exr", "sky_irr.exr"),
+             ("ibl/sky.ktx2", "sky.ktx2")]
     shadow_files = open(os.path.join(bdir, "shadow_files.txt")).read().split(";")
     if len(shadow_files) < 2:
         fail("probe_shadow_maps declared no maps: %s" % shadow_files)
@@ -118,7 +121,10 @@ def main():
         os.utime(os.path.join(samples, dep))
         expect("touching " + dep, ["probe_shadow_maps:"])
         expect("build after touching " + dep, [])
-    for built in ("irr/sky_irr.exr", os.path.relpath(shadow_files[-1], bdir)):
+    summary = json.load(open(os.path.join(bdir, "ibl", "sky.ktx2.json")))
+    if [lv["size"] for lv in summary["levels"]] != [16, 8]:
+        fail("probe_specular's summary lists levels %s" % summary["levels"])
+    for built in ("irr/sky_irr.exr", "ibl/sky.ktx2", os.path.relpath(shadow_files[-1], bdir)):
         os.remove(os.path.join(bdir, built))
         build(bdir, generator)
         if not os.path.exists(os.path.join(bdir, built)):

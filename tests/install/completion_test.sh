@@ -24,7 +24,7 @@ expect() {  # expect "WANTED (sorted, |-separated)" TOOL WORD...
   local got; got=$(complete_words "$@" | paste -sd '|')
   [[ $got == "$want" ]] || fail "completing '$*': got '$got', want '$want'"
 }
-tools=(shproject irradiance shadowbake probediff)
+tools=(shproject irradiance shadowbake specular probediff)
 [[ -x $bin/probeview ]] && tools+=(probeview)
 for t in "${tools[@]}"; do
   [[ -f $comp/$t ]] || { fail "missing $comp/$t"; continue; }

@@ -11,13 +11,15 @@ rm -rf "$work"; mkdir -p "$work"
 cmake --install "$build" --prefix "$work/staged" >"$work/install.log"
 
 cd "$work/staged"
-for f in bin/shproject bin/irradiance bin/shadowbake bin/probediff lib/libprobe.a include/probe/sh.h include/probe/shadow_bake.h \
+for f in bin/shproject bin/irradiance bin/shadowbake bin/specular bin/probediff lib/libprobe.a include/probe/sh.h include/probe/shadow_bake.h \
          lib/probe/probe_exr.so lib/probe/probe_ocio.so lib/probe/probe_tbb.so lib/probe/probe_oiio.so \
          lib/cmake/probe/probeConfig.cmake lib/cmake/probe/probeConfigVersion.cmake lib/cmake/probe/probeTargets.cmake \
          lib/cmake/probe/probeToolTargets.cmake lib/cmake/probe/ProbeAssets.cmake lib/pkgconfig/probe.pc \
-         share/man/man1/shproject.1 share/man/man1/irradiance.1 share/man/man1/shadowbake.1 share/man/man1/probediff.1 \
+         share/man/man1/shproject.1 share/man/man1/irradiance.1 share/man/man1/shadowbake.1 share/man/man1/specular.1 \
+         share/man/man1/probediff.1 \
          share/bash-completion/completions/shproject share/bash-completion/completions/irradiance \
-         share/bash-completion/completions/shadowbake share/bash-completion/completions/probediff \
+         share/bash-completion/completions/shadowbake share/bash-completion/completions/specular \
+         share/bash-completion/completions/probediff \
          share/probe/shaders/sh_irradiance.glsl \
          share/doc/probe/README.md share/doc/probe/build.md; do
   [[ -e $f ]] || fail "cmake --install did not install $f"
@@ -47,6 +49,9 @@ cmp sky.json sky_build.json || fail "moved shproject's JSON differs from the bui
 "$p/irradiance" --compare irr.exr irr.exr --report report.json -q >/dev/null
 "$p/shadowbake" "$s/ground_box_point.gltf" -o point --size 32 -q
 [[ $(ls point_*.exr | wc -l) -eq 6 ]] || fail "shadowbake wrote $(ls point_*.exr | wc -l) faces, not 6"
+"$p/specular" "$s/sky_sun_latlong.exr" --size 16 --levels 2 -q -o spec.ktx2 >spec.json
+[[ -s spec.ktx2 ]] || fail "moved specular wrote no KTX2"
+"$p/specular" --lut lut.exr --lut-size 8 -q >/dev/null
 "$p/probediff" sky.json sky_build.json -q >/dev/null || fail "moved probediff: the same JSON differs"
 if [[ -x $p/probeview ]]; then
   "$p/probeview" --sheet "$s/sky_sun_latlong.exr" --sh sky.json -q -o sheet.png
