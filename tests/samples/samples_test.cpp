@@ -127,6 +127,7 @@ constexpr FileCase kFiles[] = {
     {"sky_sun_latlong.exr", "latlong", 256, 128}, {"sky_sun_hcross.exr", "hcross", 256, 192},
     {"studio_latlong.exr", "latlong", 256, 128},  {"studio_vcross.exr", "vcross", 192, 256},
     {"furnace_latlong.exr", "latlong", 64, 32},   {"furnace_hcross.exr", "hcross", 64, 48},
+    {"sky_sun_angular.exr", "angular", 256, 256},
 };
 
 TEST(DataSamples, ShapesAttributesAndSizes) {
@@ -163,6 +164,7 @@ TEST(DataSamples, SkySunEnergyMatchesClosedForm) {
     const glm::dvec3 want = skyEnergy() + capEnergy(kSunRadiance, kSunHalfAngle);
     expectRel(energy(readEnv("sky_sun_latlong.exr")), want, kEnergyTol, "latlong");
     expectRel(energy(readEnv("sky_sun_hcross.exr")), want, kEnergyTol, "hcross");
+    expectRel(energy(readEnv("sky_sun_angular.exr")), want, kEnergyTol, "angular");
 }
 
 TEST(DataSamples, StudioEnergyMatchesClosedForm) {

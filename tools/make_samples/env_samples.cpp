@@ -27,6 +27,8 @@ constexpr double kDirectionCheckTol = 1e-12;
 constexpr double kSolidAngleCheckTol = 1e-6;
 // Cube sub-cells narrower than this (face coordinates in [-1, 1]) use the area element.
 constexpr double kSmallCubeCell = 1e-3;
+// Splits of a texel across the rim of a disk layout (see rasterise).
+constexpr int kRimDepth = 4;
 // Safety factor on the texel's angular radius when deciding whether an edge may cross it.
 constexpr double kEdgeMargin = 1.25;
 
@@ -39,14 +41,23 @@ glm::dvec3 elevationAzimuth(double elevation_deg, double azimuth_deg) {
 // One texel as a continuous map from (p, q) in [0,1]^2 to directions, with exact sub-cell
 // solid angles.
 struct Cell {
-    enum class Kind { Empty, LatLong, Cube } kind = Kind::Empty;
+    enum class Kind { Empty, LatLong, Cube, Angular } kind = Kind::Empty;
     // LatLong: theta from +Y, phi as in the gltf convention.
     double theta0 = 0, theta1 = 0, phi0 = 0, phi1 = 0;
     // Cube: face and face coordinates (s, t) at p = 0 and p = 1 (s1 < s0 when rotated).
     int face = 0;
     double s0 = 0, s1 = 0, t0 = 0, t1 = 0;
+    // Angular: the disk coordinates (a, b) = (2u - 1, 1 - 2v) at p = 0 and p = 1 (b1 < b0).
+    double a0 = 0, a1 = 0, b0 = 0, b1 = 0;
 
+    glm::dvec2 disk(double p, double q) const { return {a0 + p * (a1 - a0), b0 + q * (b1 - b0)}; }
     glm::dvec3 direction(double p, double q) const {
+        if (kind == Kind::Angular) {  // envmap_layout.h: theta = pi r, centre +Z, rim -Z
+            const glm::dvec2 ab = disk(p, q);
+            const double r = glm::length(ab), theta = kPi * std::min(r, 1.0);
+            if (r == 0.0) return {0.0, 0.0, 1.0};
+            return {ab.x * std::sin(theta) / r, ab.y * std::sin(theta) / r, std::cos(theta)};
+        }
         if (kind == Kind::LatLong) {
             const double theta = theta0 + q * (theta1 - theta0), phi = phi0 + p * (phi1 - phi0);
             return {std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)};
@@ -59,6 +70,15 @@ struct Cell {
     // cancellation) the area element dA / (1 + a^2 + b^2)^(3/2) at the centre, whose relative
     // error O(h^2) is then below 1e-7.
     double solidAngle(double pa, double pb, double qa, double qb) const {
+        if (kind == Kind::Angular) {
+            // dω = sin θ dθ dφ = (π sin(π r) / r) dA in the disk, at the sub-cell's centre; 0
+            // outside the disk (sub-cells across the rim are split, see crossesRim).
+            const glm::dvec2 ab = disk(0.5 * (pa + pb), 0.5 * (qa + qb));
+            const double r = glm::length(ab);
+            if (r >= 1.0) return 0.0;
+            const double area = std::abs((pb - pa) * (a1 - a0) * (qb - qa) * (b1 - b0));
+            return area * (r == 0.0 ? kPi * kPi : kPi * std::sin(kPi * r) / r);
+        }
         if (kind == Kind::LatLong) {
             const double ta = theta0 + qa * (theta1 - theta0), tb = theta0 + qb * (theta1 - theta0);
             return (pb - pa) * (phi1 - phi0) * 2.0 * std::sin(0.5 * (ta + tb)) * std::sin(0.5 * (tb - ta));
@@ -90,6 +110,16 @@ Result<Cell> cellFor(const EnvLayout& layout, int i, int j) {
         c.theta1 = kPi * (j + 1) / h;
         c.phi0 = 2 * kPi * (static_cast<double>(i) / w - 0.5);
         c.phi1 = 2 * kPi * (static_cast<double>(i + 1) / w - 0.5);
+        return c;
+    }
+    if (layout.layout == Layout::Angular) {
+        c.kind = Cell::Kind::Angular;
+        c.a0 = 2.0 * i / w - 1.0;
+        c.a1 = 2.0 * (i + 1) / w - 1.0;
+        c.b0 = 1.0 - 2.0 * j / h;
+        c.b1 = 1.0 - 2.0 * (j + 1) / h;
+        const double na = std::max({c.a0, 0.0, -c.a1}), nb = std::max({c.b1, 0.0, -c.b0});
+        if (na * na + nb * nb >= 1.0) c.kind = Cell::Kind::Empty;  // wholly outside the disk
         return c;
     }
     const int f = cubeFaceSize(layout);
@@ -165,6 +195,18 @@ bool nearEdge(const Environment& env, const glm::dvec3& centre, double radius) {
     return false;
 }
 
+// The mean solid angle of a texel of a disk layout, 4π over the π (w/2)^2 texels of the disk.
+double meanDiskTexelSolidAngle(const EnvLayout& layout) { return 16.0 / (double(layout.width) * layout.width); }
+
+// True if the rim of an angular map's disk (r = 1) passes through the sub-rectangle.
+bool crossesRim(const Cell& c, double pa, double pb, double qa, double qb) {
+    if (c.kind != Cell::Kind::Angular) return false;
+    const glm::dvec2 lo = c.disk(pa, qb), hi = c.disk(pb, qa);                        // a grows with p, b falls with q
+    const double ax = std::clamp(0.0, lo.x, hi.x), bx = std::clamp(0.0, lo.y, hi.y);  // nearest point to 0
+    const double far_a = std::max(std::abs(lo.x), std::abs(hi.x)), far_b = std::max(std::abs(lo.y), std::abs(hi.y));
+    return std::hypot(ax, bx) < 1.0 && std::hypot(far_a, far_b) > 1.0;
+}
+
 // splitmix64 of the texel index, mapped to [-1, 1).
 double texelHash(std::uint64_t x) {
     x += 0x9e3779b97f4a7c15ULL;
@@ -180,7 +222,8 @@ void integrate(const Environment& env, const Cell& cell, double pa, double pb, d
                glm::dvec3& sum, double& weight) {
     const double pm = 0.5 * (pa + pb), qm = 0.5 * (qa + qb);
     const glm::dvec3 centre = glm::normalize(cell.direction(pm, qm));
-    if (depth > 0 && nearEdge(env, centre, angularRadius(cell, centre, pa, pb, qa, qb))) {
+    if (depth > 0 &&
+        (crossesRim(cell, pa, pb, qa, qb) || nearEdge(env, centre, angularRadius(cell, centre, pa, pb, qa, qb)))) {
         integrate(env, cell, pa, pm, qa, qm, depth - 1, sum, weight);
         integrate(env, cell, pm, pb, qa, qm, depth - 1, sum, weight);
         integrate(env, cell, pa, pm, qm, qb, depth - 1, sum, weight);
@@ -246,9 +289,11 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
                 }
                 continue;
             }
-            // The library's mapping is the reference: our continuous cell must agree with it.
+            // The library's mapping is the reference: our continuous cell must agree with it (a
+            // texel across the rim of a disk layout has its direction at the centroid of its
+            // part inside the disk instead: its solid angle is checked below).
             const glm::dvec3 centre = cell->direction(0.5, 0.5);
-            if (glm::length(centre - geo.dir) > kDirectionCheckTol) {
+            if (!crossesRim(*cell, 0.0, 1.0, 0.0, 1.0) && glm::length(centre - geo.dir) > kDirectionCheckTol) {
                 if (!failed.exchange(true)) {
                     failure = "texel (" + std::to_string(i) + ", " + std::to_string(j) +
                               ") centre direction disagrees with probe::texelGeometry";
@@ -257,8 +302,12 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
             }
             // Refine only texels an edge may cross (a sub-cell of a texel no edge reaches is never
             // crossed either); this keeps the cost of the large benchmark maps linear in texels.
-            const int depth =
-                nearEdge(env, centre, angularRadius(*cell, centre, 0.0, 1.0, 0.0, 1.0)) ? sampling.depth : 0;
+            // A texel across a disk's rim spans a large angle near the rim's single direction (-Z),
+            // so every edge test says "near": it is split to 1/16 of a texel only.
+            const bool rim = crossesRim(*cell, 0.0, 1.0, 0.0, 1.0);
+            const int depth = rim ? std::min(sampling.depth, kRimDepth)
+                              : nearEdge(env, centre, angularRadius(*cell, centre, 0.0, 1.0, 0.0, 1.0)) ? sampling.depth
+                                                                                                        : 0;
             const int n = sampling.base;
             glm::dvec3 sum(0.0);
             double weight = 0.0;
@@ -269,7 +318,12 @@ Result<std::vector<float>> rasterise(const Environment& env, const EnvLayout& la
                     integrate(env, *cell, pa, pb, qa, qb, depth, sum, weight);
                 }
             }
-            if (std::abs(weight - geo.solid_angle) > kSolidAngleCheckTol * geo.solid_angle) {
+            // On a disk layout dω/dA = π sin(π r)/r falls to 0 at the rim, where a texel may also
+            // hold a sliver of the disk only (and the sub-cells the rim cuts are counted whole or
+            // not at all): the error is bounded against the mean solid angle of a texel of the
+            // map there, so that the map's total stays within 1e-6 of 4π.
+            const double scale = cell->kind == Cell::Kind::Angular ? meanDiskTexelSolidAngle(layout) : geo.solid_angle;
+            if (std::abs(weight - geo.solid_angle) > kSolidAngleCheckTol * scale) {
                 if (!failed.exchange(true)) {
                     failure = "texel (" + std::to_string(i) + ", " + std::to_string(j) +
                               ") solid angle disagrees with probe::texelGeometry";

@@ -33,6 +33,7 @@ struct EnvJob {
 EnvLayout latlong(int w) { return {Layout::LatLong, LatLongConvention::Gltf, w, w / 2}; }
 EnvLayout hcross(int face) { return {Layout::HCross, LatLongConvention::Gltf, 4 * face, 3 * face}; }
 EnvLayout vcross(int face) { return {Layout::VCross, LatLongConvention::Gltf, 3 * face, 4 * face}; }
+EnvLayout angular(int size) { return {Layout::Angular, LatLongConvention::Gltf, size, size}; }
 
 int writeEnv(const cli::Reporter& rep, const std::string& dir, const EnvJob& job, const Sampling& sampling,
              const ExecOptions& exec) {
@@ -57,6 +58,7 @@ int writeSamples(const cli::Reporter& rep, const std::string& dir, const ExecOpt
         {"sky_sun_latlong", skySun, latlong(256), true},  {"sky_sun_hcross", skySun, hcross(64), false},
         {"studio_latlong", studio, latlong(256), false},  {"studio_vcross", studio, vcross(64), false},
         {"furnace_latlong", furnace, latlong(64), false}, {"furnace_hcross", furnace, hcross(16), false},
+        {"sky_sun_angular", skySun, angular(256), true},
     };
     for (const EnvJob& job : jobs) {
         if (int rc = writeEnv(rep, dir, job, sampling, exec); rc != cli::kExitOk) return rc;
