@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 # Fuzz targets: the image readers (docs/image_io.md, "Fuzzing"), the EXR path with its header
-# bounds and the shproject JSON reader (docs/image_io.md#fuzzing), and the glTF loader through
-# shadow baking (docs/shadowbake.md#fuzzing). For each target NAME:
+# bounds and the shproject JSON reader (docs/image_io.md#fuzzing), the glTF loader through
+# shadow baking and the depfile writer (docs/shadowbake.md#fuzzing); bounded runs of all of them
+# in CI by scripts/fuzz.sh (docs/reliability.md#fuzzing). For each target NAME:
 #  - probe_fuzz_NAME_replay (always, with the tests): the fuzz target with a plain main() that
 #    replays fuzz/corpus/NAME through it; ctest `fuzz_replay_NAME`, label unit.
 #  - probe_fuzz_NAME (-DPROBE_FUZZ=ON, clang only): the libFuzzer binary, ASan + UBSan.
@@ -18,9 +19,9 @@ if(PROBE_FUZZ)
   target_link_options(probe_exr PRIVATE -fsanitize=address,undefined)
 endif()
 
-#   probe_add_fuzz_target(NAME SOURCE)
+#   probe_add_fuzz_target(NAME SOURCE [MORE_SOURCES...])
 function(probe_add_fuzz_target name source)
-  add_executable(probe_fuzz_${name}_replay ${source} replay_main.cpp)
+  add_executable(probe_fuzz_${name}_replay ${source} ${ARGN} replay_main.cpp)
   target_link_libraries(probe_fuzz_${name}_replay PRIVATE probe::probe probe_warnings)
   probe_add_sanitizers(probe_fuzz_${name}_replay)
   if(PROBE_BUILD_TESTS)
@@ -29,7 +30,7 @@ function(probe_add_fuzz_target name source)
     set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS unit)
   endif()
   if(PROBE_FUZZ)
-    add_executable(probe_fuzz_${name} ${source})
+    add_executable(probe_fuzz_${name} ${source} ${ARGN})
     target_link_libraries(probe_fuzz_${name} PRIVATE probe::probe probe_warnings)
     target_compile_options(probe_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
     target_link_options(probe_fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -40,3 +41,10 @@ probe_add_fuzz_target(image image_fuzzer.cpp)
 probe_add_fuzz_target(gltf gltf_fuzzer.cpp)
 probe_add_fuzz_target(exr exr_fuzzer.cpp)
 probe_add_fuzz_target(shjson shjson_fuzzer.cpp)
+# the depfile writer of the tools (tools/common/depfile.cpp, which needs nothing but the standard library)
+probe_add_fuzz_target(depfile depfile_fuzzer.cpp ${PROJECT_SOURCE_DIR}/tools/common/depfile.cpp)
+foreach(t probe_fuzz_depfile_replay probe_fuzz_depfile)
+  if(TARGET ${t})
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tools/common)
+  endif()
+endforeach()

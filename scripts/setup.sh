@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # Installs the Debian 12 packages probe needs (skipped when present) and builds a preset.
-#   scripts/setup.sh [PRESET [TARGET...]]   PRESET = release (default), ci, asan; default: all targets
+#   scripts/setup.sh [PRESET [TARGET...]]   PRESET = release (default), ci, asan, fuzz; default: all targets
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset="${1:-release}"
@@ -15,6 +15,8 @@ packages=(
   libtbb-dev libstb-dev libosmesa6-dev python3-glad python3 clang-format clang-tidy
   scdoc make dpkg-dev
 )
+# the libFuzzer build: clang 14 and its fuzzer and sanitizer runtimes
+[[ $preset == fuzz ]] && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
