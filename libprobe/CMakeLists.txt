@@ -6,6 +6,8 @@ set(PROBE_LIB_SOURCES
   src/core/envmap_layout.cpp
   src/core/parallel.cpp
   src/core/plugin_loader.cpp
+  # sun: the sun as a light (extraction from a map, the disc's irradiance)
+  src/sun/sun.cpp
   # sh: SH basis, projection and its row loop, windows, engine profiles, irradiance
   src/sh/sh.cpp
   src/sh/sh_projection.cpp
@@ -13,6 +15,7 @@ set(PROBE_LIB_SOURCES
   src/sh/sh_profiles.cpp
   src/sh/sh_document.cpp
   src/sh/irradiance.cpp
+  src/sh/sun_irradiance.cpp
   # scene: the Scene types, glTF 2.0 loading into Scene
   src/scene/scene.cpp
   src/scene/gltf_scene.cpp
@@ -110,6 +113,8 @@ probe_add_plugin(probe_ocio src/plugins/ocio/ocio_plugin.cpp OpenColorIO::OpenCo
 set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/core/envmap_layout_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sun/sun_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sun_residual_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_projection_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_profiles_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/irradiance_test.cpp

@@ -17,10 +17,11 @@ import sys
 # What each module may include besides itself (docs/architecture.md#modules).
 ARROWS = {
     "core": set(),
-    "sh": {"core"},
+    "sun": {"core"},
+    "sh": {"core", "sun"},
     "scene": {"core"},
     "shadow": {"core", "scene"},
-    "image": {"core", "sh"},
+    "image": {"core", "sh", "sun"},
     "diff": {"core", "sh", "shadow"},
     "specular": {"core", "sh"},
     "plugins/exr": {"core", "image"},
@@ -35,7 +36,9 @@ PUBLIC_HEADERS = {
     "envmap_layout.h": "core",
     "parallel.h": "core",
     "exr_image.h": "core",
+    "sun.h": "sun",
     "sh.h": "sh",
+    "sun_irradiance.h": "sh",
     "sh_profiles.h": "sh",
     "irradiance.h": "sh",
     "scene.h": "scene",
