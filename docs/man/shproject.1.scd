@@ -81,6 +81,20 @@ SH basis) are those of _/usr/share/doc/probe/conventions.md_.
 *--clamp* _MAX_
 	Clamp radiance to MAX (and +Inf under *--nonfinite clamp*).
 
+*--extract-sun*
+	Separate the sun (docs/sun.md): the coefficients written are the residual's, and the JSON
+	gains a "sun" object (or "sun": null with "sunReason"). Reads the whole map into memory.
+	Not with the text formats filament, glsl, hlsl.
+
+*--sun-threshold* _K_
+	Sun region: luminance at least K times the map's mean luminance (default 100).
+
+*--sun-max-radius* _DEG_
+	Largest angular radius of a sun, degrees (default 5, at most 45).
+
+*--sun-min-share* _S_
+	Smallest share of the map's luminous flux a sun carries (default 0.1).
+
 *--max-pixels* _N_
 	Refuse images with more pixels (default 2^30).
 

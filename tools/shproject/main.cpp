@@ -28,8 +28,9 @@ namespace fs = std::filesystem;
 struct Options {
     probe::cli::EnvFlags env;
     std::string output, out_dir, window = "none", format = "json", unity_frame = "gltf-import", cutoff;
-    bool quiet = false;
+    bool quiet = false, extract_sun = false;
     int order = 2;
+    probe::SunOptions sun;
 };
 
 // The validated, parsed form of the options.
@@ -71,6 +72,7 @@ probe::ShDocument shDocument(const Job& job, const std::string& path_label, cons
     doc.stats = probe::ShDocumentStats{
         p.stats.solid_angle,    p.stats.min, p.stats.max, p.stats.mean_radiance, p.stats.nonfinite_pixels,
         p.stats.negative_pixels};
+    if (job.env.sun) doc.sun = probe::ShDocumentSun{*job.env.sun, p.sun, p.sun_reason};
     return doc;
 }
 
@@ -132,6 +134,9 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     if (!uf) return usage("unknown --unity-frame '" + o.unity_frame + "' (gltf-import, skybox)");
     job.unity_frame = *uf;
     job.env.project.order = o.order;
+    if (o.extract_sun && !probe::shProfileIsJson(job.profile))
+        return usage("--format " + o.format + " has no place for the sun: use --extract-sun with a JSON format");
+    if (o.extract_sun) job.env.sun = o.sun;
     return 0;
 }
 
@@ -183,6 +188,21 @@ int main(int argc, char** argv) {
         ->check(probe::cli::listedValues({"json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"}));
     app.add_option("--unity-frame", o.unity_frame,
                    "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
+    auto* extract =
+        app.add_flag("--extract-sun", o.extract_sun,
+                     "separate the sun (docs/sun.md): the coefficients are the residual's, the JSON gains \"sun\"");
+    app.add_option("--sun-threshold", o.sun.threshold,
+                   "sun region: luminance >= this x the map's mean luminance (default 100)")
+        ->check(CLI::PositiveNumber)
+        ->needs(extract);
+    app.add_option("--sun-max-radius", o.sun.max_radius_deg,
+                   "largest angular radius of a sun, degrees (default 5; at most 45)")
+        ->check(CLI::Range(0.001, 45.0))
+        ->needs(extract);
+    app.add_option("--sun-min-share", o.sun.min_share,
+                   "smallest share of the map's luminous flux a sun carries (default 0.1)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->needs(extract);
     probe::cli::addCommonFlags(app, o.quiet);
 
     Reporter rep("shproject", kHints);

@@ -13,6 +13,7 @@
 #include <probe/error.h>
 #include <probe/image_io.h>
 #include <probe/sh.h>
+#include <probe/sun.h>
 
 namespace probe {
 
@@ -28,6 +29,9 @@ struct EnvInputOptions {
     ProjectOptions project;
     /// Rows per read, in a ring of two reads; 0 = EXR 64, else 8 on one thread, 2 in a ring of 16.
     int chunk_rows = 0;
+    /// Set: the sun is extracted (docs/sun.md) and the residual is projected; the whole map is
+    /// then read into memory (within read.max_pixels) instead of being streamed.
+    std::optional<SunOptions> sun;
 };
 
 struct EnvProjection {
@@ -38,6 +42,8 @@ struct EnvProjection {
     std::string colorspace;             ///< the input colour space that was converted from
     glm::dmat3 transform{1.0};          ///< frameTransform(frame)
     std::vector<std::string> warnings;  ///< for people (LDR clipping, negative pixels)
+    std::optional<Sun> sun;             ///< EnvInputOptions::sun set and a sun found: radiance is the residual's
+    std::string sun_reason;             ///< EnvInputOptions::sun set and no sun: why
 };
 
 /// Projects an environment file (or six faces) onto SH. Peak memory is O(width x rows in flight).

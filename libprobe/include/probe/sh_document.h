@@ -16,6 +16,7 @@
 #include <probe/error.h>
 #include <probe/sh.h>
 #include <probe/sh_profiles.h>
+#include <probe/sun.h>
 
 namespace probe {
 
@@ -47,6 +48,15 @@ struct ShDocumentStats {
     long long nonfinite_pixels = 0, negative_pixels = 0;
 };
 
+/// The sun extraction of the document (docs/sun.md#json): the options it ran with, and the sun or
+/// the reason there is none. When a sun is there, "radiance" and what derives from it are the
+/// residual's (convention "radianceOf": "residual"; "map" otherwise).
+struct ShDocumentSun {
+    SunOptions options;
+    std::optional<Sun> sun;
+    std::string reason;  ///< why there is no sun
+};
+
 /// The document. A member that parse() did not find is std::nullopt (a consumer reports the one it
 /// needs as missing); toJson() writes the members that are set, in the order of
 /// docs/shproject.md#json-output.
@@ -58,6 +68,7 @@ struct ShDocument {
     std::optional<ShCoeffs> irradiance;          ///< E_lm = A_l L_lm
     std::optional<IrradianceMatrices> matrices;  ///< Ramamoorthi-Hanrahan E(n) = (n,1)^T M (n,1)
     std::optional<ShDocumentStats> stats;
+    std::optional<ShDocumentSun> sun;  ///< present when the sun was extracted (or looked for)
 
     /// A document of windowed radiance with what derives from it: irradiance and matrices, and
     /// convention.order = radiance.order.
@@ -76,7 +87,8 @@ struct ShDocument {
     /// "irradiance" hold (order+1)^2 [r, g, b] number triples (order <= kMaxShOrder; the same count
     /// when both are there, and convention.order agrees), "matrices" three 4x4 number arrays,
     /// "convention", "input" and "stats" the types of docs/shproject.md#json-output; unknown members
-    /// are ignored. No member is required.
+    /// are ignored; "sun" is null or an object whose to_sun is a unit vector, illuminance three
+    /// non-negative numbers and angular_radius_deg a number in [0, 45]. No member is required.
     /// Errors (hint ErrorHint::ShDocument, no path set; messages name the JSON path):
     /// InputInvalid (malformed JSON, NaN/Infinity tokens, a wrongly typed or sized member, null
     /// where a number belongs), NonFinite (numbers that overflow to Inf).

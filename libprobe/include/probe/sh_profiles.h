@@ -28,6 +28,7 @@
 
 #include <probe/error.h>
 #include <probe/sh.h>
+#include <probe/sun.h>
 
 namespace probe {
 
@@ -67,6 +68,17 @@ std::array<double, 9> shProfileFactors(ShProfile p, UnityFrame frame = UnityFram
 /// Errors: those of renderShProfile(); InvalidArgument for a text profile (filament, glsl, hlsl).
 Result<nlohmann::ordered_json> shProfileData(ShProfile p, const ShCoeffs& radiance,
                                              UnityFrame frame = UnityFrame::GltfImport);
+
+/// The sun in the engine's own form (docs/profiles.md#the-sun), for the "sun" member of a JSON
+/// profile document: gltf a KHR_lights_punctual directional light and the node rotation that aims
+/// it; threejs a DirectionalLight (position toward the sun, target the origin); babylon a
+/// DirectionalLight in its left-handed frame; unity a directional Light's forward and rotation in
+/// the frame of `frame`. Errors: InvalidArgument for json and the text profiles (no sun form).
+Result<nlohmann::ordered_json> shProfileSun(ShProfile p, const Sun& sun, UnityFrame frame = UnityFrame::GltfImport);
+
+/// The unit quaternion (x, y, z, w) of the shortest rotation taking unit vector `from` to unit
+/// vector `to` (a half turn about an axis perpendicular to both when they are opposite).
+glm::dvec4 rotationBetween(const glm::dvec3& from, const glm::dvec3& to);
 
 /// Renders a profile from windowed glTF-frame radiance coefficients (`radiance.order` >= 2; only
 /// bands 0..2 are used, higher bands are ignored).

@@ -231,7 +231,41 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
 
 }  // namespace
 
+namespace {
+
+// projectEnvironmentFile() with the sun extracted first (docs/sun.md): the whole map in memory.
+Result<EnvProjection> projectWithoutSun(const EnvInputOptions& opt) {
+    Result<EnvImage> img = readEnvironmentFile(opt);
+    if (!img) return img.error();
+    EnvProjection out;
+    out.layout = img->layout;
+    out.info = img->info;
+    out.colorspace = img->colorspace;
+    out.warnings = img->warnings;
+    out.transform = frameTransform(opt.frame);
+    Result<SunExtraction> x = extractSun(img->layout, img->rgb.data(), out.transform, *opt.sun);
+    if (!x) return x.error();
+    out.sun = x->sun;
+    out.sun_reason = x->reason;
+    img->rgb.clear();
+    img->rgb.shrink_to_fit();
+    Result<ShCoeffs> r = projectSh(img->layout, x->residual.data(), opt.project, out.transform, &out.stats);
+    if (!r) {
+        Error e = r.error();
+        e.path = opt.paths[size_t(std::min<int>(out.stats.first_nonfinite_image, int(opt.paths.size()) - 1))];
+        return e;
+    }
+    out.radiance = std::move(*r);
+    if (out.stats.negative_pixels > 0)
+        out.warnings.push_back(std::to_string(out.stats.negative_pixels) +
+                               " pixel(s) have negative values (kept as they are)");
+    return out;
+}
+
+}  // namespace
+
 Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
+    if (opt.sun) return projectWithoutSun(opt);
     auto opened = openEnv(opt);
     if (!opened) return opened.error();
     OpenedEnv& env = *opened;

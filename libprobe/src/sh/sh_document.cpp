@@ -53,6 +53,22 @@ ojson statsJson(const ShDocumentStats& s) {
             {"negative_pixels", s.negative_pixels}};
 }
 
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+
+// docs/sun.md#json
+ojson sunJson(const Sun& sun) {
+    return {{"to_sun", vec3Json(sun.to_sun)},
+            {"direction", vec3Json(sun.direction())},
+            {"illuminance", vec3Json(sun.illuminance)},
+            {"color", vec3Json(sun.color())},
+            {"intensity", sun.intensity()},
+            {"angular_radius_deg", sun.angular_radius * kDegPerRad},
+            {"solid_angle", sun.solid_angle},
+            {"extent_deg", sun.extent * kDegPerRad},
+            {"share", sun.share},
+            {"texel_count", sun.texel_count}};
+}
+
 // ---------------------------------------------------------------------------------------------
 // Reading: one checker per value type; `where` is the JSON path of the value.
 
@@ -233,6 +249,64 @@ Result<ShDocumentStats> readStats(const json& j) {
     return s;
 }
 
+Result<Sun> readSun(const json& j) {
+    if (!j.is_object()) return bad("\"sun\" is neither null nor an object");
+    for (const char* key : {"to_sun", "illuminance", "angular_radius_deg"})
+        if (!j.contains(key)) return bad(std::string("sun.") + key + " is missing");
+    Sun sun;
+    Result<glm::dvec3> to = readVec3(j["to_sun"], "sun.to_sun");
+    if (!to) return to.error();
+    if (!(std::abs(glm::length(*to) - 1.0) <= 1e-6)) return bad("sun.to_sun is not a unit vector");
+    sun.to_sun = glm::normalize(*to);
+    Result<glm::dvec3> e = readVec3(j["illuminance"], "sun.illuminance");
+    if (!e) return e.error();
+    if (!(e->x >= 0.0 && e->y >= 0.0 && e->z >= 0.0)) return bad("sun.illuminance is negative");
+    sun.illuminance = *e;
+    Result<double> r = readNumber(j["angular_radius_deg"], "sun.angular_radius_deg");
+    if (!r) return r.error();
+    if (!(*r >= 0.0 && *r <= 45.0)) return bad("sun.angular_radius_deg is not in [0, 45]");
+    sun.angular_radius = *r / kDegPerRad;
+    sun.solid_angle = 2.0 * 3.14159265358979323846 * (1.0 - std::cos(sun.angular_radius));
+    for (auto [key, dst] : {std::pair{"extent_deg", &sun.extent}, std::pair{"share", &sun.share}}) {
+        if (!j.contains(key)) continue;
+        Result<double> d = readNumber(j[key], std::string("sun.") + key);
+        if (!d) return d.error();
+        *dst = *d;
+    }
+    sun.extent /= kDegPerRad;
+    if (j.contains("texel_count")) {
+        Result<long long> n = readCount(j["texel_count"], "sun.texel_count");
+        if (!n) return n.error();
+        sun.texel_count = *n;
+    }
+    return sun;
+}
+
+// "sun", "sunReason" and the extraction options of "convention".
+Result<ShDocumentSun> readSunMembers(const json& j) {
+    ShDocumentSun out;
+    if (!j["sun"].is_null()) {
+        Result<Sun> sun = readSun(j["sun"]);
+        if (!sun) return sun.error();
+        out.sun = *sun;
+    }
+    if (j.contains("sunReason")) {
+        Result<std::string> r = readString(j["sunReason"], "sunReason");
+        if (!r) return r.error();
+        out.reason = *r;
+    }
+    const json* c = j.contains("convention") ? &j["convention"] : nullptr;
+    for (auto [key, dst] :
+         {std::pair{"sunThreshold", &out.options.threshold}, std::pair{"sunMaxRadius", &out.options.max_radius_deg},
+          std::pair{"sunMinShare", &out.options.min_share}}) {
+        if (!c || !c->contains(key)) continue;
+        Result<double> d = readNumber((*c)[key], std::string("convention.") + key);
+        if (!d) return d.error();
+        *dst = *d;
+    }
+    return out;
+}
+
 // The members of the document that parse() reads, once the JSON is an object.
 Status readMembers(const json& j, ShDocument& doc) {
     if (j.contains("generator")) {
@@ -270,6 +344,11 @@ Status readMembers(const json& j, ShDocument& doc) {
         if (!s) return s.error();
         doc.stats = *s;
     }
+    if (j.contains("sun")) {
+        Result<ShDocumentSun> s = readSunMembers(j);
+        if (!s) return s.error();
+        doc.sun = std::move(*s);
+    }
     return {};
 }
 
@@ -292,14 +371,21 @@ ojson ShDocument::conventionJson() const {
     for (int r = 0; r < 3; ++r) tr.push_back({t[0][r], t[1][r], t[2][r]});
     ojson cutoff = nullptr;
     if (convention.window != Window::None) cutoff = convention.cutoff.value_or(0.0);
-    return {{"frame", convention.frame},
-            {"basis", convention.basis},
-            {"order", convention.order},
-            {"index", convention.index},
-            {"window", windowName(convention.window)},
-            {"cutoff", cutoff},
-            {"transform", tr},
-            {"workingSpace", convention.working_space}};
+    ojson c = {{"frame", convention.frame},
+               {"basis", convention.basis},
+               {"order", convention.order},
+               {"index", convention.index},
+               {"window", windowName(convention.window)},
+               {"cutoff", cutoff},
+               {"transform", tr},
+               {"workingSpace", convention.working_space}};
+    if (sun) {
+        c["radianceOf"] = sun->sun ? "residual" : "map";
+        c["sunThreshold"] = sun->options.threshold;
+        c["sunMaxRadius"] = sun->options.max_radius_deg;
+        c["sunMinShare"] = sun->options.min_share;
+    }
+    return c;
 }
 
 ojson ShDocument::toJson() const {
@@ -309,6 +395,10 @@ ojson ShDocument::toJson() const {
     if (radiance) doc["radiance"] = coeffJson(*radiance);
     if (irradiance) doc["irradiance"] = coeffJson(*irradiance);
     if (matrices) doc["matrices"] = matricesJson(*matrices);
+    if (sun) {
+        doc["sun"] = sun->sun ? sunJson(*sun->sun) : ojson(nullptr);
+        if (!sun->sun) doc["sunReason"] = sun->reason;
+    }
     if (stats) doc["stats"] = statsJson(*stats);
     return doc;
 }
@@ -317,10 +407,19 @@ Result<ojson> ShDocument::toProfileJson(ShProfile profile, UnityFrame frame) con
     if (!radiance) return makeError(ErrorCode::InvalidArgument, "the SH document has no radiance coefficients");
     Result<ojson> data = shProfileData(profile, *radiance, frame);
     if (!data) return data.error();
-    return ojson{{"generator", generator},
-                 {"convention", conventionJson()},
-                 {"profile", shProfileName(profile)},
-                 {"data", std::move(*data)}};
+    ojson doc{{"generator", generator},
+              {"convention", conventionJson()},
+              {"profile", shProfileName(profile)},
+              {"data", std::move(*data)}};
+    if (sun && sun->sun) {
+        Result<ojson> s = shProfileSun(profile, *sun->sun, frame);
+        if (!s) return s.error();
+        doc["sun"] = std::move(*s);
+    } else if (sun) {
+        doc["sun"] = nullptr;
+        doc["sunReason"] = sun->reason;
+    }
+    return doc;
 }
 
 Result<ShDocument> ShDocument::parse(std::string_view text) {

@@ -2,6 +2,7 @@
 // ShDocument: the SH JSON document written and read by one module (docs/shproject.md#json-output).
 #include <probe/sh_document.h>
 
+#include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -125,6 +126,56 @@ TEST(ShDocument, RefusesBadDocumentsNamingTheJsonPath) {
     Result<ShDocument> big = ShDocument::parse("{\"radiance\": [[1e999,1,1]" + kNine.substr(8) + "}");
     ASSERT_FALSE(big);
     EXPECT_TRUE(big.error().code == ErrorCode::InputInvalid || big.error().code == ErrorCode::NonFinite);
+}
+
+// docs/sun.md#json: the sun and the extraction options survive the round trip; a null sun keeps its reason.
+TEST(ShDocument, RoundTripsTheSun) {
+    ShDocument doc = ShDocument::fromRadiance("shproject test", ShCoeffs::zero(2), {});
+    Sun s;
+    s.to_sun = glm::normalize(glm::dvec3(0.3, 0.8, -0.2));
+    s.illuminance = glm::dvec3(9.5, 9.0, 8.0);
+    s.angular_radius = 0.02;
+    s.solid_angle = 2.0 * 3.14159265358979323846 * (1.0 - std::cos(0.02));
+    s.extent = 0.05;
+    s.share = 0.6;
+    s.texel_count = 42;
+    SunOptions o;
+    o.threshold = 50.0;
+    doc.sun = ShDocumentSun{o, s, ""};
+    const nlohmann::ordered_json j = doc.toJson();
+    EXPECT_EQ(j["convention"]["radianceOf"], "residual");
+    EXPECT_EQ(j["sun"]["intensity"], 9.5);
+    Result<ShDocument> back = ShDocument::parse(j.dump());
+    ASSERT_TRUE(back) << back.error().message;
+    ASSERT_TRUE(back->sun && back->sun->sun);
+    const Sun& b = *back->sun->sun;
+    EXPECT_EQ(b.illuminance, s.illuminance);
+    EXPECT_NEAR(glm::length(b.to_sun - s.to_sun), 0.0, 1e-15);
+    EXPECT_NEAR(b.angular_radius, s.angular_radius, 1e-15);
+    EXPECT_NEAR(b.solid_angle, s.solid_angle, 1e-15);
+    EXPECT_NEAR(b.extent, s.extent, 1e-15);
+    EXPECT_EQ(b.texel_count, 42);
+    EXPECT_EQ(back->sun->options.threshold, 50.0);
+
+    doc.sun = ShDocumentSun{o, std::nullopt, "no texel reaches 50x the mean luminance"};
+    const nlohmann::ordered_json n = doc.toJson();
+    EXPECT_TRUE(n["sun"].is_null());
+    EXPECT_EQ(n["convention"]["radianceOf"], "map");
+    back = ShDocument::parse(n.dump());
+    ASSERT_TRUE(back && back->sun);
+    EXPECT_FALSE(back->sun->sun);
+    EXPECT_EQ(back->sun->reason, "no texel reaches 50x the mean luminance");
+
+    for (const char* bad :
+         {R"({"sun": 1})", R"({"sun": {"to_sun": [1, 1, 0], "illuminance": [1, 1, 1], "angular_radius_deg": 1}})",
+          R"({"sun": {"to_sun": [0, 1, 0], "illuminance": [-1, 1, 1], "angular_radius_deg": 1}})",
+          R"({"sun": {"to_sun": [0, 1, 0], "illuminance": [1, 1, 1], "angular_radius_deg": 50}})",
+          R"({"sun": {"to_sun": [0, 1, 0], "illuminance": [1, 1, 1]}})"}) {
+        Result<ShDocument> r = ShDocument::parse(bad);
+        ASSERT_FALSE(r) << bad;
+        EXPECT_EQ(r.error().code, ErrorCode::InputInvalid) << bad;
+        EXPECT_NE(r.error().message.find("sun"), std::string::npos) << r.error().message;
+    }
 }
 
 TEST(ShDocument, ProfileDocumentWrapsStructuredData) {

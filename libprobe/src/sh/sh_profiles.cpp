@@ -254,6 +254,61 @@ Result<nlohmann::ordered_json> shProfileData(ShProfile p, const ShCoeffs& radian
     return makeError(ErrorCode::InvalidArgument, "the " + std::string(shProfileName(p)) + " profile is text, not JSON");
 }
 
+glm::dvec4 rotationBetween(const glm::dvec3& from, const glm::dvec3& to) {
+    const double c = glm::dot(from, to);
+    if (c < -1.0 + 1e-12) {
+        const glm::dvec3 any = std::abs(from.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        const glm::dvec3 axis = glm::normalize(glm::cross(from, any));
+        return {axis.x, axis.y, axis.z, 0.0};
+    }
+    const glm::dvec3 v = glm::cross(from, to);
+    const glm::dvec4 q(v.x, v.y, v.z, 1.0 + c);
+    return q / glm::length(q);
+}
+
+Result<nlohmann::ordered_json> shProfileSun(ShProfile p, const Sun& sun, UnityFrame frame) {
+    using oj = nlohmann::ordered_json;
+    auto v3 = [](const glm::dvec3& v) { return oj::array({v.x, v.y, v.z}); };
+    auto v4 = [](const glm::dvec4& v) { return oj::array({v.x, v.y, v.z, v.w}); };
+    const glm::dvec3 d = sun.direction();
+    switch (p) {
+        case ShProfile::Gltf: {
+            // A directional light shines along its node's local -Z (KHR_lights_punctual).
+            oj light = {
+                {"name", "sun"}, {"type", "directional"}, {"color", v3(sun.color())}, {"intensity", sun.intensity()}};
+            oj node = {{"name", "sun"},
+                       {"rotation", v4(rotationBetween(glm::dvec3(0, 0, -1), d))},
+                       {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}};
+            return oj{{"KHR_lights_punctual", {{"lights", oj::array({light})}}}, {"node", node}};
+        }
+        case ShProfile::ThreeJs:
+            return oj{{"type", "DirectionalLight"},
+                      {"color", v3(sun.color())},
+                      {"intensity", sun.intensity()},
+                      {"position", v3(sun.to_sun)},
+                      {"target", v3(glm::dvec3(0.0))}};
+        case ShProfile::Babylon:
+            // The left-handed scene of the babylon profile: x mirrored (docs/profiles.md).
+            return oj{{"type", "DirectionalLight"},
+                      {"direction", v3(glm::dvec3(-d.x, d.y, d.z))},
+                      {"diffuse", v3(sun.color())},
+                      {"intensity", sun.intensity()}};
+        case ShProfile::Unity: {
+            // A Unity light shines along its local +Z; the frame mirrors x (gltf-import) or z (skybox).
+            const glm::dvec3 f = frame == UnityFrame::Skybox ? glm::dvec3(d.x, d.y, -d.z) : glm::dvec3(-d.x, d.y, d.z);
+            return oj{{"type", "Directional"},
+                      {"forward", v3(f)},
+                      {"rotation", v4(rotationBetween(glm::dvec3(0, 0, 1), f))},
+                      {"color", v3(sun.color())},
+                      {"intensity", sun.intensity()}};
+        }
+        default:
+            break;
+    }
+    return makeError(ErrorCode::InvalidArgument,
+                     "the " + std::string(shProfileName(p)) + " profile has no form for the sun");
+}
+
 Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame) {
     if (shProfileIsJson(p)) {
         Result<nlohmann::ordered_json> d = shProfileData(p, radiance, frame);
