@@ -44,11 +44,21 @@ written as temporaries and renamed together at the end.
 *--sun-to* _DX,DY,DZ_
 	A directional light; DX,DY,DZ points toward the sun.
 
+*--sun-from* _SKY.json_
+	The sun of shproject --extract-sun's JSON as a directional light, with its colour and
+	intensity. A document without a sun, or a bad one, exits 2.
+
 *--spot* _X,Y,Z:DX,DY,DZ:OUTER_DEG_
 	A spot light.
 
 *--point* _X,Y,Z_
 	A point light.
+
+*--intensity* _I_
+	Intensity of the command-line light (default 1; with *--sun-from* the sun's).
+
+*--color* _R,G,B_
+	Colour of the command-line light (default 1,1,1; with *--sun-from* the sun's).
 
 *--camera* _NAME_|_INDEX_
 	glTF camera for cascades.

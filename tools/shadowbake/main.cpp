@@ -18,6 +18,7 @@
 #include <probe/gltf_scene.h>
 #include <probe/image_io.h>
 #include <probe/shadow_bake.h>
+#include <probe/sh_document.h>
 
 namespace {
 
@@ -35,11 +36,12 @@ const HintTable kHints = {
 };
 
 struct Options {
-    std::string input, prefix, light = "all", sun, sun_to, spot, point, camera, cull = "none", blend = "opaque",
-                               moments = "none", planar, depfile, confine, manifest;
+    std::string input, prefix, light = "all", sun, sun_to, sun_from, spot, point, color, camera, cull = "none",
+                               blend = "opaque", moments = "none", planar, depfile, confine, manifest;
     int size = 2048, scene = -1, cascades = 0, threads = 0;
     long long max_pixels = GltfLoadOptions{}.max_texture_pixels;
     double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
+    double intensity = -1.0;  ///< --intensity; negative: not given
     bool quiet = false, print_outputs = false;
 };
 
@@ -85,15 +87,39 @@ int printOutputs(const Scene& scene, const BakeOptions& bo, const Options& opt, 
     return kExitOk;
 }
 
-int run(const Options& opt, const Reporter& rep) {
-    // command-line light
-    BakeOptions bo;
-    int given = !opt.sun.empty() + !opt.sun_to.empty() + !opt.spot.empty() + !opt.point.empty();
-    if (given > 1) return rep.error(kExitUsage, "", "at most one of --sun, --sun-to, --spot, --point may be given");
+// The sun of shproject's --extract-sun document (docs/sun.md#json): a directional light with its
+// colour and intensity. Exit 2 with one line when the document is bad or has no sun.
+int sunFromDocument(const std::string& path, const Reporter& rep, SceneLight& light) {
+    Result<std::string> text = readTextInput(path);
+    if (!text) return rep.error(text.error());
+    Result<ShDocument> doc = ShDocument::parse(*text);
+    if (!doc) return rep.error(makeError(doc.error().code, doc.error().message, path));
+    if (!doc->sun) return rep.error(kExitInput, path, "has no \"sun\" member (made by shproject --extract-sun?)");
+    if (!doc->sun->sun)
+        return rep.error(kExitInput, path,
+                         "has no sun" + (doc->sun->reason.empty() ? std::string() : ": " + doc->sun->reason));
+    const Sun& sun = *doc->sun->sun;
+    light = commandLineLight(LightKind::Directional, glm::dvec3(0.0), sun.direction());
+    light.color = sun.color();
+    light.intensity = sun.intensity();
+    return kExitOk;
+}
+
+// The command-line light (--sun, --sun-to, --sun-from, --spot, --point) with --intensity and --color.
+int commandLight(const Options& opt, const Reporter& rep, BakeOptions& bo) {
+    int given = !opt.sun.empty() + !opt.sun_to.empty() + !opt.sun_from.empty() + !opt.spot.empty() + !opt.point.empty();
+    if (given > 1)
+        return rep.error(kExitUsage, "", "at most one of --sun, --sun-to, --sun-from, --spot, --point may be given");
+    if (given == 0 && (opt.intensity >= 0.0 || !opt.color.empty()))
+        return rep.error(kExitUsage, "", "--intensity and --color apply to a command-line light (--sun, --spot, ...)");
     auto bad = [&](const char* o, const char* form) {
         return rep.error(kExitUsage, "", std::string(o) + " expects " + form + " (see --help)");
     };
-    if (!opt.sun.empty() || !opt.sun_to.empty()) {
+    if (!opt.sun_from.empty()) {
+        SceneLight l;
+        if (int c = sunFromDocument(opt.sun_from, rep, l)) return c;
+        bo.cli_light = l;
+    } else if (!opt.sun.empty() || !opt.sun_to.empty()) {
         auto v = parseNumbers(opt.sun.empty() ? opt.sun_to : opt.sun, ',', 3);
         glm::dvec3 d = v ? glm::dvec3((*v)[0], (*v)[1], (*v)[2]) : glm::dvec3(0.0);
         if (!v || glm::length(d) == 0.0)
@@ -119,6 +145,21 @@ int run(const Options& opt, const Reporter& rep) {
         if (!p) return bad("--point", "X,Y,Z");
         bo.cli_light = commandLineLight(LightKind::Point, glm::dvec3((*p)[0], (*p)[1], (*p)[2]), glm::dvec3(0, 0, -1));
     }
+    if (!opt.color.empty()) {
+        auto c = parseNumbers(opt.color, ',', 3);
+        if (!c || (*c)[0] < 0.0 || (*c)[1] < 0.0 || (*c)[2] < 0.0) return bad("--color", "R,G,B with values >= 0");
+        bo.cli_light->color = glm::dvec3((*c)[0], (*c)[1], (*c)[2]);
+    }
+    if (opt.intensity >= 0.0) bo.cli_light->intensity = opt.intensity;
+    return kExitOk;
+}
+
+int run(const Options& opt, const Reporter& rep) {
+    BakeOptions bo;
+    if (int c = commandLight(opt, rep, bo)) return c;
+    auto bad = [&](const char* o, const char* form) {
+        return rep.error(kExitUsage, "", std::string(o) + " expects " + form + " (see --help)");
+    };
     if (!opt.planar.empty()) {
         auto p = parseNumbers(opt.planar, ',', 4);
         if (!p || glm::length(glm::dvec3((*p)[0], (*p)[1], (*p)[2])) == 0.0)
@@ -223,8 +264,15 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_option("--sun", opt.sun, "directional light travelling along DX,DY,DZ");
     app.add_option("--sun-to", opt.sun_to, "directional light, DX,DY,DZ points toward the sun");
+    app.add_option("--sun-from", opt.sun_from,
+                   "directional light of the sun in shproject --extract-sun's JSON (direction, colour, intensity)");
     app.add_option("--spot", opt.spot, "spot light X,Y,Z:DX,DY,DZ:OUTER_DEG");
     app.add_option("--point", opt.point, "point light X,Y,Z");
+    app.add_option("--intensity", opt.intensity,
+                   "intensity of the command-line light (default 1; --sun-from: the sun's)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--color", opt.color,
+                   "colour R,G,B of the command-line light (default 1,1,1; --sun-from: the sun's)");
     app.add_option("--camera", opt.camera, "glTF camera NAME or INDEX for cascades");
     app.add_option("--cascades", opt.cascades, "number of cascades (needs --camera)")->check(CLI::Range(1, 16));
     app.add_option("--split-lambda", opt.split_lambda, "practical split weight (0 uniform, 1 logarithmic)")
