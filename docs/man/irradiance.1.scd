@@ -34,7 +34,21 @@ texel. *--compare* measures one against the other, or two irradiance maps agains
 	Output EXR (with *--layout faces*: a name containing %s).
 
 *--sh* _JSON_
-	shproject JSON coefficients instead of INPUT (- = standard input).
+	shproject JSON coefficients instead of INPUT (- = standard input). A document of
+	*shproject --extract-sun* adds its sun as a disc to the residual's SH irradiance.
+
+*--extract-sun*
+	Sh method (and *--compare*): the residual's SH of INPUT plus its sun as a uniform disc
+	(docs/sun.md).
+
+*--sun-threshold* _K_
+	Sun region: luminance at least K times the map's mean luminance (default 100).
+
+*--sun-max-radius* _DEG_
+	Largest angular radius of a sun, degrees (default 5, at most 45).
+
+*--sun-min-share* _S_
+	Smallest share of the map's luminous flux a sun carries (default 0.1).
 
 *--method* _M_
 	sh (default) or exact.

@@ -21,6 +21,7 @@
 #include <probe/irradiance.h>
 #include <probe/sh.h>
 #include <probe/sh_document.h>
+#include <probe/sun_irradiance.h>
 
 using namespace probe;
 using namespace probe::cli;
@@ -36,7 +37,14 @@ struct Options {
     std::optional<double> window_cutoff;
     int face = 0, order = -1, prefilter = 1, threads = 0;
     long long max_pixels = 1LL << 30;
-    bool compare = false, quiet = false;
+    bool compare = false, quiet = false, extract_sun = false;
+    SunOptions sun;
+};
+
+// SH radiance, and the sun that goes with it (docs/sun.md): the coefficients are then the residual's.
+struct Lighting {
+    ShCoeffs radiance;
+    std::optional<Sun> sun;
 };
 
 // Output layout from --layout/--latlong-convention/--size/--face (defaults: 128x64 lat-long,
@@ -157,8 +165,8 @@ Result<ShCoeffs> windowed(const ShCoeffs& radiance, Window prior, const Options&
     return applyWindow(radiance, resolveWindow(radiance, w, o.window_cutoff));
 }
 
-// SH radiance from the --sh document: order cut to --order, then windowed.
-Result<ShCoeffs> documentRadiance(const Options& o) {
+// SH radiance from the --sh document: order cut to --order, then windowed; and its sun.
+Result<Lighting> documentRadiance(const Options& o) {
     Result<std::string> text = readTextInput(o.sh_path);
     if (!text) return text.error();
     Result<ShDocument> doc = ShDocument::parse(*text);
@@ -175,22 +183,41 @@ Result<ShCoeffs> documentRadiance(const Options& o) {
         radiance.rgb.resize(shCoeffCount(o.order));
         radiance.order = o.order;
     }
-    return windowed(radiance, doc->convention.window, o);
+    Result<ShCoeffs> w = windowed(radiance, doc->convention.window, o);
+    if (!w) return w.error();
+    return Lighting{std::move(*w), doc->sun ? doc->sun->sun : std::nullopt};
 }
 
-// SH radiance of the input map: projected from the map in memory when it is there (--compare),
-// else streamed from the file like shproject; then windowed.
-Result<ShCoeffs> mapRadiance(const Options& o, const EnvImage* env, const Reporter& rep) {
-    const EnvInputOptions eo = envOptions(o.inputs[0], o);
+// SH radiance of the input map (of its residual, and its sun, with --extract-sun): projected from
+// the map in memory when it is there (--compare), else streamed from the file like shproject; then
+// windowed.
+Result<Lighting> mapRadiance(const Options& o, const EnvImage* env, const Reporter& rep) {
+    EnvInputOptions eo = envOptions(o.inputs[0], o);
+    Lighting out;
     if (env) {
-        Result<ShCoeffs> r = projectSh(env->layout, env->rgb.data(), eo.project);
+        std::optional<SunExtraction> x;
+        if (o.extract_sun) {
+            Result<SunExtraction> r = extractSun(env->layout, env->rgb.data(), glm::dmat3(1.0), o.sun);
+            if (!r) return makeError(r.error().code, r.error().message, o.inputs[0]);
+            x = std::move(*r);
+            out.sun = x->sun;
+            if (!x->sun) rep.note(o.inputs[0], "no sun: " + x->reason);
+        }
+        Result<ShCoeffs> r = projectSh(env->layout, x ? x->residual.data() : env->rgb.data(), eo.project);
         if (!r) return makeError(r.error().code, r.error().message, o.inputs[0], r.error().hint);
-        return windowed(*r, Window::None, o);
+        Result<ShCoeffs> w = windowed(*r, Window::None, o);
+        if (!w) return w.error();
+        out.radiance = std::move(*w);
+        return out;
     }
+    if (o.extract_sun) eo.sun = o.sun;
     Result<EnvProjection> p = projectEnvironmentFile(eo);
     if (!p) return p.error();
     for (const auto& w : p->warnings) rep.warning(o.inputs[0], w);
-    return windowed(p->radiance, Window::None, o);
+    if (o.extract_sun && !p->sun) rep.note(o.inputs[0], "no sun: " + p->sun_reason);
+    Result<ShCoeffs> w = windowed(p->radiance, Window::None, o);
+    if (!w) return w.error();
+    return Lighting{std::move(*w), p->sun};
 }
 
 ExrImage toExr(const IrradianceMap& map, int image, const Options& o, const std::string& method, int order) {
@@ -306,6 +333,10 @@ int checkCombinations(const Options& o, const Reporter& rep) {
     if (o.input_layout != "auto" && !parseLayout(o.input_layout))
         return rep.error(kExitUsage, "", "unknown --input-layout '" + o.input_layout + "'");
     if (!parseWindow(o.window)) return rep.error(kExitUsage, "", "unknown --window '" + o.window + "'");
+    if (o.extract_sun && !o.sh_path.empty())
+        return rep.error(kExitUsage, "", "--extract-sun separates the sun of INPUT; an --sh document carries its own");
+    if (o.extract_sun && o.method == "exact" && !o.compare)
+        return rep.error(kExitUsage, "", "--extract-sun goes with the sh method (or --compare)");
     return kExitOk;
 }
 
@@ -380,13 +411,18 @@ int run(const Options& o, const Reporter& rep) {
     exec.threads = o.threads;
     std::optional<IrradianceMap> sh_map, exact_map;
     int order = 0;
+    bool sun_added = false;
     if (o.method == "sh" || o.compare) {
-        Result<ShCoeffs> r = o.sh_path.empty() ? mapRadiance(o, env ? &*env : nullptr, rep) : documentRadiance(o);
+        Result<Lighting> r = o.sh_path.empty() ? mapRadiance(o, env ? &*env : nullptr, rep) : documentRadiance(o);
         if (!r) return rep.error(r.error());
-        order = r->order;
-        Result<IrradianceMap> m = shIrradianceMap(*r, *out, *parseNormalization(o.normalize), exec);
+        order = r->radiance.order;
+        const IrradianceNormalization norm = *parseNormalization(o.normalize);
+        Result<IrradianceMap> m = shIrradianceMap(r->radiance, *out, norm, exec);
         if (!m) return rep.error(kExitInput, o.sh_path.empty() ? o.inputs[0] : o.sh_path, m.error().message);
+        if (r->sun)
+            if (Status st = addSunIrradiance(*m, *r->sun, norm, exec); !st) return rep.error(st.error());
         sh_map = std::move(*m);
+        sun_added = r->sun.has_value();
     }
     if (o.method == "exact" || o.compare) {
         Result<IrradianceMap> m = exactMap(o, *env, *out, rep);
@@ -401,7 +437,7 @@ int run(const Options& o, const Reporter& rep) {
     Result<IrradianceComparison> c = compareIrradiance(*sh_map, *exact_map);
     if (!c) return rep.error(kExitInput, o.inputs[0], c.error().message);
     json meta = {{"input", escapeText(o.inputs[0])},
-                 {"a", {{"method", "sh"}, {"order", order}, {"window", o.window}}},
+                 {"a", {{"method", "sh"}, {"order", order}, {"window", o.window}, {"sun", sun_added}}},
                  {"b", {{"method", "exact"}, {"prefilter", o.prefilter}}},
                  {"layout", layoutName(out->layout)},
                  {"width", out->width},
@@ -446,6 +482,17 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"error", "zero"}));
     app.add_option("--max-pixels", o.max_pixels, "refuse larger inputs (default 2^30)")->check(CLI::PositiveNumber);
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
+    auto* extract = app.add_flag("--extract-sun", o.extract_sun,
+                                 "sh method: residual SH of INPUT plus its sun as a disc (docs/sun.md)");
+    app.add_option("--sun-threshold", o.sun.threshold, "sun region: luminance >= this x the mean (default 100)")
+        ->check(CLI::PositiveNumber)
+        ->needs(extract);
+    app.add_option("--sun-max-radius", o.sun.max_radius_deg, "largest sun radius, degrees (default 5)")
+        ->check(CLI::Range(0.001, 45.0))
+        ->needs(extract);
+    app.add_option("--sun-min-share", o.sun.min_share, "smallest flux share of a sun (default 0.1)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->needs(extract);
     addCommonFlags(app, o.quiet);
     addVersionFlag(app, "irradiance");
     int code = 0;
