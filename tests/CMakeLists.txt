@@ -45,7 +45,7 @@ gtest_discover_tests(probe_plugin_maps_tests PROPERTIES LABELS unit DISCOVERY_TI
 if(PROBE_BUILD_TOOLS)
   set(cli_sources "")
   foreach(f shproject_cli_test.cpp irradiance_cli_test.cpp shadowbake_cli_test.cpp probeview_cli_test.cpp
-            probediff_cli_test.cpp specular_cli_test.cpp
+            probediff_cli_test.cpp specular_cli_test.cpp sun_cli_test.cpp
             hostile_cli_test.cpp)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/${f})
       list(APPEND cli_sources cli/${f})
