@@ -233,6 +233,21 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
 
 namespace {
 
+// The projection's coefficients with its warning about negative pixels, or its error, naming
+// `nonfinite_path` (the file of the first non-finite texel).
+Result<EnvProjection> withRadiance(EnvProjection out, Result<ShCoeffs> r, const std::string& nonfinite_path) {
+    if (!r) {
+        Error e = r.error();
+        e.path = nonfinite_path;
+        return e;
+    }
+    out.radiance = std::move(*r);
+    if (out.stats.negative_pixels > 0)
+        out.warnings.push_back(std::to_string(out.stats.negative_pixels) +
+                               " pixel(s) have negative values (kept as they are)");
+    return out;
+}
+
 // projectEnvironmentFile() with the sun extracted first (docs/sun.md): the whole map in memory.
 Result<EnvProjection> projectWithoutSun(const EnvInputOptions& opt) {
     Result<EnvImage> img = readEnvironmentFile(opt);
@@ -250,16 +265,8 @@ Result<EnvProjection> projectWithoutSun(const EnvInputOptions& opt) {
     img->rgb.clear();
     img->rgb.shrink_to_fit();
     Result<ShCoeffs> r = projectSh(img->layout, x->residual.data(), opt.project, out.transform, &out.stats);
-    if (!r) {
-        Error e = r.error();
-        e.path = opt.paths[size_t(std::min<int>(out.stats.first_nonfinite_image, int(opt.paths.size()) - 1))];
-        return e;
-    }
-    out.radiance = std::move(*r);
-    if (out.stats.negative_pixels > 0)
-        out.warnings.push_back(std::to_string(out.stats.negative_pixels) +
-                               " pixel(s) have negative values (kept as they are)");
-    return out;
+    const int bad = std::min<int>(out.stats.first_nonfinite_image, int(opt.paths.size()) - 1);
+    return withRadiance(std::move(out), std::move(r), opt.paths[size_t(bad)]);
 }
 
 }  // namespace
@@ -323,16 +330,8 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     }
     auto r = proj.finish(out.transform);
     out.stats = proj.stats();
-    if (!r) {
-        Error e = r.error();
-        e.path = env.readers[out.stats.first_nonfinite_image]->info().path;
-        return e;
-    }
-    out.radiance = std::move(*r);
-    if (out.stats.negative_pixels > 0)
-        out.warnings.push_back(std::to_string(out.stats.negative_pixels) +
-                               " pixel(s) have negative values (kept as they are)");
-    return out;
+    const std::string bad = env.readers[out.stats.first_nonfinite_image]->info().path;
+    return withRadiance(std::move(out), std::move(r), bad);
 }
 
 Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt, const std::function<Status(const EnvLayout&)>& check) {
