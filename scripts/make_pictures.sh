@@ -6,6 +6,8 @@
 #   docs/images/view_point.png  the same scene lit by a point light (cube shadow map)
 #   docs/images/sheet_sky.png   sheet: sky with sun, SH vs exact irradiance, relative error
 #   docs/images/sheet_studio.png
+#   docs/images/sun_spiaggia.png  the scene under a real sunny map: its SH alone | the residual's SH
+#                                 + the extracted sun and its shadow map (needs the shared data)
 # Usage: scripts/make_pictures.sh [BUILD_DIR]   (default build/release; needs probeview built)
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -41,4 +43,17 @@ done
   --camera auto --view-from 1,1.1,0.8 --size 960x540 --ev -1 -o "$out/view_spot.png"
 "$bin/probeview" "$samples/ground_box_point.gltf" --sh "$tmp/studio.json" --shadows "$tmp/point.json" --filter poisson \
   --camera auto --view-from 1,1.1,0.8 --size 960x540 --ev -1 -o "$out/view_point.png"
+# docs/sun.md: SH alone against residual SH + sun + shadow (no_lights.gltf is the same scene
+# without its own light, so that the left picture is lit by the SH alone).
+spiaggia=${PROBE_SHARED_DATA_DIR:-$here/../shared/data}/envmaps/polyhaven-bevy/spiaggia_di_mondello_1k.hdr
+if [ -f "$spiaggia" ]; then
+  "$bin/shproject" "$spiaggia" -q -o "$tmp/sp_full.json"
+  "$bin/shproject" "$spiaggia" --extract-sun -q -o "$tmp/sp_sun.json"
+  "$bin/shadowbake" "$samples/ground_box_sun.gltf" --sun-from "$tmp/sp_sun.json" -o "$tmp/sp" --size 2048 -q
+  "$bin/probeview" "$samples/no_lights.gltf" --sh "$tmp/sp_full.json" --camera auto --view-from -1,1.1,0.6 \
+    --size 480x270 --ev -1.5 -q -o "$tmp/sp_a.png"
+  "$bin/probeview" "$samples/ground_box_sun.gltf" --sh "$tmp/sp_sun.json" --shadows "$tmp/sp.json" --filter pcf3 \
+    --camera auto --view-from -1,1.1,0.6 --size 480x270 --ev -1.5 -q -o "$tmp/sp_b.png"
+  oiiotool "$tmp/sp_a.png" "$tmp/sp_b.png" --mosaic 2x1 -o "$out/sun_spiaggia.png"
+fi
 echo "make_pictures.sh: wrote $(ls "$out" | tr '\n' ' ')"
