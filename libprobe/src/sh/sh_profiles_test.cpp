@@ -227,6 +227,50 @@ std::string render(ShProfile p, const ShCoeffs& L, UnityFrame f = UnityFrame::Gl
 
 // ---------------------------------------------------------------------------------------------
 
+// q v q* for a unit quaternion (x, y, z, w), written out (not glm's, which the code does not use either).
+glm::dvec3 rotateByQuat(const glm::dvec4& q, const glm::dvec3& v) {
+    const glm::dvec3 u(q.x, q.y, q.z);
+    return 2.0 * glm::dot(u, v) * u + (q.w * q.w - glm::dot(u, u)) * v + 2.0 * q.w * glm::cross(u, v);
+}
+
+// docs/profiles.md#the-sun: each engine's light points where the sun's light travels, in its frame.
+TEST(ShProfiles, SunInEachEnginesForm) {
+    for (const glm::dvec3& to :
+         {glm::dvec3(0.3, 0.8, -0.52), glm::dvec3(0, 0, 1), glm::dvec3(0, 0, -1), glm::dvec3(-0.6, 0.0, 0.8)}) {
+        Sun sun;
+        sun.to_sun = glm::normalize(to);
+        sun.illuminance = glm::dvec3(2.0, 4.0, 1.0);
+        const glm::dvec3 d = sun.direction();
+        auto v3 = [](const nlohmann::ordered_json& a) { return glm::dvec3(a[0], a[1], a[2]); };
+        auto v4 = [](const nlohmann::ordered_json& a) { return glm::dvec4(a[0], a[1], a[2], a[3]); };
+
+        Result<nlohmann::ordered_json> g = shProfileSun(ShProfile::Gltf, sun);
+        ASSERT_TRUE(g);
+        const glm::dvec4 q = v4((*g)["node"]["rotation"]);
+        EXPECT_NEAR(glm::length(q), 1.0, 1e-15);
+        EXPECT_LT(glm::length(rotateByQuat(q, glm::dvec3(0, 0, -1)) - d), 1e-15);
+        EXPECT_EQ((*g)["KHR_lights_punctual"]["lights"][0]["intensity"], 4.0);
+        EXPECT_EQ(v3((*g)["KHR_lights_punctual"]["lights"][0]["color"]), glm::dvec3(0.5, 1.0, 0.25));
+
+        Result<nlohmann::ordered_json> t = shProfileSun(ShProfile::ThreeJs, sun);
+        ASSERT_TRUE(t);
+        EXPECT_EQ(v3((*t)["position"]), sun.to_sun);
+        Result<nlohmann::ordered_json> b = shProfileSun(ShProfile::Babylon, sun);
+        ASSERT_TRUE(b);
+        EXPECT_EQ(v3((*b)["direction"]), glm::dvec3(-d.x, d.y, d.z));
+        for (UnityFrame f : {UnityFrame::GltfImport, UnityFrame::Skybox}) {
+            Result<nlohmann::ordered_json> u = shProfileSun(ShProfile::Unity, sun, f);
+            ASSERT_TRUE(u);
+            const glm::dvec3 fw = f == UnityFrame::Skybox ? glm::dvec3(d.x, d.y, -d.z) : glm::dvec3(-d.x, d.y, d.z);
+            EXPECT_EQ(v3((*u)["forward"]), fw);
+            EXPECT_LT(glm::length(rotateByQuat(v4((*u)["rotation"]), glm::dvec3(0, 0, 1)) - fw), 1e-15);
+        }
+    }
+    Sun sun;
+    for (ShProfile p : {ShProfile::Json, ShProfile::Filament, ShProfile::Glsl, ShProfile::Hlsl})
+        EXPECT_EQ(shProfileSun(p, sun).error().code, ErrorCode::InvalidArgument);
+}
+
 TEST(ShProfiles, NamesRoundTrip) {
     const char* names[] = {"json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"};
     for (const char* n : names) {
