@@ -115,7 +115,7 @@ TEST(SpecularCli, BadOptionsExitOneWithNoOutput) {
     expectCleanFailure(run(specular() + " " + q(d + "/f.exr") + " --size 16"), 1, "no output", d, 1);
     expectCleanFailure(run(specular() + " --lut " + q(d + "/l.exr") + " --lut-kind beckmann"), 1, "--lut-kind", d, 1);
     expectCleanFailure(
-        run(specular() + " " + q(d + "/f.exr") + " --size 16 -o " + q(d + "/c.ktx2") + " --pixel-format b10g11r11"), 1,
+        run(specular() + " " + q(d + "/f.exr") + " --size 16 -o " + q(d + "/c.ktx2") + " --pixel-format rgb9e5"), 1,
         "--pixel-format", d, 1);
     const RunResult j = run(base + " --size 24 --json-errors");
     EXPECT_EQ(j.exit_code, 1);

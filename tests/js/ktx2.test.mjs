@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // The real specular CLI ($PROBE_SPECULAR) writes KTX2 cubes (-o NAME.ktx2) that the npm package
 // ktx-parse reads: header, data format descriptor, key/values and every level's bytes; the half
-// levels equal the float32 levels of the same run within half rounding, and a white furnace
-// ($PROBE_SPECULAR_FURNACE) decodes to exactly 1 in every channel.
+// and B10G11R11 levels equal the float32 levels of the same run within their rounding, and a
+// white furnace ($PROBE_SPECULAR_FURNACE) decodes to exactly 1 in every channel.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
@@ -34,11 +34,24 @@ function halfToFloat(h) {
     return s * (1 + m / 1024) * 2 ** (e - 15);
 }
 
+// An unsigned float of 5 exponent bits (bias 15) and m mantissa bits (Vulkan's 11- and 10-bit
+// formats), from the definition.
+function ufloatToFloat(code, m) {
+    const e = code >> m, f = code & ((1 << m) - 1);
+    if (e === 31) return f ? NaN : Infinity;
+    return e === 0 ? f * 2 ** (-14 - m) : (1 + f / 2 ** m) * 2 ** (e - 15);
+}
+
 function texels(container, level) {
     const data = container.levels[level].levelData;
     const view = new DataView(data.buffer, data.byteOffset, data.byteLength);
     const out = [];
-    if (container.vkFormat === KTX.VK_FORMAT_R16G16B16A16_SFLOAT)
+    if (container.vkFormat === KTX.VK_FORMAT_B10G11R11_UFLOAT_PACK32)
+        for (let o = 0; o < data.byteLength; o += 4) {
+            const w = view.getUint32(o, true);
+            out.push(ufloatToFloat(w & 0x7ff, 6), ufloatToFloat((w >>> 11) & 0x7ff, 6), ufloatToFloat(w >>> 22, 5), 1);
+        }
+    else if (container.vkFormat === KTX.VK_FORMAT_R16G16B16A16_SFLOAT)
         for (let o = 0; o < data.byteLength; o += 2) out.push(halfToFloat(view.getUint16(o, true)));
     else for (let o = 0; o < data.byteLength; o += 4) out.push(view.getFloat32(o, true));
     return out;
@@ -97,4 +110,42 @@ test("half levels equal the float levels within half rounding; the furnace is ex
     }
     const w = make(furnace, "furnace.ktx2", "rgba32f");
     for (let k = 0; k < 5; ++k) for (const v of texels(w, k)) assert.ok(Math.abs(v - 1) < 1e-5, `furnace level ${k}: ${v}`);
+});
+
+test("b10g11r11: header, descriptor, and levels equal the float levels within 11/10-bit rounding", { skip }, () => {
+    const c = make(input, "sky_b10g11r11.ktx2", "b10g11r11"), f = make(input, "sky_ref.ktx2", "rgba32f");
+    assert.equal(c.vkFormat, KTX.VK_FORMAT_B10G11R11_UFLOAT_PACK32);
+    assert.equal(c.typeSize, 4);
+    assert.equal(c.faceCount, 6);
+    assert.equal(c.levels.length, 5);
+    c.levels.forEach((lv, k) => assert.equal(lv.levelData.byteLength, 6 * (16 >> k) ** 2 * 4));
+    const d = c.dataFormatDescriptor[0];
+    assert.equal(d.colorModel, KTX.KHR_DF_MODEL_RGBSDA);
+    assert.equal(d.transferFunction, KTX.KHR_DF_TRANSFER_LINEAR);
+    assert.equal(d.bytesPlane[0], 4);
+    assert.equal(d.samples.length, 3);
+    const want = [[0, 11, KTX.KHR_DF_CHANNEL_RGBSDA_RED], [11, 11, KTX.KHR_DF_CHANNEL_RGBSDA_GREEN], [22, 10, KTX.KHR_DF_CHANNEL_RGBSDA_BLUE]];
+    d.samples.forEach((s, i) => {
+        assert.equal(s.bitOffset, want[i][0]);
+        assert.equal(s.bitLength, want[i][1] - 1);
+        assert.equal(s.channelType & 0xf, want[i][2]);
+        assert.equal(s.channelType & 0xf0, KTX.KHR_DF_SAMPLE_DATATYPE_FLOAT);  // unsigned
+        assert.equal(s.sampleLower, 0);
+        assert.equal(s.sampleUpper, 0x3f800000);  // 1.0f
+    });
+    let worst = 0;
+    for (let k = 0; k < 5; ++k) {
+        const a = texels(c, k), b = texels(f, k);
+        assert.equal(a.length, b.length);
+        for (let i = 0; i < a.length; ++i) {
+            if (i % 4 === 3) continue;
+            // half a step of 6 (R, G) or 5 (B) mantissa bits
+            const rel = i % 4 === 2 ? 2 ** -6 : 2 ** -7;
+            assert.ok(Math.abs(a[i] - b[i]) <= rel * b[i], `level ${k} value ${i}: ${a[i]} vs ${b[i]}`);
+            worst = Math.max(worst, Math.abs(a[i] - b[i]) / b[i]);
+        }
+    }
+    assert.ok(worst > 0, "the packed levels are not the float ones: rounding must show");
+    const w = make(furnace, "furnace_b10.ktx2", "b10g11r11");
+    for (let k = 0; k < 5; ++k) for (const v of texels(w, k)) assert.equal(v, 1, `furnace level ${k}`);
 });

@@ -195,7 +195,8 @@ int main(int argc, char** argv) {
     app.add_option("--out-dir", o.out_dir, "output folder for several inputs (STEM_%l_%f.exr each)");
     app.add_option("--size", o.size, "face size of level 0, a power of two (default 256)");
     app.add_option("--levels", o.levels, "mip levels (default: down to 16x16)");
-    app.add_option("--pixel-format", o.pixel_format, "KTX2 output (-o NAME.ktx2): rgba16f (default) or rgba32f");
+    app.add_option("--pixel-format", o.pixel_format,
+                   "KTX2 output (-o NAME.ktx2): rgba16f (default), rgba32f or b10g11r11");
     app.add_option("--lut", o.lut, "write the BRDF lookup table to this EXR (no input map)");
     app.add_option("--lut-size", o.lut_size, "LUT size (default 128)");
     app.add_option("--lut-kind", o.lut_kind, "ggx (default), ggx-multiscatter, charlie");
@@ -217,7 +218,7 @@ int main(int argc, char** argv) {
     if (!o.out_dir.empty() && !o.output.empty()) return usage("-o and --out-dir are exclusive");
     if (o.out_dir.empty() && o.output.empty()) return usage("no output: give -o NAME_%l_%f.exr or --out-dir DIR");
     const int levels = o.levels > 0 ? o.levels : probe::defaultSpecularLevels(o.size);
-    if (!probe::parseKtxPixelFormat(o.pixel_format)) return usage("--pixel-format takes rgba16f or rgba32f");
+    if (!probe::parseKtxPixelFormat(o.pixel_format)) return usage("--pixel-format takes rgba16f, rgba32f or b10g11r11");
     if (!o.output.empty() && !isKtx2(o.output) &&
         (o.output.find("%f") == std::string::npos || (levels > 1 && o.output.find("%l") == std::string::npos)))
         return usage(

@@ -14,9 +14,18 @@
 
 namespace probe {
 
-enum class KtxPixelFormat { Rgba16f, Rgba32f };
-std::string_view ktxPixelFormatName(KtxPixelFormat f);  ///< "rgba16f", "rgba32f"
+/// RGBA16F (VK 97), RGBA32F (VK 109), B10G11R11 unsigned float (VK 122, no alpha).
+enum class KtxPixelFormat { Rgba16f, Rgba32f, B10g11r11 };
+std::string_view ktxPixelFormatName(KtxPixelFormat f);  ///< "rgba16f", "rgba32f", "b10g11r11"
 std::optional<KtxPixelFormat> parseKtxPixelFormat(std::string_view name);
+
+/// A float as an unsigned float of 5 exponent bits (bias 15) and `mantissa_bits` (6 for the
+/// 11-bit, 5 for the 10-bit format), rounded to nearest, ties to even. Negative values and
+/// NaN give 0; values above the largest finite (65024 for 11 bits, 64512 for 10) and +Inf give
+/// the largest finite, never Inf (docs/specular.md#ktx2).
+uint32_t packUfloat(float v, int mantissa_bits);
+/// VK_FORMAT_B10G11R11_UFLOAT_PACK32: R in bits 0..10, G in 11..21, B (10 bits) in 22..31.
+uint32_t packB10G11R11(float r, float g, float b);
 
 /// One mip level of a cube: six faces (+X -X +Y -Y +Z -Z) of size x size RGB floats, face-major,
 /// row 0 on top (stored with KTXorientation "rd"); alpha is written as 1.
