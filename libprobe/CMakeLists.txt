@@ -38,6 +38,7 @@ set(PROBE_LIB_SOURCES
   src/image/color.cpp
   src/image/env_input.cpp
   src/image/ktx2.cpp
+  src/image/ibl_export.cpp
   # specular: GGX-prefiltered radiance cubes, BRDF lookup tables
   src/specular/specular_prefilter.cpp
   src/specular/brdf_lut.cpp
@@ -126,6 +127,7 @@ set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/exr_io_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/color_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/ktx2_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/image/ibl_export_test.cpp
   # specular
   ${CMAKE_CURRENT_SOURCE_DIR}/src/specular/specular_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/specular/brdf_lut_test.cpp

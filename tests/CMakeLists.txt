@@ -119,36 +119,34 @@ gtest_discover_tests(probe_profile_snippet_tests PROPERTIES LABELS unit DISCOVER
 add_test(NAME profiles_js_fixture COMMAND probe_profile_fixtures --json ${probe_profile_gen}/fixture.json)
 set_tests_properties(profiles_js_fixture PROPERTIES LABELS js FIXTURES_SETUP probe_profile_fixture)
 find_program(PROBE_NODE node)
-foreach(js threejs babylon)
+# A node consumer test from tests/js (skipped, not failed, without node or node_modules).
+function(probe_add_js_test name script labels env)
   if(PROBE_NODE)
-    add_test(NAME profiles_js_${js} COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/${js}.test.mjs)
+    add_test(NAME ${name} COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/${script})
   else()
-    add_test(NAME profiles_js_${js} COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
   endif()
-  set_tests_properties(profiles_js_${js} PROPERTIES LABELS js FIXTURES_REQUIRED probe_profile_fixture
-                       ENVIRONMENT PROBE_PROFILE_FIXTURE=${probe_profile_gen}/fixture.json
-                       SKIP_REGULAR_EXPRESSION "PROBE-SKIP")
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_REGULAR_EXPRESSION "PROBE-SKIP" ENVIRONMENT "${env}")
+endfunction()
+foreach(js threejs babylon)
+  probe_add_js_test(profiles_js_${js} ${js}.test.mjs js PROBE_PROFILE_FIXTURE=${probe_profile_gen}/fixture.json)
+  set_tests_properties(profiles_js_${js} PROPERTIES FIXTURES_REQUIRED probe_profile_fixture)
 endforeach()
 if(TARGET shproject)
   # end to end: the real CLI's threejs/gltf/babylon documents against its own json matrices
-  if(PROBE_NODE)
-    add_test(NAME profiles_js_shproject COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/shproject.test.mjs)
-  else()
-    add_test(NAME profiles_js_shproject COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
-  endif()
-  set_tests_properties(profiles_js_shproject PROPERTIES LABELS "js;cli" SKIP_REGULAR_EXPRESSION "PROBE-SKIP"
-                       ENVIRONMENT "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SHPROJECT_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr")
+  probe_add_js_test(profiles_js_shproject shproject.test.mjs "js;cli"
+                    "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SHPROJECT_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr")
 endif()
 
 if(TARGET specular)
   # KTX2 cubes of the real CLI read by the npm package ktx-parse
-  if(PROBE_NODE)
-    add_test(NAME specular_js_ktx2 COMMAND ${PROBE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/ktx2.test.mjs)
-  else()
-    add_test(NAME specular_js_ktx2 COMMAND ${CMAKE_COMMAND} -E echo "PROBE-SKIP: node not found at configure time")
-  endif()
-  set_tests_properties(specular_js_ktx2 PROPERTIES LABELS "js;cli" SKIP_REGULAR_EXPRESSION "PROBE-SKIP"
-                       ENVIRONMENT "PROBE_SPECULAR=$<TARGET_FILE:specular>;PROBE_SPECULAR_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr;PROBE_SPECULAR_FURNACE=${PROBE_TEST_DATA_DIR}/furnace_latlong.exr")
+  probe_add_js_test(specular_js_ktx2 ktx2.test.mjs "js;cli"
+                    "PROBE_SPECULAR=$<TARGET_FILE:specular>;PROBE_SPECULAR_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr;PROBE_SPECULAR_FURNACE=${PROBE_TEST_DATA_DIR}/furnace_latlong.exr")
+endif()
+if(TARGET specular AND TARGET shproject)
+  # glTF EXT_lights_image_based and Babylon .env of the real CLI: schema, glTF-Validator, Babylon.js
+  probe_add_js_test(specular_js_ibl ibl.test.mjs "js;cli"
+                    "PROBE_SPECULAR=$<TARGET_FILE:specular>;PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SPECULAR_INPUT=${PROBE_TEST_DATA_DIR}/studio_latlong.exr;PROBE_GLTF_SCENE=${PROBE_TEST_DATA_DIR}/ground_box_sun.gltf")
 endif()
 
 # data_samples: contents against the README's closed forms, and byte-for-byte reproducibility.

@@ -24,7 +24,7 @@ probe_add_tool(irradiance irradiance/main.cpp)
 # shadowbake
 probe_add_tool(shadowbake shadowbake/main.cpp)
 # specular
-probe_add_tool(specular specular/main.cpp)
+probe_add_tool(specular specular/main.cpp specular/ibl_outputs.cpp)
 # probeview
 add_subdirectory(probeview)
 # probediff: semantic comparison of the tools' outputs (docs/probediff.md)

@@ -51,6 +51,7 @@ PUBLIC_HEADERS = {
     "color.h": "image",
     "env_input.h": "image",
     "ktx2.h": "image",
+    "ibl_export.h": "image",
 }
 
 FORBIDDEN = [re.compile(r"^CLI/"), re.compile(r"^cli_common\.h$")]

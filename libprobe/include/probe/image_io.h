@@ -158,6 +158,12 @@ private:
 /// from their SIGINT/SIGTERM/SIGHUP handler.
 void removeOutputTemporaries() noexcept;
 
+/// The bytes of a PNG of interleaved 8- or 16-bit (native-endian) pixels with 1..4 channels,
+/// row 0 on top, stored as given (no colour conversion, alpha not premultiplied), written by
+/// OpenImageIO through the probe_oiio plugin. Errors: NotBuilt (plugin not found),
+/// InvalidArgument (sizes, channels, bits), OutputFailed.
+Result<std::vector<uint8_t>> encodePng(int width, int height, int channels, int bits, const void* pixels);
+
 /// Writes an EXR to an explicit path (no rename); used with AtomicFileSet.
 /// Errors: ErrorCode::OutputFailed; ErrorCode::InvalidArgument for an inconsistent ExrImage
 /// (plane sizes that do not match width x height, empty or duplicate channel names) — also for

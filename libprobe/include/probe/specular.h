@@ -62,6 +62,11 @@ struct SpecularOptions {
     /// centre is used whole when rho <= accuracy * max(lobe width, theta - rho)
     /// (docs/specular.md#quadrature). Smaller is more accurate and slower.
     double accuracy = 0.12;
+    /// When not empty: the GGX alpha of each level instead of r = k/(N-1) (its size is the level
+    /// count; `levels` must then be 0 or the same). alpha = 0 gives the box filter of level 0;
+    /// alpha may exceed 1 (Babylon.js .env levels, docs/specular.md#babylon-env). Each level's
+    /// roughness is reported as sqrt(alpha).
+    std::vector<double> level_alpha;
     ExecOptions exec;  ///< progress counts output texels
 };
 

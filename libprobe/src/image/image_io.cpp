@@ -455,3 +455,11 @@ Result<Image> readImage(const std::string& path, const ReadOptions& opt) {
 }
 
 }  // namespace probe
+
+namespace probe {
+
+Result<std::vector<uint8_t>> encodePng(int width, int height, int channels, int bits, const void* pixels) {
+    return detail::encodeOiioPng(width, height, channels, bits, pixels);
+}
+
+}  // namespace probe

@@ -23,6 +23,7 @@ struct Plugin {
     ProbeOiioOpenFn open = nullptr;
     ProbeOiioReadRowsFn read_rows = nullptr;
     ProbeOiioCloseFn close = nullptr;
+    ProbeOiioEncodePngFn encode_png = nullptr;
     std::string failure;  // why it did not load (when lib == nullptr)
 };
 
@@ -40,7 +41,8 @@ const Plugin& plugin() {
         pl->open = reinterpret_cast<ProbeOiioOpenFn>(::dlsym(lib, "probe_oiio_open"));
         pl->read_rows = reinterpret_cast<ProbeOiioReadRowsFn>(::dlsym(lib, "probe_oiio_read_rows"));
         pl->close = reinterpret_cast<ProbeOiioCloseFn>(::dlsym(lib, "probe_oiio_close"));
-        if (!pl->open || !pl->read_rows || !pl->close) return "not a probe_oiio plugin";
+        pl->encode_png = reinterpret_cast<ProbeOiioEncodePngFn>(::dlsym(lib, "probe_oiio_encode_png"));
+        if (!pl->open || !pl->read_rows || !pl->close || !pl->encode_png) return "not a probe_oiio plugin";
         return {};
     });
     pl->lib = load.lib;
@@ -154,6 +156,23 @@ Result<std::unique_ptr<ImageReader>> openOiioReader(const std::string& path, con
     info.hints.textureformat = oi.textureformat;
     info.hints.dds_cubemap = oi.dds_cubemap != 0;
     return std::unique_ptr<ImageReader>(std::make_unique<OiioReader>(pl, handle, std::move(info)));
+}
+
+Result<std::vector<uint8_t>> encodeOiioPng(int width, int height, int channels, int bits, const void* pixels) {
+    if (width <= 0 || height <= 0 || width > 65536 || height > 65536 || channels < 1 || channels > 4 ||
+        (bits != 8 && bits != 16))
+        return makeError(ErrorCode::InvalidArgument, "a PNG needs 1..65536 pixels across, 1..4 channels, 8 or 16 bits");
+    const Plugin& pl = plugin();
+    if (!pl.lib)
+        return makeError(ErrorCode::NotBuilt, "writing PNG needs the probe_oiio plugin, which was not found (" +
+                                                  pl.failure + "; set PROBE_PLUGIN_PATH)");
+    size_t size = 0;
+    char err[512] = {};
+    void* buf = pl.encode_png(width, height, channels, bits, pixels, &size, err, sizeof(err));
+    if (!buf) return makeError(ErrorCode::OutputFailed, std::string("cannot encode the PNG (") + err + ")");
+    std::vector<uint8_t> out(static_cast<uint8_t*>(buf), static_cast<uint8_t*>(buf) + size);
+    std::free(buf);
+    return out;
 }
 
 }  // namespace probe::detail

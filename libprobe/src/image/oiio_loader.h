@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,7 +16,7 @@
 extern "C" {
 
 /// Bumped whenever a signature or ProbeOiioInfo changes; the loader refuses other versions.
-#define PROBE_OIIO_ABI_VERSION 1
+#define PROBE_OIIO_ABI_VERSION 2
 
 /// What the plugin learnt from the file's header.
 struct ProbeOiioInfo {
@@ -34,6 +35,11 @@ typedef void* (*ProbeOiioOpenFn)(const char* path, struct ProbeOiioInfo* info, c
 /// Reads rows [y0, y0 + count) as float RGB (width * count * 3 floats); 0 on success.
 typedef int (*ProbeOiioReadRowsFn)(void* handle, int y0, int count, float* out, char* err, size_t err_size);
 typedef void (*ProbeOiioCloseFn)(void* handle);
+/// Encodes interleaved 8- or 16-bit (`bits`, native-endian) pixels of 1..4 channels, row 0 on
+/// top, as a PNG in memory. Returns a malloc()ed buffer of *size bytes (the caller free()s it)
+/// or NULL with a one-line message in err[err_size].
+typedef void* (*ProbeOiioEncodePngFn)(int width, int height, int channels, int bits, const void* pixels, size_t* size,
+                                      char* err, size_t err_size);
 }
 
 namespace probe::detail {
@@ -52,5 +58,9 @@ bool oiioPluginLoaded();
 /// Errors: NotBuilt (plugin not found or not loadable), InputUnreadable (OIIO cannot read it),
 /// InputInvalid (dimensions, max_pixels).
 Result<std::unique_ptr<ImageReader>> openOiioReader(const std::string& path, const ReadOptions& opt);
+
+/// encodePng() (image_io.h) through the plugin. Errors: NotBuilt (plugin not found),
+/// OutputFailed (OIIO refused), InvalidArgument (sizes, channels, bits).
+Result<std::vector<uint8_t>> encodeOiioPng(int width, int height, int channels, int bits, const void* pixels);
 
 }  // namespace probe::detail

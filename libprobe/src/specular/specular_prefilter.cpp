@@ -400,13 +400,29 @@ Result<std::vector<CubeLevel>> prefilterSpecular(const EnvLayout& layout, const 
     if (Status st = validateSpecularSize(opt.size, opt.levels); !st) return st.error();
     if (!(opt.accuracy > 0.0 && opt.accuracy <= 1.0))
         return makeError(ErrorCode::InvalidArgument, "accuracy must be in (0, 1]");
+    const int levels = !opt.level_alpha.empty() ? int(opt.level_alpha.size())
+                       : opt.levels > 0         ? opt.levels
+                                                : defaultSpecularLevels(opt.size);
+    std::vector<double> alpha = opt.level_alpha;
+    if (alpha.empty())
+        for (int k = 0; k < levels; ++k) alpha.push_back(std::pow(levelRoughness(k, levels), 2));
+    if (!opt.level_alpha.empty()) {
+        if (opt.levels != 0 && opt.levels != levels)
+            return makeError(ErrorCode::InvalidArgument, "levels and level_alpha disagree");
+        if (Status st = validateSpecularSize(opt.size, levels); !st) return st.error();
+        for (double a : alpha)
+            if (!(a >= 0.0 && a <= 1e6))
+                return makeError(ErrorCode::InvalidArgument, "a level alpha is not in [0, 1e6]");
+    }
     if (Status st = checkFinite(layout, rgb, opt); !st) return st.error();
-    const int levels = opt.levels > 0 ? opt.levels : defaultSpecularLevels(opt.size);
 
-    // Base size: the finest texels resolve the sharpest lobe (level 1) to `accuracy`.
+    // Base size: the finest texels resolve the sharpest lobe (smallest alpha > 0) to `accuracy`.
     int base_n = opt.size;
-    if (levels > 1) {
-        const double need = opt.accuracy * lobeWidth(std::pow(levelRoughness(1, levels), 2));
+    double sharpest = 0.0;
+    for (double a : alpha)
+        if (a > 0.0 && (sharpest == 0.0 || a < sharpest)) sharpest = a;
+    if (sharpest > 0.0) {
+        const double need = opt.accuracy * lobeWidth(sharpest);
         while (base_n < std::max(opt.size, kMaxBaseSize) && texelRadius(base_n) > need) base_n *= 2;
     }
     Source src{layout, rgb, {opt.nonfinite, opt.clamp_max}, opt.transform, glm::inverse(opt.transform)};
@@ -420,11 +436,11 @@ Result<std::vector<CubeLevel>> prefilterSpecular(const EnvLayout& layout, const 
     for (int k = 0; k < levels; ++k) {
         CubeLevel& lv = out[size_t(k)];
         lv.size = opt.size >> k;
-        lv.roughness = levelRoughness(k, levels);
-        lv.alpha = lv.roughness * lv.roughness;
+        lv.alpha = alpha[size_t(k)];
+        lv.roughness = opt.level_alpha.empty() ? levelRoughness(k, levels) : std::sqrt(lv.alpha);
         lv.rgb.assign(size_t(6) * lv.size * lv.size * 3, 0.0f);
         const int n = lv.size;
-        if (k == 0) {
+        if (lv.alpha == 0.0) {
             const std::vector<Node>& m0 = mips[size_t(log2i(base_n / n))];
             for (size_t t = 0; t < size_t(6) * n * n; ++t)
                 for (int c = 0; c < 3; ++c) lv.rgb[3 * t + c] = m0[t].omega > 0 ? m0[t].e[c] / m0[t].omega : 0.0f;

@@ -18,6 +18,7 @@ constexpr double kPi = std::numbers::pi;
 
 // The bound for levels with r >= 0.25, as a fraction of the level's maximum.
 constexpr double kOracleBound = 2e-3;
+constexpr double kOracleBoundWide = 3e-3;  // alpha > 1, docs/specular.md#error-bounds
 // The documented bound for r = 1/8 (docs/specular.md#error-bounds).
 constexpr double kOracleBoundSmallR = 5e-3;
 // White furnace: float storage and float moment sums (a few ulps of 1).
@@ -167,6 +168,41 @@ TEST(Specular, OracleCoarseSourceRoughnessQuarterAndUp) {
     const auto map = randomMap(env, 7);
     const auto lv = run(env, map, 16, 5);
     for (int k = 1; k < 5; ++k) EXPECT_LT(oracleError(env, map, lv[size_t(k)]), kOracleBound) << "level " << k;
+}
+
+// Explicit per-level alphas (the Babylon .env chain): the default alphas give the same bits, and
+// levels of alpha > 1 (as Babylon's last levels) and out of order match the oracle.
+TEST(Specular, ExplicitLevelAlphas) {
+    const EnvLayout env = latlong(64, 32);
+    const auto map = randomMap(env, 5);
+    const auto ref = run(env, map, 16, 3);
+    SpecularOptions o;
+    o.size = 16;
+    o.level_alpha = {0.0, 0.25, 1.0};
+    auto same = prefilterSpecular(env, map.data(), o);
+    ASSERT_TRUE(same.ok());
+    ASSERT_EQ(same->size(), 3u);
+    for (size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ((*same)[k].rgb, ref[k].rgb) << k;
+        EXPECT_DOUBLE_EQ((*same)[k].roughness, ref[k].roughness);
+    }
+    o.level_alpha = {0.0, 2.5, 0.3, 8.0};
+    auto wide = prefilterSpecular(env, map.data(), o);
+    ASSERT_TRUE(wide.ok());
+    EXPECT_DOUBLE_EQ((*wide)[1].alpha, 2.5);
+    EXPECT_DOUBLE_EQ((*wide)[1].roughness, std::sqrt(2.5));
+    EXPECT_EQ((*wide)[0].rgb, ref[0].rgb);
+    EXPECT_LT(oracleError(env, map, (*wide)[2]), kOracleBound);
+    // alpha > 1 (Babylon's last levels, up to 8 at 4096): docs/specular.md#error-bounds.
+    EXPECT_LT(oracleError(env, map, (*wide)[1]), kOracleBoundWide);
+    EXPECT_LT(oracleError(env, map, (*wide)[3]), kOracleBoundWide);
+    o.levels = 2;
+    EXPECT_FALSE(prefilterSpecular(env, map.data(), o).ok());
+    o.levels = 0;
+    o.level_alpha = {0.0, -1.0};
+    EXPECT_FALSE(prefilterSpecular(env, map.data(), o).ok());
+    o.level_alpha.assign(6, 0.5);  // 16 has 5 levels
+    EXPECT_FALSE(prefilterSpecular(env, map.data(), o).ok());
 }
 
 TEST(Specular, OracleFineSourceWithSun) {

@@ -1,17 +1,19 @@
 // SPDX-License-Identifier: Apache-2.0
-// probe_oiio: the OpenImageIO-backed reader for every format that is not EXR, .hdr or PFM,
-// built as a MODULE and dlopen()ed by oiio_loader.cpp on first use. It exports only the C ABI
-// of oiio_loader.h; every OIIO failure or exception becomes an error string.
+// probe_oiio: the OpenImageIO-backed reader for every format that is not EXR, .hdr or PFM, and
+// the PNG encoder (docs/specular.md#gltf-ext_lights_image_based), built as a MODULE and dlopen()ed by oiio_loader.cpp
+// on first use. It exports only the C ABI of oiio_loader.h; every OIIO failure or exception becomes an error string.
 #include "image/oiio_loader.h"
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 namespace {
@@ -141,6 +143,44 @@ __attribute__((visibility("default"))) void probe_oiio_close(void* handle) {
         delete h;
     } catch (...) {
     }
+}
+
+__attribute__((visibility("default"))) void* probe_oiio_encode_png(int width, int height, int channels, int bits,
+                                                                   const void* pixels, size_t* size, char* err,
+                                                                   size_t err_size) {
+    try {
+        OIIO::Filesystem::IOVecOutput vec;
+        auto out = OIIO::ImageOutput::create("png");
+        if (!out || !out->supports("ioproxy")) {
+            setError(err, err_size, out ? "the PNG writer cannot write to memory" : OIIO::geterror());
+            return nullptr;
+        }
+        const OIIO::TypeDesc type = bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
+        OIIO::ImageSpec spec(width, height, channels, type);
+        // The values are stored as given (RGBD and lookup tables are codes, not colours):
+        // no premultiplication of alpha and no colour-space tag.
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+        spec.attribute("png:compressionLevel", 6);
+        OIIO::Filesystem::IOProxy* proxy = &vec;
+        spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+        if (!out->open("memory.png", spec) || !out->write_image(type, pixels) || !out->close()) {
+            setError(err, err_size, out->geterror());
+            return nullptr;
+        }
+        void* buf = std::malloc(vec.buffer().size());
+        if (!buf) {
+            setError(err, err_size, "out of memory");
+            return nullptr;
+        }
+        std::memcpy(buf, vec.buffer().data(), vec.buffer().size());
+        *size = vec.buffer().size();
+        return buf;
+    } catch (const std::exception& e) {
+        setError(err, err_size, std::string("OpenImageIO failed: ") + e.what());
+    } catch (...) {
+        setError(err, err_size, "OpenImageIO failed");
+    }
+    return nullptr;
 }
 
 }  // extern "C"
