@@ -3,9 +3,14 @@
 //   BM_IrradianceShEndToEnd   4096x2048 EXR -> read -> projectSh (order 2) -> 1024x512 SH map -> EXR
 //   BM_IrradianceExact        exact method from a 1024x512 map to 128x64 / 256x128, 1 and 2 threads
 //   BM_IrradianceExactPrefilter  the same with --prefilter 4 (bright texels kept)
+//   BM_ExactTree / BM_ExactFullSum  the exact sum over prebuilt samples, hierarchical
+//                             (exactIrradiance, tree build included) and dense (exactIrradianceFullSum),
+//                             2048x1024 -> 6 x 128^2 faces and 8192x4096 -> 128x64; run them with
+//                             --benchmark_enable_random_interleaving=true to take turns
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -113,6 +118,54 @@ BENCHMARK(BM_IrradianceExact)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_IrradianceExactPrefilter4)->Args({256, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Samples of the sky at W x W/2 and the normals of the output (kept between benchmarks).
+struct ExactCase {
+    CosineSamples samples;
+    std::vector<glm::dvec3> normals;
+};
+
+const ExactCase& exactCase(int in_w, bool faces) {
+    static std::map<std::pair<int, bool>, ExactCase> cases;
+    auto it = cases.find({in_w, faces});
+    if (it != cases.end()) return it->second;
+    ExactCase& c = cases[{in_w, faces}];
+    const std::vector<float> rgb = skyMap(in_w);
+    c.samples = *cosineSamples(EnvLayout{Layout::LatLong, LatLongConvention::Gltf, in_w, in_w / 2}, rgb.data());
+    std::vector<double> omega;
+    layoutDirections(faces ? EnvLayout{Layout::Faces, LatLongConvention::Gltf, 128, 128}
+                           : EnvLayout{Layout::LatLong, LatLongConvention::Gltf, 128, 64},
+                     c.normals, omega);
+    return c;
+}
+
+void exactPathBench(benchmark::State& state, bool tree) {
+    const bool faces = state.range(0) == 2048;
+    const ExactCase& c = exactCase(int(state.range(0)), faces);
+    ExecOptions exec;
+    exec.threads = int(state.range(1));
+    for (auto _ : state) {
+        std::vector<glm::dvec3> e =
+            tree ? exactIrradiance(c.samples, c.normals, exec) : exactIrradianceFullSum(c.samples, c.normals, exec);
+        benchmark::DoNotOptimize(e.data());
+    }
+    state.SetLabel(faces ? "2048x1024 -> 6x128^2" : "8192x4096 -> 128x64");
+}
+void BM_ExactTree(benchmark::State& state) { exactPathBench(state, true); }
+void BM_ExactFullSum(benchmark::State& state) { exactPathBench(state, false); }
+BENCHMARK(BM_ExactTree)
+    ->Args({2048, 2})
+    ->Args({8192, 2})
+    ->Args({2048, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ExactFullSum)
+    ->Args({2048, 2})
+    ->Args({8192, 2})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

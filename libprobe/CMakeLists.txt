@@ -124,6 +124,7 @@ set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shadow/shadow_sidecar_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/hdr_reader_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/exr_io_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/image/irradiance_maps_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/color_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/image/ktx2_test.cpp
   # specular

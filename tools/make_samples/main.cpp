@@ -80,7 +80,7 @@ int writeBench(const cli::Reporter& rep, const std::string& dir, const ExecOptio
     // Large inputs: coarser supersampling (texels are 4-32x smaller than the committed ones) and
     // +-5% per-texel noise so the codecs see photo-like entropy, not constant rows.
     const Sampling sampling{2, 4, 0.05};
-    for (int w : {1024, 4096, 8192}) {
+    for (int w : {1024, 2048, 4096, 8192}) {
         const std::string name = "bench_sky_sun_" + std::to_string(w) + "x" + std::to_string(w / 2);
         if (int rc = writeEnv(rep, dir, {name, skySun, latlong(w), true}, sampling, exec); rc != cli::kExitOk) {
             return rc;
@@ -96,8 +96,9 @@ int main(int argc, char** argv) {
     CLI::App app{"probe_make_samples: write the deterministic sample inputs of data_samples/"};
     Options opt;
     app.add_option("out_dir", opt.out_dir, "directory for the sample files (e.g. data_samples)");
-    app.add_option("--bench", opt.bench_dir,
-                   "write 1024x512, 4096x2048 and 8192x4096 lat-long EXR and .hdr benchmark inputs into DIR");
+    app.add_option(
+        "--bench", opt.bench_dir,
+        "write 1024x512, 2048x1024, 4096x2048 and 8192x4096 lat-long EXR and .hdr benchmark inputs into DIR");
     app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     cli::addCommonFlags(app, opt.quiet);
     cli::Reporter rep("probe_make_samples");

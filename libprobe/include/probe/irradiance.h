@@ -101,12 +101,20 @@ struct ExactOptions {
 /// Error policy; the message gives the count and the first position).
 Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt = {});
 
-/// E(n_k) = sum_i w_i max(0, n_k . a_i) for every normal (unit length). The inner loop runs in
-/// float over fixed chunks of samples whose partial sums are added in double, in sample order:
-/// the result is bit-identical for any thread count. Parallel over blocks of normals; reports
-/// progress (done/total normals) through exec.progress from the calling thread.
+/// E(n_k) = sum_i w_i max(0, n_k . a_i) for every normal (unit length), in double, over a
+/// hierarchy of sample blocks (docs/irradiance.md#exact-method): blocks entirely above n_k's
+/// horizon add n_k . sum(w a), blocks entirely below add nothing, only blocks the horizon crosses
+/// are summed sample by sample. Equal to the full sum up to the order of double additions; the
+/// result is bit-identical for any thread count. Parallel over normals; reports progress
+/// (done/total normals) through exec.progress from the calling thread.
 std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
                                         const ExecOptions& exec = {});
+
+/// The same sum over every (normal, sample) pair: the reference of exactIrradiance(). The inner
+/// loop runs in float over fixed chunks of samples whose partial sums are added in double, in
+/// sample order (~1e-7 relative to the largest value); bit-identical for any thread count.
+std::vector<glm::dvec3> exactIrradianceFullSum(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
+                                               const ExecOptions& exec = {});
 
 /// The memory exactIrradianceMap() needs at least for an input of layout `in` (its pixels
 /// included, 12 bytes a texel) and an output `out`: per input texel 12 + 32 (direction and solid

@@ -2,17 +2,24 @@
 // Irradiance maps: SH evaluation (Ramamoorthi & Hanrahan 2001, "An Efficient Representation for
 // Irradiance Environment Maps") and the exact cosine convolution used as ground truth.
 //
-// The exact method is a dense sum over (output normal, input texel) pairs: 8192 normals x 524288
-// texels for the 128x64-from-1024x512 target, 4.3e9 pairs. It is written so that the compiler
-// vectorises across 16 normals (no reassociation needed, so no -ffast-math): each input sample is
-// broadcast and 16 independent accumulators advance together. Partial sums run in float over
-// chunks of kChunk samples and are added to double accumulators in sample order, which keeps the
-// float rounding at ~1e-7 relative and the result independent of the thread count (each normal is
-// reduced by exactly one thread, always in the same order).
+// The exact method sums w_i max(0, n.a_i) over every cosine sample. exactIrradiance() does it over
+// a hierarchy of sample blocks (docs/irradiance.md#exact-method): per block, the vector sum
+// S = sum w_i a_i (per channel) and a cone that contains every sample direction; a block whose cone
+// lies entirely above n's horizon contributes n.S, one entirely below contributes nothing, and only
+// blocks the horizon crosses are opened, down to their samples. Everything runs in double; each
+// normal is reduced by one thread in an order fixed by the tree, so the result does not depend on
+// the thread count.
+//
+// exactIrradianceFullSum() is the dense reference: every (normal, sample) pair, vectorised across
+// 16 normals (no reassociation needed, so no -ffast-math), float partial sums over chunks of kChunk
+// samples added to double accumulators in sample order.
 #include <probe/irradiance.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <numbers>
 #include <string>
 
@@ -21,9 +28,10 @@ namespace probe {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kLanes = 16;   // normals per kernel block (two AVX registers of float)
-constexpr int kChunk = 128;  // samples per float partial sum
-constexpr int kBlocksPerProgressStep = 32;
+constexpr int kLanes = 16;                    // normals per kernel block (two AVX registers of float)
+constexpr int kChunk = 128;                   // samples per float partial sum
+constexpr int kBlocksPerProgressStep = 32;    // full sum: blocks of kLanes normals per thread and step
+constexpr int kNormalsPerProgressStep = 256;  // tree: normals per thread and step
 
 double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
@@ -158,6 +166,295 @@ void kernelBlock(const float* __restrict nx, const float* __restrict ny, const f
         out[kLanes + k] = sum_g[k];
         out[2 * kLanes + k] = sum_b[k];
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The horizon tree of the exact method (docs/irradiance.md#exact-method)
+
+constexpr uint32_t kLeafSamples = 64;  // a block of at most this many samples is a leaf
+// Cones are widened by this angle (radians) over the computed angular extent of their samples: it
+// covers the rounding of every angle and dot product the test involves (~1e-15) many times over.
+constexpr double kConeMargin = 1e-9;
+
+// A cone containing the directions a_i / |a_i| of every sample of a block: unit axis c, and
+// s = sin(a), k = cos(a) for a = alpha + margin, alpha the largest angle between c and a sample
+// direction. Every direction u of the cone has angle(n, u) <= angle(n, c) + alpha, so for a unit
+// normal n, n.c >= s puts the whole block strictly above n's horizon (n.a_i > 0 for all i) and
+// n.c <= -s strictly below; neither is tried when a >= pi/2 (k = 0). A block without directions
+// has c = 0 and S = 0, so whatever the test says it adds nothing.
+struct Cone {
+    double cx = 0.0, cy = 0.0, cz = 0.0, s = 0.0, k = 1.0;
+};
+
+// sum_i w_i a_i of a block, per channel: r (x, y, z), g (x, y, z), b (x, y, z).
+struct BlockSum {
+    std::array<double, 9> v{};
+};
+
+// A block: a cell of the quadtree over the six faces of directionKey (an aligned range of keys).
+struct Node {
+    Cone cone;
+    uint32_t first = 0;  // first child (internal) or first sample (leaf)
+    uint32_t count = 0;  // children (internal, consecutive) or samples (leaf)
+    bool leaf = true;
+};
+
+struct HorizonTree {
+    std::vector<float> ax, ay, az, wr, wg, wb;  // the samples in key order
+    std::vector<Node> nodes;                    // nodes[0] is the root; children follow their parents
+    std::vector<BlockSum> sums;                 // per node
+};
+
+// Interleaves the low 12 bits of x with zeros (bit k -> bit 2k).
+uint32_t spreadBits12(uint32_t x) {
+    x &= 0xfffu;
+    x = (x | (x << 8)) & 0x00ff00ffu;
+    x = (x | (x << 4)) & 0x0f0f0f0fu;
+    x = (x | (x << 2)) & 0x33333333u;
+    x = (x | (x << 1)) & 0x55555555u;
+    return x;
+}
+
+// A spatial key of a direction: its cube face (major axis) and the Morton code of its 12-bit face
+// coordinates. An aligned range of 4^m keys is a square cell of a face.
+constexpr uint32_t kFaceKeys = 1u << 24;
+uint32_t directionKey(double x, double y, double z) {
+    const double ax = std::abs(x), ay = std::abs(y), az = std::abs(z);
+    uint32_t face;
+    double u, v, m;
+    if (ax >= ay && ax >= az) {
+        face = x >= 0.0 ? 0 : 1, u = y, v = z, m = ax;
+    } else if (ay >= az) {
+        face = y >= 0.0 ? 2 : 3, u = x, v = z, m = ay;
+    } else {
+        face = z >= 0.0 ? 4 : 5, u = x, v = y, m = az;
+    }
+    if (!(m > 0.0)) return 0;
+    auto q = [m](double t) { return uint32_t(std::clamp(int((t / m + 1.0) * 2048.0), 0, 4095)); };
+    return face * kFaceKeys + (spreadBits12(q(u)) | spreadBits12(q(v)) << 1);
+}
+
+// key << 32 | index of every sample, sorted (stable: ties keep the sample order).
+std::vector<uint64_t> spatialOrder(const CosineSamples& s) {
+    const size_t n = s.size();
+    std::vector<uint64_t> a(n), b(n);
+    for (size_t k = 0; k < n; ++k) a[k] = uint64_t(directionKey(s.ax[k], s.ay[k], s.az[k])) << 32 | k;
+    for (int shift = 32; shift < 59; shift += 9) {  // LSD radix sort on the 27 key bits
+        std::vector<size_t> count(513, 0);
+        for (uint64_t e : a) ++count[((e >> shift) & 511u) + 1];
+        for (int d = 0; d < 512; ++d) count[d + 1] += count[d];
+        for (uint64_t e : a) b[count[(e >> shift) & 511u]++] = e;
+        a.swap(b);
+    }
+    return a;
+}
+
+// Angle between unit vectors, accurate near 0 (acos is not).
+double angleBetween(const glm::dvec3& a, const glm::dvec3& b) {
+    return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+// Extent of a block: its axis (normalised sum of sample directions) and raw angular radius.
+struct Extent {
+    glm::dvec3 dir_sum{0.0};
+    glm::dvec3 axis{0.0};
+    double alpha = -1.0;  // < 0: no sample direction in the block
+};
+
+Cone makeCone(const Extent& x) {
+    Cone c;
+    if (x.alpha < 0.0) return c;
+    c.cx = x.axis.x, c.cy = x.axis.y, c.cz = x.axis.z;
+    const double a = x.alpha + kConeMargin;
+    c.s = a < 0.5 * kPi ? std::sin(a) : 1.0;
+    c.k = a < 0.5 * kPi ? std::cos(a) : 0.0;
+    return c;
+}
+
+glm::dvec3 axisOf(const glm::dvec3& sum) {
+    const double len = glm::length(sum);
+    return len > 0.0 ? sum / len : glm::dvec3(0.0, 0.0, 1.0);
+}
+
+// A leaf: exact extent over its samples, and the sums of w a in double.
+void buildLeaf(const HorizonTree& t, const Node& nd, Extent& x, BlockSum& sum) {
+    for (uint32_t i = nd.first; i < nd.first + nd.count; ++i) {
+        const glm::dvec3 a(t.ax[i], t.ay[i], t.az[i]);
+        const double w[3] = {t.wr[i], t.wg[i], t.wb[i]};
+        for (int c = 0; c < 3; ++c)
+            for (int d = 0; d < 3; ++d) sum.v[3 * c + d] += w[c] * a[d];
+        if (glm::length(a) > 0.0) x.dir_sum += glm::normalize(a);
+    }
+    x.axis = axisOf(x.dir_sum);
+    for (uint32_t i = nd.first; i < nd.first + nd.count; ++i) {
+        const glm::dvec3 a(t.ax[i], t.ay[i], t.az[i]);
+        if (glm::length(a) > 0.0) x.alpha = std::max(x.alpha, angleBetween(x.axis, glm::normalize(a)));
+    }
+}
+
+// An internal block from its children: the union of their sums, an axis from their direction
+// sums, and the radius bound max(angle(axis, child axis) + child radius) (triangle inequality).
+void buildInternal(const Node& nd, std::vector<Extent>& ext, std::vector<BlockSum>& sums, size_t k) {
+    Extent& x = ext[k];
+    for (uint32_t c = nd.first; c < nd.first + nd.count; ++c) {
+        x.dir_sum += ext[c].dir_sum;
+        for (int d = 0; d < 9; ++d) sums[k].v[d] += sums[c].v[d];
+    }
+    x.axis = axisOf(x.dir_sum);
+    for (uint32_t c = nd.first; c < nd.first + nd.count; ++c)
+        if (ext[c].alpha >= 0.0) x.alpha = std::max(x.alpha, angleBetween(x.axis, ext[c].axis) + ext[c].alpha);
+}
+
+// The quadtree's shape: the root's children are the six faces, every other block's the four
+// quarters of its key range that hold samples; a block of at most kLeafSamples samples (or of a
+// single key) is a leaf. Children are appended in order, so they follow their parent.
+void buildShape(HorizonTree& t, const std::vector<uint32_t>& keys) {
+    struct Range {
+        uint64_t lo, size;
+    };
+    std::vector<Range> ranges{{0, 6ull * kFaceKeys}};
+    t.nodes.assign(1, Node{Cone{}, 0, uint32_t(keys.size()), true});
+    for (size_t k = 0; k < t.nodes.size(); ++k) {
+        const Range r = ranges[k];
+        const uint32_t i0 = t.nodes[k].first, i1 = i0 + t.nodes[k].count;
+        if (i1 - i0 <= kLeafSamples || r.size == 1) continue;
+        const int parts = k == 0 ? 6 : 4;
+        const uint64_t part = r.size / parts;
+        const uint32_t first = uint32_t(t.nodes.size());
+        uint32_t b = i0;
+        for (int q = 0; q < parts; ++q) {
+            const uint64_t hi = r.lo + part * (q + 1);
+            const uint32_t e = uint32_t(std::lower_bound(keys.begin() + b, keys.begin() + i1, hi) - keys.begin());
+            if (e > b) {
+                t.nodes.push_back(Node{Cone{}, b, e - b, true});
+                ranges.push_back({r.lo + part * q, part});
+            }
+            b = e;
+        }
+        t.nodes[k].leaf = false;
+        t.nodes[k].first = first;
+        t.nodes[k].count = uint32_t(t.nodes.size()) - first;
+    }
+}
+
+HorizonTree buildHorizonTree(CosineSamples s, const ExecOptions& exec) {
+    HorizonTree t;
+    std::vector<uint32_t> keys(s.size());
+    {
+        const std::vector<uint64_t> order = spatialOrder(s);
+        for (size_t k = 0; k < order.size(); ++k) keys[k] = uint32_t(order[k] >> 32);
+        for (std::vector<float>* v : {&s.ax, &s.ay, &s.az, &s.wr, &s.wg, &s.wb}) {
+            std::vector<float> p(v->size());
+            for (size_t k = 0; k < order.size(); ++k) p[k] = (*v)[uint32_t(order[k])];
+            v->swap(p);
+        }
+    }
+    t.ax = std::move(s.ax), t.ay = std::move(s.ay), t.az = std::move(s.az);
+    t.wr = std::move(s.wr), t.wg = std::move(s.wg), t.wb = std::move(s.wb);
+    buildShape(t, keys);
+    std::vector<uint32_t>().swap(keys);
+    std::vector<Extent> ext(t.nodes.size());
+    t.sums.assign(t.nodes.size(), BlockSum{});
+    std::vector<uint32_t> leaves;
+    for (size_t k = 0; k < t.nodes.size(); ++k)
+        if (t.nodes[k].leaf) leaves.push_back(uint32_t(k));
+    parallelFor(exec, (long long)leaves.size(), [&](long long q) {
+        const uint32_t k = leaves[q];
+        buildLeaf(t, t.nodes[k], ext[k], t.sums[k]);
+    });
+    for (size_t k = t.nodes.size(); k-- > 0;)
+        if (!t.nodes[k].leaf) buildInternal(t.nodes[k], ext, t.sums, k);
+    for (size_t k = 0; k < t.nodes.size(); ++k) t.nodes[k].cone = makeCone(ext[k]);
+    return t;
+}
+
+// Sum over one leaf's samples of w max(0, n.a), in four interleaved partial sums (the compiler
+// vectorises across them; the order is fixed).
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && !defined(PROBE_NO_TARGET_CLONES)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void leafSum(const HorizonTree& t, uint32_t first, uint32_t count, const glm::dvec3& n, double* e) {
+    double ar[4] = {}, ag[4] = {}, ab[4] = {};
+    uint32_t i = 0;
+    for (; i + 4 <= count; i += 4)
+        for (int q = 0; q < 4; ++q) {
+            const size_t k = first + i + q;
+            double d = n.x * double(t.ax[k]) + n.y * double(t.ay[k]) + n.z * double(t.az[k]);
+            d = d > 0.0 ? d : 0.0;
+            ar[q] += d * double(t.wr[k]);
+            ag[q] += d * double(t.wg[k]);
+            ab[q] += d * double(t.wb[k]);
+        }
+    for (; i < count; ++i) {
+        const size_t k = first + i;
+        double d = n.x * double(t.ax[k]) + n.y * double(t.ay[k]) + n.z * double(t.az[k]);
+        d = d > 0.0 ? d : 0.0;
+        ar[0] += d * double(t.wr[k]);
+        ag[0] += d * double(t.wg[k]);
+        ab[0] += d * double(t.wb[k]);
+    }
+    e[0] += (ar[0] + ar[1]) + (ar[2] + ar[3]);
+    e[1] += (ag[0] + ag[1]) + (ag[2] + ag[3]);
+    e[2] += (ab[0] + ab[1]) + (ab[2] + ab[3]);
+}
+
+// E(n) by a depth-first walk from the root: blocks above the horizon add n.S, blocks below are
+// skipped, the others are opened (leaves: their samples).
+glm::dvec3 treeIrradiance(const HorizonTree& t, const glm::dvec3& n) {
+    const double len = glm::length(n);
+    if (!(len > 0.0)) return glm::dvec3(0.0);
+    const glm::dvec3 u = n / len;
+    double e[3] = {0.0, 0.0, 0.0};
+    uint32_t stack[128];  // depth <= 14 levels, at most 6 entries pushed per level
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const uint32_t k = stack[--sp];
+        const Node& nd = t.nodes[k];
+        const Cone& c = nd.cone;
+        const double d = u.x * c.cx + u.y * c.cy + u.z * c.cz;
+        if (c.k > 0.0 && d >= c.s) {
+            const std::array<double, 9>& v = t.sums[k].v;
+            e[0] += n.x * v[0] + n.y * v[1] + n.z * v[2];
+            e[1] += n.x * v[3] + n.y * v[4] + n.z * v[5];
+            e[2] += n.x * v[6] + n.y * v[7] + n.z * v[8];
+        } else if (c.k <= 0.0 || d > -c.s) {
+            if (nd.leaf) {
+                leafSum(t, nd.first, nd.count, n, e);
+            } else {
+                for (uint32_t ch = nd.first + nd.count; ch-- > nd.first;) stack[sp++] = ch;
+            }
+        }
+    }
+    return glm::dvec3(e[0], e[1], e[2]);
+}
+
+// Runs f(k) for k in [0, items) in batches of per_batch items per thread, reporting progress
+// (done / total normals, `lanes` normals an item) from the calling thread between batches.
+void forEachInBatches(const ExecOptions& exec, long long items, long long per_batch, size_t normals, int lanes,
+                      const std::function<void(long long)>& f) {
+    const long long batch = std::max<long long>(1, (long long)resolvedThreads(exec) * per_batch);
+    for (long long b0 = 0; b0 < items; b0 += batch) {
+        const long long nb = std::min(batch, items - b0);
+        parallelFor(exec, nb, [&](long long b) { f(b0 + b); });
+        if (exec.progress)
+            exec.progress(std::min<long long>((long long)normals, (b0 + nb) * lanes), (long long)normals);
+    }
+}
+
+std::vector<glm::dvec3> treeIrradianceAll(const HorizonTree& t, const std::vector<glm::dvec3>& normals,
+                                          const ExecOptions& exec) {
+    // normals in spatial order, so that consecutive walks visit mostly the same blocks
+    std::vector<uint64_t> order(normals.size());
+    for (size_t k = 0; k < normals.size(); ++k)
+        order[k] = uint64_t(directionKey(normals[k].x, normals[k].y, normals[k].z)) << 32 | k;
+    std::sort(order.begin(), order.end());
+    std::vector<glm::dvec3> result(normals.size());
+    forEachInBatches(exec, (long long)normals.size(), kNormalsPerProgressStep, normals.size(), 1, [&](long long q) {
+        const uint32_t k = uint32_t(order[q]);
+        result[k] = treeIrradiance(t, normals[k]);
+    });
+    return result;
 }
 
 Status checkCoeffs(const ShCoeffs& c) {
@@ -347,6 +644,11 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
 
 std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
                                         const ExecOptions& exec) {
+    return treeIrradianceAll(buildHorizonTree(samples, exec), normals, exec);
+}
+
+std::vector<glm::dvec3> exactIrradianceFullSum(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
+                                               const ExecOptions& exec) {
     const size_t count = normals.size();
     std::vector<glm::dvec3> result(count, glm::dvec3(0.0));
     const long long blocks = (long long)((count + kLanes - 1) / kLanes);
@@ -364,13 +666,7 @@ std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std:
                     samples.wg.data(), samples.wb.data(), samples.size(), out);
         for (int k = 0; k < lanes; ++k) result[base + k] = glm::dvec3(out[k], out[kLanes + k], out[2 * kLanes + k]);
     };
-    // batches so that progress is reported from the calling thread between them
-    const long long batch = std::max<long long>(1, (long long)resolvedThreads(exec) * kBlocksPerProgressStep);
-    for (long long b0 = 0; b0 < blocks; b0 += batch) {
-        const long long nb = std::min(batch, blocks - b0);
-        parallelFor(exec, nb, [&](long long b) { run_block(b0 + b); });
-        if (exec.progress) exec.progress(std::min<long long>((long long)count, (b0 + nb) * kLanes), (long long)count);
-    }
+    forEachInBatches(exec, blocks, kBlocksPerProgressStep, count, kLanes, run_block);
     return result;
 }
 
@@ -393,7 +689,8 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
             normals.push_back(dirs[k]);
             where.push_back(k);
         }
-    std::vector<glm::dvec3> e = exactIrradiance(*samples, normals, exec);
+    const HorizonTree tree = buildHorizonTree(std::move(*samples), exec);
+    std::vector<glm::dvec3> e = treeIrradianceAll(tree, normals, exec);
     const double scale = norm == IrradianceNormalization::EOverPi ? 1.0 / kPi : 1.0;
     IrradianceMap map;
     map.layout = out;

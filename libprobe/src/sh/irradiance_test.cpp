@@ -509,5 +509,159 @@ TEST(IrradianceMemory, ExactBytesCountInputAndOutputTexels) {
     EXPECT_GT(exactIrradianceBytes(huge, out, 1), 0);
 }
 
+// ---------------------------------------------------------------------------------------------
+// The hierarchical sum (exactIrradiance) against the full sum in double (docs/irradiance.md#exact-method)
+
+// sum_i w_i max(0, n.a_i) in long double over every sample, with the kernel's dot product; and
+// sum_i |w_i| max(0, n.a_i), the scale of the 1e-9 bound (equal to E for non-negative radiance).
+void fullSumOracle(const CosineSamples& s, const glm::dvec3& n, glm::dvec3& e, glm::dvec3& scale) {
+    long double acc[3] = {0, 0, 0}, mag[3] = {0, 0, 0};
+    for (size_t i = 0; i < s.size(); ++i) {
+        const double d = n.x * double(s.ax[i]) + n.y * double(s.ay[i]) + n.z * double(s.az[i]);
+        if (!(d > 0.0)) continue;
+        const double w[3] = {s.wr[i], s.wg[i], s.wb[i]};
+        for (int c = 0; c < 3; ++c) {
+            acc[c] += (long double)(d * w[c]);
+            mag[c] += (long double)(d * std::abs(w[c]));
+        }
+    }
+    e = glm::dvec3(double(acc[0]), double(acc[1]), double(acc[2]));
+    scale = glm::dvec3(double(mag[0]), double(mag[1]), double(mag[2]));
+}
+
+// Worst |E_tree - E_full| / sum |w| max(0, n.a) over the normals (0 where both are exactly 0).
+double worstTreeError(const CosineSamples& s, const std::vector<glm::dvec3>& normals) {
+    const std::vector<glm::dvec3> e = exactIrradiance(s, normals);
+    double worst = 0.0;
+    for (size_t k = 0; k < normals.size(); ++k) {
+        glm::dvec3 ref, scale;
+        fullSumOracle(s, normals[k], ref, scale);
+        for (int c = 0; c < 3; ++c) {
+            const double d = std::abs(e[k][c] - ref[c]);
+            worst = std::max(worst, scale[c] > 0.0 ? d / scale[c] : (d > 0.0 ? INFINITY : 0.0));
+        }
+    }
+    return worst;
+}
+
+// Random normals plus the axes and the diagonals (normals exactly on block boundaries of cubes).
+std::vector<glm::dvec3> testNormals(int count, unsigned seed) {
+    std::vector<glm::dvec3> n;
+    for (int a = 0; a < 3; ++a)
+        for (double sgn : {1.0, -1.0}) {
+            glm::dvec3 v(0.0);
+            v[a] = sgn;
+            n.push_back(v);
+        }
+    n.push_back(glm::normalize(glm::dvec3(1, 1, 1)));
+    n.push_back(glm::normalize(glm::dvec3(-1, 1, -1)));
+    n.push_back(glm::normalize(glm::dvec3(1, 0, 1)));
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> g;
+    while (int(n.size()) < count) n.push_back(glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))));
+    return n;
+}
+
+// A map with smooth variation, a bright spot and a black region, on any layout.
+std::vector<float> testMap(const EnvLayout& env, unsigned seed) {
+    std::vector<glm::dvec3> dirs;
+    std::vector<double> omega;
+    layoutDirections(env, dirs, omega);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<float> rgb(dirs.size() * 3);
+    const glm::dvec3 sun = glm::normalize(glm::dvec3(0.3, 0.8, -0.5));
+    for (size_t k = 0; k < dirs.size(); ++k) {
+        const glm::dvec3& d = dirs[k];
+        const double spot = glm::dot(d, sun) > 0.995 ? 5000.0 : 0.0;
+        const double black = d.y < -0.6 ? 0.0 : 1.0;
+        for (int c = 0; c < 3; ++c) rgb[k * 3 + c] = float(black * (0.2 + u(rng) + 0.5 * d[c]) + spot);
+    }
+    return rgb;
+}
+
+struct TreeCase {
+    EnvLayout layout;
+    int prefilter;
+};
+
+class IrradianceTree : public ::testing::TestWithParam<TreeCase> {};
+
+TEST_P(IrradianceTree, EqualsTheFullSumWithin1e9) {
+    const TreeCase& tc = GetParam();
+    const std::vector<float> rgb = testMap(tc.layout, 5);
+    ExactOptions opt;
+    opt.prefilter = tc.prefilter;
+    opt.transform = frameTransform(FrameOptions{false, 30.0, std::nullopt, false});
+    Result<CosineSamples> s = cosineSamples(tc.layout, rgb.data(), opt);
+    ASSERT_TRUE(s) << s.error().message;
+    std::vector<glm::dvec3> normals = testNormals(300, 9);
+    std::vector<double> unused;
+    std::vector<glm::dvec3> grid;
+    layoutDirections(latlong(32, 16), grid, unused);
+    normals.insert(normals.end(), grid.begin(), grid.end());
+    EXPECT_LT(worstTreeError(*s, normals), 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, IrradianceTree,
+                         ::testing::Values(TreeCase{latlong(256, 128), 1},
+                                           TreeCase{latlong(256, 128, LatLongConvention::OpenExr), 1},
+                                           TreeCase{EnvLayout{Layout::HCross, LatLongConvention::Gltf, 96, 72}, 1},
+                                           TreeCase{EnvLayout{Layout::VCross, LatLongConvention::Gltf, 72, 96}, 1},
+                                           TreeCase{EnvLayout{Layout::HStrip, LatLongConvention::Gltf, 144, 24}, 1},
+                                           TreeCase{EnvLayout{Layout::VStrip, LatLongConvention::Gltf, 24, 144}, 1},
+                                           TreeCase{EnvLayout{Layout::Cube3x2, LatLongConvention::Gltf, 72, 48}, 1},
+                                           TreeCase{EnvLayout{Layout::Faces, LatLongConvention::Gltf, 24, 24}, 1},
+                                           TreeCase{EnvLayout{Layout::ExrCube, LatLongConvention::Gltf, 24, 144}, 1},
+                                           TreeCase{EnvLayout{Layout::Angular, LatLongConvention::Gltf, 96, 96}, 1},
+                                           TreeCase{EnvLayout{Layout::MirrorBall, LatLongConvention::Gltf, 96, 96}, 1},
+                                           TreeCase{latlong(256, 128), 4}));
+
+// Samples that are not texels: random directions (some exactly opposite, some zero vectors) with
+// weights of both signs, and a set smaller than one leaf.
+TEST(IrradianceTreeSamples, ArbitrarySamplesAndTinySets) {
+    std::mt19937 rng(4);
+    std::normal_distribution<double> g;
+    std::uniform_real_distribution<double> u(-1.0, 3.0);
+    CosineSamples s;
+    auto push = [&](glm::dvec3 a, double w) {
+        s.ax.push_back(float(a.x)), s.ay.push_back(float(a.y)), s.az.push_back(float(a.z));
+        s.wr.push_back(float(w)), s.wg.push_back(float(2.0 * w)), s.wb.push_back(float(w * w));
+    };
+    for (int k = 0; k < 5000; ++k) {
+        const glm::dvec3 a = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))) * (0.9 + 0.1 * u(rng) / 3.0);
+        push(a, u(rng));
+        if (k % 97 == 0) push(-a, u(rng));
+        if (k % 501 == 0) push(glm::dvec3(0.0), u(rng));
+    }
+    const std::vector<glm::dvec3> normals = testNormals(400, 2);
+    EXPECT_LT(worstTreeError(s, normals), 1e-9);
+    CosineSamples tiny;
+    tiny.ax = {0.0f, 0.5f, -0.6f}, tiny.ay = {1.0f, 0.5f, 0.0f}, tiny.az = {0.0f, 0.0f, 0.8f};
+    tiny.wr = tiny.wg = tiny.wb = {1.0f, 2.0f, 3.0f};
+    EXPECT_LT(worstTreeError(tiny, normals), 1e-9);
+    CosineSamples none;
+    for (const glm::dvec3& e : exactIrradiance(none, normals)) EXPECT_EQ(e, glm::dvec3(0.0));
+}
+
+// The float full sum (the reference path) and the tree agree to the float rounding of the former.
+TEST(IrradianceTreeSamples, AgreesWithTheFloatFullSum) {
+    const EnvLayout in = latlong(512, 256);
+    const std::vector<float> rgb = testMap(in, 8);
+    Result<CosineSamples> s = cosineSamples(in, rgb.data());
+    ASSERT_TRUE(s);
+    std::vector<glm::dvec3> normals;
+    std::vector<double> unused;
+    layoutDirections(latlong(64, 32), normals, unused);
+    const std::vector<glm::dvec3> a = exactIrradiance(*s, normals), b = exactIrradianceFullSum(*s, normals);
+    double max_b = 0.0, max_d = 0.0;
+    for (size_t k = 0; k < normals.size(); ++k)
+        for (int c = 0; c < 3; ++c) {
+            max_b = std::max(max_b, std::abs(b[k][c]));
+            max_d = std::max(max_d, std::abs(a[k][c] - b[k][c]));
+        }
+    EXPECT_LT(max_d / max_b, 1e-6);
+}
+
 }  // namespace
 }  // namespace probe
