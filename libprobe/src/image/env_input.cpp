@@ -31,8 +31,11 @@ struct OpenedEnv {
 // (up to cap - step of them, as far as the ring's end or the image's end) in one batch and hands
 // them back when it is done with them. So the two threads overlap with as little memory in flight as one chunk of
 // the decode floor, and whichever is slower sets the pace without a per-chunk hand-over.
-// The consumer spins for up to kSpin before it sleeps on rows: waking a sleeping thread costs
-// both sides a system call, and an idle vCPU can take longer to run again than a read takes.
+// The consumer polls for up to kSpin before it sleeps on rows (waking a sleeping thread costs
+// both sides a system call, and an idle vCPU can take longer to run again than a read takes),
+// yielding its CPU between polls: when another thread or process needs that CPU (the decoder on
+// a machine whose other core is busy) it runs at once instead of after the spin
+// (docs/performance.md#threads-under-load).
 // The decoder sleeps at once when the ring is full: the consumer is then the slower stage, may
 // be using every core for a big batch, and a spinning decoder would take one from it.
 // Inline mode (one thread): next() decodes the next `step` rows itself.
@@ -90,17 +93,12 @@ private:
 
     float* slot(size_t r) { return m_ring.data() + (r % m_cap) * m_row_floats; }
 
-    // Spins until ready() or for `spin`, then sleeps until ready(). The flag and the atomics are
+    // Polls (yielding) until ready() or for `spin`, then sleeps until ready(). The flag and the atomics are
     // sequentially consistent, so either the waker sees the flag or the waiter sees the change.
     template <class Ready>
     void await(std::atomic<bool>& sleeps, std::chrono::microseconds spin, Ready ready) {
         const auto deadline = std::chrono::steady_clock::now() + spin;
-        for (unsigned i = 1; !ready(); ++i) {
-#if defined(__x86_64__) || defined(__i386__)
-            __builtin_ia32_pause();
-#endif
-            if (i % 64 == 0 && std::chrono::steady_clock::now() > deadline) break;
-        }
+        while (!ready() && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
         if (ready()) return;
         std::unique_lock<std::mutex> lock(m_mutex);
         sleeps.store(true);
