@@ -12,6 +12,8 @@
 
 #include <probe/sh.h>
 
+#include "irradiance_oracle.h"
+
 namespace probe {
 namespace {
 
@@ -512,37 +514,7 @@ TEST(IrradianceMemory, ExactBytesCountInputAndOutputTexels) {
 // ---------------------------------------------------------------------------------------------
 // The hierarchical sum (exactIrradiance) against the full sum in double (docs/irradiance.md#exact-method)
 
-// sum_i w_i max(0, n.a_i) in long double over every sample, with the kernel's dot product; and
-// sum_i |w_i| max(0, n.a_i), the scale of the 1e-9 bound (equal to E for non-negative radiance).
-void fullSumOracle(const CosineSamples& s, const glm::dvec3& n, glm::dvec3& e, glm::dvec3& scale) {
-    long double acc[3] = {0, 0, 0}, mag[3] = {0, 0, 0};
-    for (size_t i = 0; i < s.size(); ++i) {
-        const double d = n.x * double(s.ax[i]) + n.y * double(s.ay[i]) + n.z * double(s.az[i]);
-        if (!(d > 0.0)) continue;
-        const double w[3] = {s.wr[i], s.wg[i], s.wb[i]};
-        for (int c = 0; c < 3; ++c) {
-            acc[c] += (long double)(d * w[c]);
-            mag[c] += (long double)(d * std::abs(w[c]));
-        }
-    }
-    e = glm::dvec3(double(acc[0]), double(acc[1]), double(acc[2]));
-    scale = glm::dvec3(double(mag[0]), double(mag[1]), double(mag[2]));
-}
-
-// Worst |E_tree - E_full| / sum |w| max(0, n.a) over the normals (0 where both are exactly 0).
-double worstTreeError(const CosineSamples& s, const std::vector<glm::dvec3>& normals) {
-    const std::vector<glm::dvec3> e = exactIrradiance(s, normals);
-    double worst = 0.0;
-    for (size_t k = 0; k < normals.size(); ++k) {
-        glm::dvec3 ref, scale;
-        fullSumOracle(s, normals[k], ref, scale);
-        for (int c = 0; c < 3; ++c) {
-            const double d = std::abs(e[k][c] - ref[c]);
-            worst = std::max(worst, scale[c] > 0.0 ? d / scale[c] : (d > 0.0 ? INFINITY : 0.0));
-        }
-    }
-    return worst;
-}
+using test::worstTreeError;
 
 // Random normals plus the axes and the diagonals (normals exactly on block boundaries of cubes).
 std::vector<glm::dvec3> testNormals(int count, unsigned seed) {
