@@ -47,10 +47,10 @@ struct Cell {
     // Cube: face and face coordinates (s, t) at p = 0 and p = 1 (s1 < s0 when rotated).
     int face = 0;
     double s0 = 0, s1 = 0, t0 = 0, t1 = 0;
-    // Angular: the disk coordinates (a, b) = (2u - 1, 1 - 2v) at p = 0 and p = 1 (b1 < b0).
-    double a0 = 0, a1 = 0, b0 = 0, b1 = 0;
+    // Angular: the disk coordinates (a, b) = (2u - 1, 1 - 2v) at p = 0 and p = 1 (db1 < db0).
+    double da0 = 0, da1 = 0, db0 = 0, db1 = 0;
 
-    glm::dvec2 disk(double p, double q) const { return {a0 + p * (a1 - a0), b0 + q * (b1 - b0)}; }
+    glm::dvec2 disk(double p, double q) const { return {da0 + p * (da1 - da0), db0 + q * (db1 - db0)}; }
     glm::dvec3 direction(double p, double q) const {
         if (kind == Kind::Angular) {  // envmap_layout.h: theta = pi r, centre +Z, rim -Z
             const glm::dvec2 ab = disk(p, q);
@@ -76,7 +76,7 @@ struct Cell {
             const glm::dvec2 ab = disk(0.5 * (pa + pb), 0.5 * (qa + qb));
             const double r = glm::length(ab);
             if (r >= 1.0) return 0.0;
-            const double area = std::abs((pb - pa) * (a1 - a0) * (qb - qa) * (b1 - b0));
+            const double area = std::abs((pb - pa) * (da1 - da0) * (qb - qa) * (db1 - db0));
             return area * (r == 0.0 ? kPi * kPi : kPi * std::sin(kPi * r) / r);
         }
         if (kind == Kind::LatLong) {
@@ -114,11 +114,11 @@ Result<Cell> cellFor(const EnvLayout& layout, int i, int j) {
     }
     if (layout.layout == Layout::Angular) {
         c.kind = Cell::Kind::Angular;
-        c.a0 = 2.0 * i / w - 1.0;
-        c.a1 = 2.0 * (i + 1) / w - 1.0;
-        c.b0 = 1.0 - 2.0 * j / h;
-        c.b1 = 1.0 - 2.0 * (j + 1) / h;
-        const double na = std::max({c.a0, 0.0, -c.a1}), nb = std::max({c.b1, 0.0, -c.b0});
+        c.da0 = 2.0 * i / w - 1.0;
+        c.da1 = 2.0 * (i + 1) / w - 1.0;
+        c.db0 = 1.0 - 2.0 * j / h;
+        c.db1 = 1.0 - 2.0 * (j + 1) / h;
+        const double na = std::max({c.da0, 0.0, -c.da1}), nb = std::max({c.db1, 0.0, -c.db0});
         if (na * na + nb * nb >= 1.0) c.kind = Cell::Kind::Empty;  // wholly outside the disk
         return c;
     }
