@@ -11,7 +11,9 @@ specular - GGX-prefiltered radiance cubes and BRDF lookup tables for image-based
 
 *specular* _INPUT_... | *--faces* _F_ (*-o* _PATTERN_ | *-o* _NAME.ktx2_ | *--out-dir* _DIR_) [_OPTIONS_]
 
-*specular* *--lut* _FILE.exr_ [*--lut-size* _N_] [*--lut-kind* _K_]
+*specular* _INPUT_ *--format* gltf *-o* _DIR/_ | *--inject* _SCENE.gltf_ *-o* _OUT.gltf_ | *--format* babylon-env *-o* _NAME.env_
+
+*specular* *--lut* _FILE.exr_|_FILE.png_ [*--lut-size* _N_] [*--lut-kind* _K_]
 
 # DESCRIPTION
 
@@ -47,10 +49,21 @@ standard output.
 	Mip levels (default: down to a 16x16 level).
 
 *--pixel-format* _F_
-	KTX2 texels: rgba16f (default) or rgba32f.
+	KTX2 texels: rgba16f (default), rgba32f or b10g11r11.
+
+*--format* _F_
+	exr, ktx2, gltf (*-o* _DIR/_: RGBD PNGs per level and face and _ibl.gltf_ with the
+	EXT_lights_image_based light) or babylon-env (*-o* _NAME.env_); default from the *-o* name.
+
+*--inject* _SCENE.gltf_
+	Merge the EXT_lights_image_based light into this glTF scene, written to *-o* _OUT.gltf_
+	with the images beside it.
+
+*--level-roughness* _R_
+	linear (default: r = k/(N-1)) or babylon (Babylon.js's mip alphas, every level down to 1x1).
 
 *--lut* _FILE_
-	Write the BRDF lookup table to this EXR (no input map).
+	Write the BRDF lookup table to this EXR or 16-bit PNG (no input map; charlie is EXR only).
 
 *--lut-size* _N_
 	Lookup table size (default 128).
@@ -115,6 +128,9 @@ found); *4* an output that cannot be written (nothing is left behind).
 specular sky.exr -o sky.ktx2
 specular sky.exr --size 128 --levels 6 -o sky_%l_%f.exr
 specular *.hdr --out-dir ibl/
+specular sky.exr --format gltf -o ibl/
+specular sky.exr --inject scene.gltf -o lit/scene.gltf
+specular sky.exr --format babylon-env -o sky.env
 specular --lut dfg.exr --lut-kind ggx-multiscatter
 ```
 
