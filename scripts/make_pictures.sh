@@ -1,7 +1,8 @@
 #!/bin/sh
 # SPDX-License-Identifier: Apache-2.0
 # Makes the README/docs pictures from data_samples/ with the built tools:
-#   docs/images/view_sun.png    the sample scene lit by the sample sky (SH) and its sun, with shadows
+#   docs/images/view_sun.png    the sample scene lit by the sample sky: the residual SH of
+#                               shproject --extract-sun and the extracted sun with its shadow map
 #   docs/images/view_spot.png   the same scene lit by a spot light, PCF 5x5
 #   docs/images/view_point.png  the same scene lit by a point light (cube shadow map)
 #   docs/images/sheet_sky.png   sheet: sky with sun, SH vs exact irradiance, relative error
@@ -34,10 +35,13 @@ done
 "$bin/probeview" --sheet "$samples/studio_latlong.exr" --sh "$tmp/studio.json" --exact "$tmp/studio_exact.exr" -q \
   -o "$out/sheet_studio.png"
 
-for light in sun spot point; do
+for light in spot point; do
   "$bin/shadowbake" "$samples/ground_box_$light.gltf" -o "$tmp/$light" --size 2048 -q
 done
-"$bin/probeview" "$samples/ground_box_sun.gltf" --sh "$tmp/sky.json" --shadows "$tmp/sun.json" --filter pcf3 \
+# the sky's sun once: out of the SH (the residual's coefficients) and into the shadow-casting light
+"$bin/shproject" "$samples/sky_sun_latlong.exr" --extract-sun -q -o "$tmp/sky_residual.json"
+"$bin/shadowbake" "$samples/ground_box_sun.gltf" --sun-from "$tmp/sky_residual.json" -o "$tmp/sun" --size 2048 -q
+"$bin/probeview" "$samples/ground_box_sun.gltf" --sh "$tmp/sky_residual.json" --shadows "$tmp/sun.json" --filter pcf3 \
   --camera auto --view-from -1,1.1,0.6 --size 960x540 --ev -2.5 -o "$out/view_sun.png"
 "$bin/probeview" "$samples/ground_box_spot.gltf" --sh "$tmp/studio.json" --shadows "$tmp/spot.json" --filter pcf5 \
   --camera auto --view-from 1,1.1,0.8 --size 960x540 --ev -1 -o "$out/view_spot.png"
