@@ -69,7 +69,8 @@ with the GLSL installed in _/usr/share/probe/shaders_, makes comparison sheets o
 	Render every light view of this shadowbake JSON into the folder *-o*.
 
 *-o*, *--output* _OUT_
-	Output .png (tone-mapped) or .exr (linear); a folder for *--light-depth*.
+	Output .png (tone-mapped), .exr (linear) or - (the PNG on standard output); a folder for
+	*--light-depth*.
 
 *--gl-info*
 	Print the OpenGL version and renderer and exit.

@@ -4,6 +4,7 @@
 // (no OSMesa).
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -145,6 +146,28 @@ TEST(ProbeviewCli, ViewWritesPngAndExr) {
         EXPECT_GT(fs::file_size(d + "/" + f), 100u);
     }
     EXPECT_EQ(countFiles(d), 3);  // no temporaries left
+}
+
+// -o -: the same PNG bytes on standard output as in a file, nothing on stderr; --light-depth
+// (a folder of EXRs) refuses it.
+TEST(ProbeviewCli, DashWritesThePngToStdout) {
+    REQUIRE_PROBEVIEW();
+    std::string d = scratchDir("probeview_stdout");
+    std::string sh = furnaceJson(d);
+    const std::string args = " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "' --size 96x64 -q";
+    auto file = run(pv() + args + " -o '" + d + "/v.png'");
+    ASSERT_EQ(file.exit_code, 0) << file.err;
+    auto out = run("cd '" + d + "' && " + pv() + args + " -o -");
+    ASSERT_EQ(out.exit_code, 0) << out.err;
+    EXPECT_EQ(out.err, "");
+    std::ifstream f(d + "/v.png", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(out.out.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    EXPECT_EQ(out.out, bytes);
+    EXPECT_EQ(countFiles(d), 2);  // furnace.json and v.png: no file named "-", no temporary
+    expectOneLineError(
+        run("cd '" + d + "' && " + pv() + " --light-depth '" + sh + "' '" + sample("ground_box_sun.gltf") + "' -o -"),
+        1, "not a stream");
 }
 
 TEST(ProbeviewCli, LightDepthNamesMapsLikeShadowbake) {

@@ -40,10 +40,13 @@ static std::string lowerExt(const std::string& path) {
 }
 
 Result<OutputKind> outputKind(const std::string& path) {
+    if (path == "-") return OutputKind::Png;  // standard output: the tone-mapped PNG (docs/probeview.md#output)
     std::string e = lowerExt(path);
     if (e == ".png") return OutputKind::Png;
     if (e == ".exr") return OutputKind::Exr;
-    return makeError(ErrorCode::InvalidArgument, "output must end in .png (tone-mapped) or .exr (linear)", path);
+    return makeError(ErrorCode::InvalidArgument,
+                     "output must end in .png (tone-mapped) or .exr (linear), or be - (a PNG on standard output)",
+                     path);
 }
 
 Status writeRendered(const std::string& path, const RgbImage& img, double ev,

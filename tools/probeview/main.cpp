@@ -93,6 +93,7 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
 
 int runLightDepth(const Options& o, const cli::Reporter& rep) {
     if (o.scene.empty()) return rep.error(cli::kExitUsage, "", "--light-depth needs the SCENE.gltf (see --help)");
+    if (o.output == "-") return rep.error(cli::kExitUsage, "-", "--light-depth writes a folder of EXRs, not a stream");
     auto text = cli::readTextInput(o.light_depth);
     if (!text) return rep.error(text.error());
     auto lights = parseShadowJson(*text, o.light_depth);
@@ -200,7 +201,8 @@ int main(int argc, char** argv) {
     app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")
         ->check(CLI::Range(64, 2048));
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
-    app.add_option("-o,--output", o.output, "output .png (tone-mapped) or .exr (linear); a folder for --light-depth");
+    app.add_option("-o,--output", o.output,
+                   "output .png (tone-mapped), .exr (linear) or - (PNG on stdout); a folder for --light-depth");
     app.add_flag("--gl-info", o.gl_info, "print the OpenGL version and renderer and exit");
     cli::addCommonFlags(app, o.quiet);
     cli::addVersionFlag(app, "probeview");
