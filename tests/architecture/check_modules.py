@@ -22,7 +22,7 @@ ARROWS = {
     "scene": {"core"},
     "shadow": {"core", "scene"},
     "image": {"core", "sh", "sun"},
-    "diff": {"core", "sh", "shadow"},
+    "diff": {"core", "sh", "scene", "shadow"},
     "specular": {"core", "sh"},
     "plugins/exr": {"core", "image"},
     "plugins/oiio": {"core", "image"},

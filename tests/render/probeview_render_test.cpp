@@ -325,11 +325,13 @@ void checkShadowMask(const std::string& gltf, int map_size) {
         if (img->coverage[i] != 1.0f) continue;
         glm::dvec3 p(img->world[i * 3], img->world[i * 3 + 1], img->world[i * 3 + 2]);
         glm::dvec3 n(img->normal[i * 3], img->normal[i * 3 + 1], img->normal[i * 3 + 2]);
-        glm::dvec3 to_light = l.type == "directional" ? -l.direction : l.position - p;
-        double dist = l.type == "directional" ? std::numeric_limits<double>::infinity() : glm::length(to_light);
+        glm::dvec3 to_light = l.type == probe::LightKind::Directional ? -l.direction : l.position - p;
+        double dist =
+            l.type == probe::LightKind::Directional ? std::numeric_limits<double>::infinity() : glm::length(to_light);
         glm::dvec3 dir = glm::normalize(to_light);
         if (glm::dot(n, dir) <= 0.05) continue;  // facing away or grazing: E_k ~ 0, V irrelevant
-        if (l.type == "spot" && glm::dot(-dir, l.direction) < std::cos(l.outer_cone)) continue;  // outside the cone
+        if (l.type == probe::LightKind::Spot && glm::dot(-dir, l.direction) < std::cos(l.outer_cone))
+            continue;  // outside the cone
         // Start the ray a little off the surface (float world positions from the G-buffer).
         glm::dvec3 o = p + n * (1e-4 * scale);
         bool ray_lit = !occluded(bvh, *scene, o, dir, 0.0, dist - 1e-4 * scale);

@@ -193,7 +193,8 @@ static SceneBatches uploadScene(const Scene& scene, double crease_deg) {
 // ---------------------------------------------------------------------------------------------
 // The view
 
-static int lightType(const std::string& t) { return t == "directional" ? 0 : t == "point" ? 1 : 2; }
+// ProbeLight.type of shaders/lights.glsl: 0 directional, 1 point, 2 spot.
+static int lightType(LightKind t) { return t == LightKind::Directional ? 0 : t == LightKind::Point ? 1 : 2; }
 
 // The shadow maps of light `l` as textures (kept alive in `textures`) and their uniforms; the
 // shader's shadow kind: 0 none, 1 2D maps (cascades or a spot), 2 a cube.
@@ -234,7 +235,7 @@ static int bindShadowMaps(GlProgram& prog, const ShadeLight& l, const ViewCamera
             }
             kind = 1;
             prog.set("u_cascades", l.maps[0].cascade >= 0 ? n : 1);
-            prog.set("u_perspective", l.type == "spot" ? 1 : 0);
+            prog.set("u_perspective", l.type == LightKind::Spot ? 1 : 0);
             prog.set("u_split_far", split_far);
             prog.set("u_camera_view", glm::mat4(camera.view));
         }

@@ -91,7 +91,7 @@ std::vector<ShadeLight> sceneLights(const Scene& scene) {
     for (const auto& sl : scene.lights) {
         ShadeLight l;
         l.name = sl.name;
-        l.type = lightKindName(sl.type);
+        l.type = sl.type;
         l.color = sl.color;
         l.intensity = sl.intensity;
         l.range = sl.range;

@@ -33,7 +33,7 @@ struct ShadowMapInfo {
 /// A light as probeview shades it (docs/probeview.md).
 struct ShadeLight {
     std::string name;
-    std::string type;  ///< "directional", "point", "spot"
+    LightKind type = LightKind::Directional;
     glm::dvec3 color{1.0};
     double intensity = 1.0;
     glm::dvec3 position{0.0};

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <probe/error.h>
+#include <probe/scene.h>
 #include <probe/exr_image.h>
 
 namespace probe {
@@ -41,9 +42,9 @@ struct ShadowSidecarMap {
 /// One light of the sidecar.
 struct ShadowSidecarLight {
     std::string name;
-    std::string type;         ///< "directional", "point" or "spot"
-    std::optional<int> node;  ///< null for command-line lights
-    int light_index = -1;     ///< KHR_lights_punctual index, -1: absent
+    LightKind type = LightKind::Directional;  ///< written as "directional", "point" or "spot"
+    std::optional<int> node;                  ///< null for command-line lights
+    int light_index = -1;                     ///< KHR_lights_punctual index, -1: absent
     glm::dvec3 color{1.0};
     double intensity = 1.0;
     double range = 0.0;                                        ///< 0: absent (infinite)

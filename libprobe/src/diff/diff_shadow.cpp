@@ -3,6 +3,8 @@
 // face/cascade, their matrices element by element, and every texel's depth.
 #include <probe/diff.h>
 
+#include <probe/scene.h>
+
 #include <cmath>
 #include <map>
 
@@ -103,7 +105,8 @@ Result<ShadowDiff> diffShadows(const ShadowSidecar& a, const ShadowSidecar& b, c
         if (it == ib.end()) continue;
         const auto [la, ma] = ia.at(k);
         const auto [lb, mb] = it->second;
-        if (la->type != lb->type) out.mismatches.push_back({k + ": type", la->type, lb->type});
+        if (la->type != lb->type)
+            out.mismatches.push_back({k + ": type", lightKindName(la->type), lightKindName(lb->type)});
         if (ma->width != mb->width || ma->height != mb->height)
             out.mismatches.push_back({k + ": size", std::to_string(ma->width) + "x" + std::to_string(ma->height),
                                       std::to_string(mb->width) + "x" + std::to_string(mb->height)});

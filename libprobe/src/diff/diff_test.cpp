@@ -299,7 +299,7 @@ ShadowSidecar oneMapSet(int w, int h) {
     for (int x = 0; x < w; ++x) m.z[size_t(x)] = INFINITY;  // row 0 empty
     ShadowSidecarLight l;
     l.name = "sun";
-    l.type = "directional";
+    l.type = LightKind::Directional;
     l.node = 2;
     l.maps.push_back(m);
     ShadowSidecar s;

@@ -343,7 +343,7 @@ std::vector<float> gaussianBlur(const std::vector<float>& src, int w, int h, dou
 ShadowSidecarLight sidecarLight(const SceneLight& l, const BakeOptions& o) {
     ShadowSidecarLight j;
     j.name = l.name;
-    j.type = std::string(lightKindName(l.type));
+    j.type = l.type;
     if (l.node >= 0) j.node = l.node;
     j.light_index = l.light_index;
     j.color = l.color;

@@ -63,7 +63,7 @@ ojson mapJson(const ShadowSidecarMap& m) {
 ojson lightJson(const ShadowSidecarLight& l) {
     ojson j;
     j["name"] = l.name;
-    j["type"] = l.type;
+    j["type"] = lightKindName(l.type);
     j["node"] = l.node ? ojson(*l.node) : ojson(nullptr);
     if (l.light_index >= 0) j["lightIndex"] = l.light_index;
     j["color"] = vec3Json(l.color);
@@ -71,7 +71,7 @@ ojson lightJson(const ShadowSidecarLight& l) {
     if (l.range > 0) j["range"] = l.range;
     j["direction"] = vec3Json(l.direction);
     if (l.position) j["position"] = vec3Json(*l.position);
-    if (l.type == "spot") {
+    if (l.type == LightKind::Spot) {
         j["innerConeAngle"] = l.inner_cone;
         j["outerConeAngle"] = l.outer_cone;
     }
@@ -195,9 +195,11 @@ Result<ShadowSidecarLight> readLight(const json& jl, const std::string& where) {
     const Fields f{jl, where};
     ShadowSidecarLight l;
     PROBE_TRY(f.string("name", l.name));
-    PROBE_TRY(f.string("type", l.type));
-    if (l.type != "directional" && l.type != "point" && l.type != "spot")
-        return bad(f.at("type") + " is not directional, point or spot");
+    std::string type;
+    PROBE_TRY(f.string("type", type));
+    const std::optional<LightKind> kind = parseLightKind(type);
+    if (!kind) return bad(f.at("type") + " is not directional, point or spot");
+    l.type = *kind;
     if (f.has("node")) {
         int node = -1;
         PROBE_TRY(f.integer("node", node));

@@ -23,7 +23,7 @@ ShadowSidecar testSidecar() {
     s.scene = "s.gltf";
     ShadowSidecarLight sun;
     sun.name = "sun";
-    sun.type = "directional";
+    sun.type = LightKind::Directional;
     sun.node = 3;
     sun.light_index = 0;
     sun.color = glm::dvec3(1.0, 0.9, 0.8);
@@ -52,7 +52,7 @@ ShadowSidecar testSidecar() {
     sun.maps.push_back(cascade);
     ShadowSidecarLight point;
     point.name = "bulb";
-    point.type = "point";
+    point.type = LightKind::Point;
     point.range = 12.0;
     point.position = glm::dvec3(1, 2, 3);
     point.planar_plane = glm::dvec4(0, 1, 0, 0);  // no matrix: "planar": null
