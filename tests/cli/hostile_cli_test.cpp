@@ -224,6 +224,27 @@ TEST(HostileMemory, ExrAttributeClaimingHugeLengthIsRefused) {
     EXPECT_NE(r.err.find("claims 2147483632 bytes"), std::string::npos) << r.err;
 }
 
+// OpenEXR reads a channel list by its content, not its size: a list longer than its size made
+// OpenEXR read the next attribute (here a string claiming 2^31 - 16 bytes) from bytes the header
+// walk had skipped. Found by the exr fuzz target; the reproducer is in fuzz/corpus/exr.
+TEST(HostileMemory, ExrChannelListLongerThanItsSizeIsRefused) {
+    const std::string dir = scratchDir("hostile_exr_chlist");
+    std::string f("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+    auto attr = [&](const std::string& name, const std::string& type, int32_t size, const std::string& value) {
+        f += name + '\0' + type + '\0';
+        for (int k = 0; k < 4; ++k) f += char((uint32_t(size) >> (8 * k)) & 0xff);
+        f += value;
+    };
+    const std::string channel = std::string("R\0", 2) + std::string(16, '\x01');
+    attr("channels", "chlist", 18, channel + channel + std::string(1, '\0'));  // 37 bytes of content
+    attr("comments", "string", 0x7ffffff0, std::string(64, 'a'));
+    f += std::string(2000, '\0');
+    std::ofstream(dir + "/bomb.exr", std::ios::binary) << f;
+    auto r = run("ulimit -v 1048576; " + tool("shproject") + " " + q(dir + "/bomb.exr"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("'channels': its content is longer than its size of 18 bytes"), std::string::npos) << r.err;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Outputs
 

@@ -61,6 +61,41 @@ std::string exrPluginFailure() { return exrPlugin().failure; }
 
 bool exrPluginLoaded() { return g_exr.loaded(); }
 
+// The value of a chlist or preview attribute of `size` bytes at `at` read the way OpenEXR reads
+// it (ImfChannelListAttribute, ImfPreviewImageAttribute): it must take exactly `size` bytes. The
+// stream is left at at + size.
+static Status checkContentSized(std::FILE* f, const std::string& type, int32_t size, long long at) {
+    auto fail = [](const std::string& m) { return makeError(ErrorCode::InputUnreadable, m); };
+    long long used = 0;
+    if (type == "preview") {
+        unsigned char wh[8];
+        if (size < 8 || std::fread(wh, 1, 8, f) != 8) return fail("truncated preview");
+        const uint64_t w = uint32_t(wh[0]) | uint32_t(wh[1]) << 8 | uint32_t(wh[2]) << 16 | uint32_t(wh[3]) << 24;
+        const uint64_t h = uint32_t(wh[4]) | uint32_t(wh[5]) << 8 | uint32_t(wh[6]) << 16 | uint32_t(wh[7]) << 24;
+        if (w != 0 && h > uint64_t(size - 8) / 4 / w)  // w x h x 4 does not fit (checked without overflow)
+            return fail("a " + std::to_string(w) + "x" + std::to_string(h) + " preview in " + std::to_string(size) +
+                        " bytes");
+        used = 8 + (long long)(w * h * 4);
+    } else {
+        for (;;) {  // channels: a name of at most 255 bytes and its terminator, then 16 bytes
+            int c = 0, n = 0;
+            while ((c = std::fgetc(f)) != 0 && c != EOF && n < 255) ++n;
+            if (c == EOF) return fail("truncated channel list");
+            if (c != 0) return fail("a channel name longer than 255 bytes");
+            used += n + 1;
+            if (n == 0) break;
+            used += 16;
+            if (used > size) break;  // reported below, before reading on
+            if (std::fseek(f, 16, SEEK_CUR) != 0) return fail("truncated channel list");
+        }
+    }
+    if (used > size) return fail("its content is longer than its size of " + std::to_string(size) + " bytes");
+    if (used != size)
+        return fail("its content takes " + std::to_string(used) + " bytes, its size says " + std::to_string(size));
+    if (std::fseek(f, at + size, SEEK_SET) != 0) return fail("truncated");
+    return {};
+}
+
 // Walks the EXR headers before OpenEXR reads them (docs/reliability.md#limits): OpenEXR allocates
 // an attribute's value (a string, an opaque blob) and the chunk table of a part from what the
 // header claims, so a 2 KB file could make it allocate gigabytes. Every attribute must fit in
@@ -123,6 +158,13 @@ Status checkExrHeaders(const std::string& path, const ReadOptions& opt) {
                                          std::to_string(w * h) + " pixels, more than the limit of " +
                                          std::to_string(opt.max_pixels),
                                      path, ErrorHint::MaxPixels);
+            } else if (type == "chlist" || type == "preview") {
+                // OpenEXR reads these by their content, not by `size`: a channel list up to its
+                // empty name, a preview as width x height x 4 bytes. Content that does not end
+                // where `size` says would make OpenEXR read the rest of the header from another
+                // place than this walk checked (and a preview allocates what it claims).
+                if (Status st = checkContentSized(f, type, size, at); !st)
+                    return corrupt("'" + name + "': " + st.error().message);
             } else if (std::fseek(f, size, SEEK_CUR) != 0) {
                 return corrupt("truncated at '" + name + "'");
             }
