@@ -192,6 +192,15 @@ if(PROBE_CLANG_FORMAT)
   set_tests_properties(FormatCheck PROPERTIES LABELS lint)
 endif()
 
+# No function of libprobe/ or tools/ over 120 lines (docs/architecture.md#code-size): clang-tidy's
+# readability-function-size on every translation unit of this build (labels lint, slow: minutes).
+find_program(PROBE_CLANG_TIDY NAMES clang-tidy clang-tidy-14)
+if(PROBE_CLANG_TIDY AND CMAKE_EXPORT_COMPILE_COMMANDS)
+  add_test(NAME FunctionSizeCheck
+           COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_function_size.sh ${CMAKE_BINARY_DIR} ${PROBE_CLANG_TIDY})
+  set_tests_properties(FunctionSizeCheck PROPERTIES LABELS "lint;slow" TIMEOUT 1800)
+endif()
+
 # The bounded CLI mutation sweep of docs/reliability.md#how-it-is-tested (label slow).
 if(Python3_Interpreter_FOUND AND TARGET shproject AND TARGET irradiance AND TARGET shadowbake)
   add_test(NAME cli_mutation_sweep
