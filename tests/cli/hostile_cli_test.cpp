@@ -224,7 +224,8 @@ TEST(HostileMemory, ExrAttributeClaimingHugeLengthIsRefused) {
     EXPECT_NE(r.err.find("claims 2147483632 bytes"), std::string::npos) << r.err;
 }
 
-// OpenEXR reads a channel list by its content, not its size: a list longer than its size made
+// OpenEXR reads a channel list by its content and a fixed-size value by its type, not by the
+// attribute's size: a list longer than its size made
 // OpenEXR read the next attribute (here a string claiming 2^31 - 16 bytes) from bytes the header
 // walk had skipped. Found by the exr fuzz target; the reproducer is in fuzz/corpus/exr.
 TEST(HostileMemory, ExrChannelListLongerThanItsSizeIsRefused) {
@@ -243,6 +244,16 @@ TEST(HostileMemory, ExrChannelListLongerThanItsSizeIsRefused) {
     auto r = run("ulimit -v 1048576; " + tool("shproject") + " " + q(dir + "/bomb.exr"));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("'channels': its content is longer than its size of 18 bytes"), std::string::npos) << r.err;
+    // the same with a fixed-size type (a box2i is read as 16 bytes whatever its size says)
+    f.assign("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+    attr("channels", "chlist", 19, channel + std::string(1, '\0'));
+    attr("displayWindow", "box2i", 0, "");
+    attr("comments", "string", 0x7ffffff0, std::string(64, 'a'));
+    f += std::string(2000, '\0');
+    std::ofstream(dir + "/box.exr", std::ios::binary) << f;
+    r = run("ulimit -v 1048576; " + tool("shproject") + " " + q(dir + "/box.exr"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("'displayWindow': a box2i of 0 bytes (it has 16)"), std::string::npos) << r.err;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -61,6 +61,29 @@ std::string exrPluginFailure() { return exrPlugin().failure; }
 
 bool exrPluginLoaded() { return g_exr.loaded(); }
 
+// The size of the value of an EXR attribute type that OpenEXR reads by its type (the fixed-size
+// types of ImfStandardAttributes and Imath), or -1 for a type read by its size or content.
+static int fixedAttributeSize(const std::string& type) {
+    static constexpr struct {
+        const char* type;
+        int size;
+    } kFixed[] = {{"box2i", 16},      {"box2f", 16},
+                  {"v2i", 8},         {"v2f", 8},
+                  {"v2d", 16},        {"v3i", 12},
+                  {"v3f", 12},        {"v3d", 24},
+                  {"m33f", 36},       {"m33d", 72},
+                  {"m44f", 64},       {"m44d", 128},
+                  {"int", 4},         {"float", 4},
+                  {"double", 8},      {"rational", 8},
+                  {"compression", 1}, {"lineOrder", 1},
+                  {"envmap", 1},      {"deepImageState", 1},
+                  {"tiledesc", 9},    {"chromaticities", 32},
+                  {"keycode", 28},    {"timecode", 8}};
+    for (const auto& f : kFixed)
+        if (type == f.type) return f.size;
+    return -1;
+}
+
 // The value of a chlist or preview attribute of `size` bytes at `at` read the way OpenEXR reads
 // it (ImfChannelListAttribute, ImfPreviewImageAttribute): it must take exactly `size` bytes. The
 // stream is left at at + size.
@@ -158,6 +181,10 @@ Status checkExrHeaders(const std::string& path, const ReadOptions& opt) {
                                          std::to_string(w * h) + " pixels, more than the limit of " +
                                          std::to_string(opt.max_pixels),
                                      path, ErrorHint::MaxPixels);
+            } else if (const int fixed = fixedAttributeSize(type); fixed >= 0 && size != fixed) {
+                // OpenEXR reads a value of a fixed-size type by its type, whatever `size` says
+                return corrupt("'" + name + "': a " + type + " of " + std::to_string(size) + " bytes (it has " +
+                               std::to_string(fixed) + ")");
             } else if (type == "chlist" || type == "preview") {
                 // OpenEXR reads these by their content, not by `size`: a channel list up to its
                 // empty name, a preview as width x height x 4 bytes. Content that does not end
