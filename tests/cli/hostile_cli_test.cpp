@@ -254,6 +254,18 @@ TEST(HostileMemory, ExrChannelListLongerThanItsSizeIsRefused) {
     r = run("ulimit -v 1048576; " + tool("shproject") + " " + q(dir + "/box.exr"));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("'displayWindow': a box2i of 0 bytes (it has 16)"), std::string::npos) << r.err;
+    // and a string vector whose string claims more than the attribute holds
+    f.assign("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+    attr("channels", "chlist", 19, channel + std::string(1, '\0'));
+    attr("multiView", "stringvector", 8,
+         std::string("\xf0\xff\xff\x7f"
+                     "abcd",
+                     8));
+    f += std::string(2000, '\0');
+    std::ofstream(dir + "/views.exr", std::ios::binary) << f;
+    r = run("ulimit -v 1048576; " + tool("shproject") + " " + q(dir + "/views.exr"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("'multiView': a string of 2147483632 bytes in 4 left"), std::string::npos) << r.err;
 }
 
 // ---------------------------------------------------------------------------------------------

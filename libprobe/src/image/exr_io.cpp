@@ -84,13 +84,26 @@ static int fixedAttributeSize(const std::string& type) {
     return -1;
 }
 
-// The value of a chlist or preview attribute of `size` bytes at `at` read the way OpenEXR reads
-// it (ImfChannelListAttribute, ImfPreviewImageAttribute): it must take exactly `size` bytes. The
+// The value of a chlist, preview or stringvector attribute of `size` bytes at `at` read the way
+// OpenEXR reads it (ImfChannelListAttribute, ImfPreviewImageAttribute,
+// ImfStringVectorAttribute): it must take exactly `size` bytes. The
 // stream is left at at + size.
 static Status checkContentSized(std::FILE* f, const std::string& type, int32_t size, long long at) {
     auto fail = [](const std::string& m) { return makeError(ErrorCode::InputUnreadable, m); };
     long long used = 0;
-    if (type == "preview") {
+    if (type == "stringvector") {  // strings with an int length each, which OpenEXR allocates
+        while (used < size) {
+            unsigned char n4[4];
+            if (size - used < 4 || std::fread(n4, 1, 4, f) != 4) return fail("truncated string vector");
+            const int32_t n =
+                int32_t(uint32_t(n4[0]) | uint32_t(n4[1]) << 8 | uint32_t(n4[2]) << 16 | uint32_t(n4[3]) << 24);
+            used += 4;
+            if (n < 0 || n > size - used)
+                return fail("a string of " + std::to_string(n) + " bytes in " + std::to_string(size - used) + " left");
+            if (std::fseek(f, n, SEEK_CUR) != 0) return fail("truncated string vector");
+            used += n;
+        }
+    } else if (type == "preview") {
         unsigned char wh[8];
         if (size < 8 || std::fread(wh, 1, 8, f) != 8) return fail("truncated preview");
         const uint64_t w = uint32_t(wh[0]) | uint32_t(wh[1]) << 8 | uint32_t(wh[2]) << 16 | uint32_t(wh[3]) << 24;
@@ -185,7 +198,7 @@ Status checkExrHeaders(const std::string& path, const ReadOptions& opt) {
                 // OpenEXR reads a value of a fixed-size type by its type, whatever `size` says
                 return corrupt("'" + name + "': a " + type + " of " + std::to_string(size) + " bytes (it has " +
                                std::to_string(fixed) + ")");
-            } else if (type == "chlist" || type == "preview") {
+            } else if (type == "chlist" || type == "preview" || type == "stringvector") {
                 // OpenEXR reads these by their content, not by `size`: a channel list up to its
                 // empty name, a preview as width x height x 4 bytes. Content that does not end
                 // where `size` says would make OpenEXR read the rest of the header from another
