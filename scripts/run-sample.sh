@@ -5,5 +5,5 @@
 # JSON of the sample sky.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh release shproject irradiance shadowbake probediff
+scripts/setup.sh release shproject irradiance shadowbake specular probediff
 exec build/release/bin/shproject data_samples/sky_sun_latlong.exr "$@"
