@@ -207,14 +207,20 @@ TEST(HostileMemory, AllocationFailureIsACleanExit) {
     EXPECT_EQ(probe::test::countFiles(dir), 0);
 }
 
+// One attribute of an EXR header: name, type, a little-endian int32 size (which may lie) and the value.
+void appendExrAttribute(std::string& f, const std::string& name, const std::string& type, int32_t size,
+                        const std::string& value) {
+    f += name + '\0' + type + '\0';
+    for (int k = 0; k < 4; ++k) f += char((uint32_t(size) >> (8 * k)) & 0xff);
+    f += value;
+}
+
 TEST(HostileMemory, ExrAttributeClaimingHugeLengthIsRefused) {
     // A minimal scanline EXR header whose string attribute claims 2^31 - 16 bytes.
     const std::string dir = scratchDir("hostile_exr_attr");
     std::string f("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
     auto attr = [&](const std::string& name, const std::string& type, int32_t size, const std::string& value) {
-        f += name + '\0' + type + '\0';
-        for (int k = 0; k < 4; ++k) f += char((uint32_t(size) >> (8 * k)) & 0xff);
-        f += value;
+        appendExrAttribute(f, name, type, size, value);
     };
     attr("comments", "string", 0x7ffffff0, std::string(64, 'a'));
     f += std::string(2000, '\0');
@@ -225,16 +231,14 @@ TEST(HostileMemory, ExrAttributeClaimingHugeLengthIsRefused) {
 }
 
 // OpenEXR reads a channel list by its content and a fixed-size value by its type, not by the
-// attribute's size: a list longer than its size made
-// OpenEXR read the next attribute (here a string claiming 2^31 - 16 bytes) from bytes the header
-// walk had skipped. Found by the exr fuzz target; the reproducer is in fuzz/corpus/exr.
+// attribute's size: a list longer than its size made OpenEXR read the next attribute (here a
+// string claiming 2^31 - 16 bytes) from bytes the header walk had skipped. Found by the exr fuzz
+// target; the reproducers are in fuzz/corpus/exr.
 TEST(HostileMemory, ExrChannelListLongerThanItsSizeIsRefused) {
     const std::string dir = scratchDir("hostile_exr_chlist");
     std::string f("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
     auto attr = [&](const std::string& name, const std::string& type, int32_t size, const std::string& value) {
-        f += name + '\0' + type + '\0';
-        for (int k = 0; k < 4; ++k) f += char((uint32_t(size) >> (8 * k)) & 0xff);
-        f += value;
+        appendExrAttribute(f, name, type, size, value);
     };
     const std::string channel = std::string("R\0", 2) + std::string(16, '\x01');
     attr("channels", "chlist", 18, channel + channel + std::string(1, '\0'));  // 37 bytes of content
