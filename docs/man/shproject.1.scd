@@ -66,6 +66,10 @@ SH basis) are those of _/usr/share/doc/probe/conventions.md_.
 *--format* _F_
 	json (default), threejs, gltf, babylon, filament, unity, glsl, hlsl.
 
+*--glsl-prefix* _NAME_, *--hlsl-prefix* _NAME_
+	With --format glsl or hlsl: prefix of the generated names, NAMEIrradiance and NAMEMr/g/b
+	(default probe), so that two probes compile into one shader.
+
 *--unity-frame* _F_
 	gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox).
 

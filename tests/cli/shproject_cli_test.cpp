@@ -137,6 +137,78 @@ TEST(ShprojectCli, OutputFileAndProfiles) {
     EXPECT_EQ(r.exit_code, 1);
 }
 
+// Writes `text` to `path`.
+void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// The path of Debian's glslangValidator (glslang-tools), or "" when it is not installed.
+std::string glslangValidator() {
+    for (const char* p : {"/usr/bin/glslangValidator", "/usr/local/bin/glslangValidator"})
+        if (fs::exists(p)) return p;
+    return "";
+}
+
+// docs/profiles.md#shader-names: two probes with different prefixes compile into one shader with
+// the reference GLSL/HLSL front end; the same prefix twice is a redefinition (the control).
+TEST(ShprojectCli, ShaderPrefixesLetTwoProbesCompileTogether) {
+    const std::string glslang = glslangValidator();
+    if (glslang.empty()) GTEST_SKIP() << "glslangValidator (Debian glslang-tools) is not installed";
+    const std::string d = scratchDir("shp_prefix");
+    writeExr(d + "/a.exr", 32, 16, [](int i, int) { return std::array<float, 3>{0.5f + 0.01f * i, 0.2f, 0.1f}; });
+    writeExr(d + "/b.exr", 32, 16, [](int, int j) { return std::array<float, 3>{0.1f, 0.3f + 0.02f * j, 0.4f}; });
+    for (const char* lang : {"glsl", "hlsl"}) {
+        const std::string flag = std::string("--") + lang + "-prefix";
+        std::string a, b, a2;
+        RunResult r = run(shproject() + " " + q(d + "/a.exr") + " --format " + lang + " " + flag + " skyA");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        a = r.out;
+        r = run(shproject() + " " + q(d + "/b.exr") + " --format " + lang + " " + flag + " skyB");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        b = r.out;
+        r = run(shproject() + " " + q(d + "/b.exr") + " --format " + lang + " " + flag + " skyA");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        a2 = r.out;
+        EXPECT_NE(a.find("skyAIrradiance("), std::string::npos) << a;
+        EXPECT_NE(a.find("skyAMr"), std::string::npos) << a;
+        EXPECT_EQ(a.find("probe"), std::string::npos) << a;
+        const bool glsl = std::string(lang) == "glsl";
+        const std::string main_fn =
+            glsl ? "layout(location = 0) out vec4 colour;\n"
+                   "void main() { colour = vec4(skyAIrradiance(vec3(0.0, 1.0, 0.0)) + "
+                   "skyBIrradiance(vec3(1.0, 0.0, 0.0)), 1.0); }\n"
+                 : "float4 main() : SV_Target { return float4(skyAIrradiance(float3(0.0, 1.0, 0.0)) + "
+                   "skyBIrradiance(float3(1.0, 0.0, 0.0)), 1.0); }\n";
+        const std::string head = glsl ? "#version 450\n" : "";
+        const std::string ext = glsl ? ".frag" : ".hlsl";
+        const std::string cmd = glslang +
+                                (glsl ? " -S frag " : " -D -V -e main -S frag -o " + q(d + "/two.spv") + " ") +
+                                q(d + "/two" + ext) + " 2>&1";
+        writeText(d + "/two" + ext, head + a + b + main_fn);
+        r = run(cmd);
+        EXPECT_EQ(r.exit_code, 0) << lang << ": " << r.out;
+        // The control: both probes named skyA do not compile.
+        writeText(d + "/two" + ext, head + a + a2 + main_fn);
+        r = run(cmd);
+        EXPECT_NE(r.exit_code, 0) << lang << ": the same prefix twice compiled\n" << r.out;
+    }
+}
+
+TEST(ShprojectCli, ShaderPrefixErrors) {
+    const std::string d = scratchDir("shp_prefix_err");
+    writeConstant(d + "/e.exr", 16, 8, 1.0f);
+    for (const char* bad : {"'9sky'", "gl_sky", "sky__a", "'sky-a'", "''"}) {
+        RunResult r = run(shproject() + " " + q(d + "/e.exr") + " --format glsl --glsl-prefix " + bad);
+        EXPECT_EQ(r.exit_code, 1) << bad;
+        EXPECT_EQ(lineCount(r.err), 1) << bad << r.err;
+        EXPECT_TRUE(r.out.empty()) << bad;
+    }
+    RunResult r = run(shproject() + " " + q(d + "/e.exr") + " --format json --glsl-prefix sky");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("--format glsl"), std::string::npos) << r.err;
+    r = run(shproject() + " " + q(d + "/e.exr") + " --format hlsl --hlsl-prefix _sky2");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("float3 _sky2Irradiance(float3 n)"), std::string::npos) << r.out;
+}
+
 TEST(ShprojectCli, WindowsAndTransformsAreRecorded) {
     const std::string d = scratchDir("shp_window");
     writeExr(d + "/e.exr", 64, 32, [](int i, int j) {

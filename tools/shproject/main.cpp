@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -28,6 +29,7 @@ namespace fs = std::filesystem;
 struct Options {
     probe::cli::EnvFlags env;
     std::string output, out_dir, window = "none", format = "json", unity_frame = "gltf-import", cutoff;
+    std::optional<std::string> shader_prefix;
     bool quiet = false, extract_sun = false;
     int order = 2;
     probe::SunOptions sun;
@@ -40,6 +42,7 @@ struct Job {
     std::optional<double> cutoff;
     probe::ShProfile profile = probe::ShProfile::Json;
     probe::UnityFrame unity_frame = probe::UnityFrame::GltfImport;
+    std::string shader_prefix = "probe";
     std::vector<std::string> inputs;  ///< every input of the run: no output may be one of them
 };
 
@@ -81,7 +84,7 @@ probe::Result<std::string> render(const Job& job, const std::string& path_label,
     const probe::ShDocument doc = shDocument(job, path_label, p);
     if (job.profile == probe::ShProfile::Json) return probe::cli::prettyJson(doc.toJson());
     if (!probe::shProfileIsJson(job.profile))
-        return probe::renderShProfile(job.profile, *doc.radiance, job.unity_frame);
+        return probe::renderShProfile(job.profile, *doc.radiance, job.unity_frame, job.shader_prefix);
     auto profile = doc.toProfileJson(job.profile, job.unity_frame);
     if (!profile) return profile.error();
     return probe::cli::prettyJson(*profile);
@@ -133,6 +136,17 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     auto uf = probe::parseUnityFrame(o.unity_frame);
     if (!uf) return usage("unknown --unity-frame '" + o.unity_frame + "' (gltf-import, skybox)");
     job.unity_frame = *uf;
+    if (o.shader_prefix) {
+        // docs/profiles.md#shader-names
+        if (job.profile != probe::ShProfile::Glsl && job.profile != probe::ShProfile::Hlsl)
+            return usage("--glsl-prefix/--hlsl-prefix go with --format glsl or --format hlsl");
+        if (!probe::isShaderPrefix(*o.shader_prefix))
+            return usage("--glsl-prefix '" + probe::cli::escapeText(*o.shader_prefix) +
+                         "' is not an identifier prefix (a letter or '_', then letters, digits and single '_'; "
+                         "not gl_...; at most " +
+                         std::to_string(probe::kMaxShaderPrefix) + " characters)");
+        job.shader_prefix = *o.shader_prefix;
+    }
     job.env.project.order = o.order;
     if (o.extract_sun && !probe::shProfileIsJson(job.profile))
         return usage("--format " + o.format + " has no place for the sun: use --extract-sun with a JSON format");
@@ -186,6 +200,9 @@ int main(int argc, char** argv) {
                    "window cutoff w, or auto (default order + 1; the upper bound of --window auto)");
     app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl")
         ->check(probe::cli::listedValues({"json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"}));
+    app.add_option("--glsl-prefix,--hlsl-prefix", o.shader_prefix,
+                   "with --format glsl or hlsl: prefix of the generated names, NAMEIrradiance and NAMEMr/g/b "
+                   "(default probe)");
     app.add_option("--unity-frame", o.unity_frame,
                    "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
     auto* extract =

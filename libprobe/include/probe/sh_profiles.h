@@ -91,13 +91,25 @@ glm::dvec4 rotationBetween(const glm::dvec3& from, const glm::dvec3& to);
 ///             4 numbers each} (Unity's GetShaderConstantsFromNormalizedSH packing of "sh").
 /// - filament: the 9 lines of cmgen's sh.txt, `(r, g, b); // L00, irradiance, pre-scaled base`
 ///   (names L00 L1-1 L10 L11 L2-2 L2-1 L20 L21 L22), each ending in '\n'.
-/// - glsl / hlsl: a complete drop-in function `vec3 probeIrradiance(vec3 n)` /
-///   `float3 probeIrradiance(float3 n)` returning E(n) = (n,1)^T M (n,1) in the glTF frame.
+/// - glsl / hlsl: a complete drop-in function `vec3 PREFIXIrradiance(vec3 n)` /
+///   `float3 PREFIXIrradiance(float3 n)` returning E(n) = (n,1)^T M (n,1) in the glTF frame, its
+///   three matrices named PREFIXMr, PREFIXMg, PREFIXMb (PREFIX = `shader_prefix`, default "probe";
+///   docs/profiles.md#shader-names).
 /// Numbers are printed at round-trip precision, independent of the C++ and C locales; every
 /// number in GLSL/HLSL text has a decimal point or an exponent (a float literal).
 /// Errors: InvalidArgument when radiance.order < 2, when radiance.rgb has fewer than
-/// shCoeffCount(radiance.order) entries, or when a used coefficient is not finite.
+/// shCoeffCount(radiance.order) entries, when a used coefficient is not finite, or (glsl, hlsl)
+/// when `shader_prefix` fails isShaderPrefix().
 /// Thread-safe; allocates only the result.
-Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame = UnityFrame::GltfImport);
+Result<std::string> renderShProfile(ShProfile p, const ShCoeffs& radiance, UnityFrame frame = UnityFrame::GltfImport,
+                                    std::string_view shader_prefix = "probe");
+
+/// Longest prefix of the generated shader identifiers.
+constexpr size_t kMaxShaderPrefix = 64;
+
+/// True when `prefix` can start the identifiers of a GLSL or HLSL profile: ASCII letters, digits
+/// and '_', starting with a letter or '_', no "__" (reserved in GLSL and HLSL), not starting with
+/// "gl_" (reserved in GLSL), at most kMaxShaderPrefix characters.
+bool isShaderPrefix(std::string_view prefix);
 
 }  // namespace probe

@@ -511,5 +511,31 @@ TEST(ShProfiles, ShaderSnippetsDeclareTheFunction) {
     EXPECT_FALSE(std::regex_search(body, m, int_literal)) << "integer literal: " << m.str();
 }
 
+// docs/profiles.md#shader-names: the prefix renames the function and the three matrices and
+// nothing else; a prefix that is not an identifier start is refused.
+TEST(ShProfiles, ShaderPrefixRenamesEveryIdentifier) {
+    const ShCoeffs L = randomRadiance(101);
+    for (ShProfile p : {ShProfile::Glsl, ShProfile::Hlsl}) {
+        const std::string plain = render(p, L);
+        auto named = renderShProfile(p, L, UnityFrame::GltfImport, "sky_2");
+        ASSERT_TRUE(named) << named.error().message;
+        EXPECT_EQ(named->find("probe"), std::string::npos) << *named;
+        std::string expect = plain;
+        for (size_t at = expect.find("probe"); at != std::string::npos; at = expect.find("probe", at))
+            expect.replace(at, 5, "sky_2");
+        EXPECT_EQ(*named, expect);
+    }
+    for (const char* good : {"a", "_a", "sky_2", "A9", "probe"}) EXPECT_TRUE(isShaderPrefix(good)) << good;
+    for (const char* bad : {"", "9a", "gl_a", "a__b", "__a", "a-b", "a b", "\xc3\xa9"})
+        EXPECT_FALSE(isShaderPrefix(bad)) << bad;
+    EXPECT_TRUE(isShaderPrefix(std::string(kMaxShaderPrefix, 'a')));
+    EXPECT_FALSE(isShaderPrefix(std::string(kMaxShaderPrefix + 1, 'a')));
+    auto r = renderShProfile(ShProfile::Glsl, L, UnityFrame::GltfImport, "gl_x");
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::InvalidArgument);
+    // JSON and text profiles without identifiers ignore the prefix
+    EXPECT_TRUE(renderShProfile(ShProfile::Filament, L, UnityFrame::GltfImport, "gl_x"));
+}
+
 }  // namespace
 }  // namespace probe
