@@ -13,7 +13,7 @@ packages=(
   libopenexr-dev openexr libopenimageio-dev openimageio-tools libopencolorio-dev opencolorio-tools
   libglm-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libstb-dev libosmesa6-dev python3-glad python3 clang-format clang-tidy
-  scdoc make dpkg-dev glslang-tools
+  scdoc make dpkg-dev glslang-tools libfilament-tools
 )
 # the libFuzzer build: clang 14 and its fuzzer and sanitizer runtimes
 [[ $preset == fuzz ]] && packages+=(clang-14 libclang-rt-14-dev)

@@ -136,6 +136,8 @@ if(TARGET shproject)
   # end to end: the real CLI's threejs/gltf/babylon documents against its own json matrices
   probe_add_js_test(profiles_js_shproject shproject.test.mjs "js;cli"
                     "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SHPROJECT_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr")
+  # docs/profiles.md#engine-mappings: --format threejs/babylon read a lat-long as the engines do
+  probe_add_js_test(profiles_js_mapping mapping.test.mjs "js;cli" "PROBE_SHPROJECT=$<TARGET_FILE:shproject>")
 endif()
 
 if(TARGET specular)

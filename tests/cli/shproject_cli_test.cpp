@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // shproject end to end: outputs, determinism, error paths and exit codes (docs/shproject.md,
 // docs/conventions.md#input-errors-exit-codes-and-limits).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -207,6 +210,76 @@ TEST(ShprojectCli, ShaderPrefixErrors) {
     r = run(shproject() + " " + q(d + "/e.exr") + " --format hlsl --hlsl-prefix _sky2");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("float3 _sky2Irradiance(float3 n)"), std::string::npos) << r.out;
+}
+
+// The nine (r, g, b) rows of a Filament sh.txt (cmgen's or --format filament).
+std::vector<std::array<double, 3>> filamentRows(const std::string& text) {
+    std::vector<std::array<double, 3>> rows;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+        std::array<double, 3> v{};
+        if (std::sscanf(line.c_str(), " ( %lf , %lf , %lf )", &v[0], &v[1], &v[2]) == 3) rows.push_back(v);
+    }
+    return rows;
+}
+
+// max |E_a - E_b| / max |E_a| of two Filament irradiance SH sets, E evaluated as Filament's shader
+// does (sh[0] + sh[1] y + sh[2] z + sh[3] x + ...), on a 72 x 36 grid of normals.
+double filamentDifference(const std::vector<std::array<double, 3>>& a, const std::vector<std::array<double, 3>>& b) {
+    double worst = 0.0, peak = 0.0;
+    for (int i = 0; i < 72; ++i)
+        for (int j = 0; j < 36; ++j) {
+            const double th = kPi * (j + 0.5) / 36, ph = 2 * kPi * i / 72;
+            const double x = std::sin(th) * std::cos(ph), y = std::cos(th), z = std::sin(th) * std::sin(ph);
+            const double basis[9] = {1, y, z, x, y * x, y * z, 3 * z * z - 1, z * x, x * x - y * y};
+            for (int c = 0; c < 3; ++c) {
+                double ea = 0, eb = 0;
+                for (int k = 0; k < 9; ++k)
+                    ea += a[size_t(k)][size_t(c)] * basis[k], eb += b[size_t(k)][size_t(c)] * basis[k];
+                worst = std::max(worst, std::abs(ea - eb));
+                peak = std::max(peak, std::abs(ea));
+            }
+        }
+    return worst / peak;
+}
+
+// docs/profiles.md#engine-mappings: without --latlong-convention, --format filament reads a
+// lat-long as Filament's cmgen does (the openexr convention). The oracle is cmgen itself
+// (Debian's libfilament-tools; skipped when it is not installed), its SH of maps with one bright
+// spot; the control, the gltf convention given explicitly, must be far off.
+TEST(ShprojectCli, FilamentProfileReadsLatLongAsCmgen) {
+    const std::string cmgen = "/usr/bin/cmgen";
+    if (!fs::exists(cmgen)) GTEST_SKIP() << "cmgen (Debian libfilament-tools) is not installed";
+    const std::string d = scratchDir("shp_cmgen");
+    double own = 0.0, control = 0.0;
+    for (auto [ci, cj] : {std::pair{100, 70}, std::pair{256, 128}, std::pair{400, 20}, std::pair{30, 200}}) {
+        writeExr(d + "/spot.exr", 512, 256, [&](int i, int j) {
+            const float s = 300.0f * std::exp(-float((i - ci) * (i - ci) + (j - cj) * (j - cj)) / 72.0f);
+            const float base = 0.2f + 0.3f * (1.0f - float(j) / 256.0f);
+            return std::array<float, 3>{base + s, base + 0.5f * s, base + 0.25f * s};
+        });
+        RunResult r =
+            run(cmgen + " --size=512 --sh=3 --sh-shader --sh-window=no --sh-output=" + q(d + "/cmgen/sh.txt") + " " +
+                q(d + "/spot.exr") + " > " + q(d + "/cmgen.log") + " 2>&1");
+        ASSERT_EQ(r.exit_code, 0);
+        const auto theirs = filamentRows(slurp(d + "/cmgen/sh.txt"));
+        ASSERT_EQ(theirs.size(), 9u);
+        r = run(shproject() + " " + q(d + "/spot.exr") + " --format filament");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto ours = filamentRows(r.out);
+        r = run(shproject() + " " + q(d + "/spot.exr") + " --format filament --latlong-convention gltf");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto gltf = filamentRows(r.out);
+        ASSERT_EQ(ours.size(), 9u);
+        ASSERT_EQ(gltf.size(), 9u);
+        own = std::max(own, filamentDifference(theirs, ours));
+        control = std::max(control, filamentDifference(theirs, gltf));
+    }
+    // What remains is cmgen's resampling of the map into a 512² cube (1.1-1.9 % of max E here,
+    // 2.7 % at its default 256²); the same spot read with the other convention is 21-87 % off.
+    EXPECT_LE(own, 0.03);
+    EXPECT_GE(control, 0.5);
+    RecordProperty("cmgen_difference", std::to_string(own));
 }
 
 TEST(ShprojectCli, WindowsAndTransformsAreRecorded) {

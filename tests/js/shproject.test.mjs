@@ -21,8 +21,10 @@ if (!skip && !(bin && existsSync(bin))) skip = `PROBE-SKIP: shproject not found 
 if (!skip && !(input && existsSync(input))) skip = `PROBE-SKIP: input map not found (PROBE_SHPROJECT_INPUT='${input ?? ""}')`;
 if (skip) console.log(skip);
 
+// Every document reads the map the same way (the engine mappings of the profiles, which differ,
+// are tested in mapping.test.mjs).
 function run(args) {
-    return execFileSync(bin, [input, ...args], { encoding: "utf8" });
+    return execFileSync(bin, [input, "--latlong-convention", "gltf", ...args], { encoding: "utf8" });
 }
 
 // A 64-bit LCG is enough for test normals (uniform on the sphere; fixed seed).

@@ -69,6 +69,7 @@ probe::ShDocument shDocument(const Job& job, const std::string& path_label, cons
     doc.input = probe::ShDocumentInput{probe::cli::escapeText(path_label),
                                        p.layout.layout,
                                        p.layout.convention,
+                                       p.latlong_source,
                                        p.layout.width,
                                        p.layout.height,
                                        p.colorspace};
@@ -131,6 +132,8 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     if (!f)
         return usage("unknown --format '" + o.format + "' (json, threejs, gltf, babylon, filament, unity, glsl, hlsl)");
     job.profile = *f;
+    // docs/profiles.md#engine-mappings: the engine's reading unless --latlong-convention is given.
+    job.env.reading = probe::shProfileReading(job.profile);
     if (job.profile != probe::ShProfile::Json && o.order < 2)
         return usage("--format " + o.format + " needs --order >= 2");
     auto uf = probe::parseUnityFrame(o.unity_frame);

@@ -22,6 +22,9 @@ struct EnvInputOptions {
     std::vector<std::string> paths;
     std::optional<Layout> layout;  ///< nullopt = auto-detect (docs/conventions.md#environment-map-layouts)
     std::optional<LatLongConvention> convention;  ///< overrides the detected convention
+    /// Without `convention`, a lat-long input is read as this engine reads it, whatever its
+    /// attributes say (docs/profiles.md#engine-mappings); its yaw goes first in the transform.
+    std::optional<LatLongReading> reading;
     FrameOptions frame;
     std::string colorspace;  ///< "" = from the file
     std::string working_space = "lin_rec709";
@@ -37,13 +40,14 @@ struct EnvInputOptions {
 struct EnvProjection {
     ShCoeffs radiance;  ///< world frame, not windowed
     ProjectionStats stats;
-    EnvLayout layout;                   ///< width/height of one image (a face for Faces)
-    ImageInfo info;                     ///< of the first file
-    std::string colorspace;             ///< the input colour space that was converted from
-    glm::dmat3 transform{1.0};          ///< frameTransform(frame)
-    std::vector<std::string> warnings;  ///< for people (LDR clipping, negative pixels)
-    std::optional<Sun> sun;             ///< EnvInputOptions::sun set and a sun found: radiance is the residual's
-    std::string sun_reason;             ///< EnvInputOptions::sun set and no sun: why
+    EnvLayout layout;           ///< width/height of one image (a face for Faces)
+    ImageInfo info;             ///< of the first file
+    std::string colorspace;     ///< the input colour space that was converted from
+    glm::dmat3 transform{1.0};  ///< frameTransform(frame), with the reading's yaw when it applied
+    LatLongSource latlong_source = LatLongSource::Default;  ///< for a lat-long input
+    std::vector<std::string> warnings;                      ///< for people (LDR clipping, negative pixels)
+    std::optional<Sun> sun;  ///< EnvInputOptions::sun set and a sun found: radiance is the residual's
+    std::string sun_reason;  ///< EnvInputOptions::sun set and no sun: why
 };
 
 /// Projects an environment file (or six faces) onto SH. Peak memory is O(width x rows in flight).
@@ -58,6 +62,8 @@ struct EnvImage {
     std::vector<float> rgb;  ///< imageCount(layout) images, RGB interleaved, row 0 on top
     ImageInfo info;
     std::string colorspace;
+    glm::dmat3 transform{1.0};  ///< as EnvProjection::transform
+    LatLongSource latlong_source = LatLongSource::Default;
     std::vector<std::string> warnings;
 };
 /// `check`, when set, sees the layout once the files are open and before the pixels are allocated;

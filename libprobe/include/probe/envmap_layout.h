@@ -128,10 +128,29 @@ struct FrameOptions {
     double rotate_y_deg = 0.0;         ///< right-hand rule about +Y
     std::optional<glm::dquat> rotate;  ///< applied after rotate_y
     bool flip_x = false;               ///< x -> -x, last
+    /// Applied before all the above: a turn about +Y (right-hand rule, degrees) that is part of
+    /// how an engine reads a lat-long file (LatLongReading; docs/profiles.md#engine-mappings).
+    double reading_yaw_deg = 0.0;
 };
 
 /// The 3x3 matrix T with d_world = T d_layout (recorded as convention.transform).
 glm::dmat3 frameTransform(const FrameOptions& frame);
+
+/// How an engine's own loader maps a lat-long file to directions of the glTF frame
+/// (docs/profiles.md#engine-mappings): a convention, then a turn about +Y (right-hand rule).
+struct LatLongReading {
+    LatLongConvention convention = LatLongConvention::Gltf;
+    double yaw_deg = 0.0;
+};
+
+/// Where the lat-long convention of an input came from (docs/conventions.md#environment-map-layouts).
+enum class LatLongSource {
+    Option,  ///< --latlong-convention
+    Engine,  ///< the reading of the engine whose format is written (LatLongReading)
+    File,    ///< the file's own attributes (probe:latlongConvention, OpenEXR envmap)
+    Default  ///< none of these: gltf
+};
+std::string_view latLongSourceName(LatLongSource s);
 
 /// What an image file says about its layout (filled by image_io).
 struct LayoutHints {

@@ -25,6 +25,7 @@ struct ShDocumentInput {
     std::string path;
     Layout layout = Layout::LatLong;
     LatLongConvention convention = LatLongConvention::Gltf;  ///< "latlongConvention" (null unless lat-long)
+    LatLongSource source = LatLongSource::Default;           ///< "latlongSource" (null unless lat-long)
     int width = 0, height = 0;
     std::string colorspace;  ///< the colour space converted from
 };
@@ -78,8 +79,9 @@ struct ShDocument {
     nlohmann::ordered_json toJson() const;
     /// The "convention" member alone.
     nlohmann::ordered_json conventionJson() const;
-    /// The engine-profile document {"generator", "convention", "profile", "data"} of a JSON
-    /// profile (shProfileIsJson), its data from shProfileData(profile, *radiance, frame).
+    /// The engine-profile document {"generator", "input" (when set), "convention", "profile",
+    /// "data"} of a JSON profile (shProfileIsJson), its data from shProfileData(profile,
+    /// *radiance, frame), and "sun" when the document has one.
     /// Errors: those of shProfileData; InvalidArgument when there is no radiance.
     Result<nlohmann::ordered_json> toProfileJson(ShProfile profile, UnityFrame frame) const;
 

@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <probe/envmap_layout.h>
 #include <probe/error.h>
 #include <probe/sh.h>
 #include <probe/sun.h>
@@ -56,6 +57,12 @@ std::optional<UnityFrame> parseUnityFrame(std::string_view name);
 
 /// The `--unity-frame` name of a frame.
 std::string_view unityFrameName(UnityFrame f);
+
+/// How the engine of a profile reads a lat-long file (docs/profiles.md#engine-mappings): threejs
+/// and gltf the gltf convention (three.js's equirectUv, the Khronos glTF tools), babylon the gltf
+/// convention turned -90 degrees about +Y (Babylon.js's HDRCubeTexture: +Z at the centre), filament
+/// the openexr convention (cmgen); nullopt for the profiles without one (json, unity, glsl, hlsl).
+std::optional<LatLongReading> shProfileReading(ShProfile p);
 
 /// Per-coefficient factors f_i (i = 0..8) of the coefficient-based profiles: f_i * L_i is what
 /// the profile stores (docs/profiles.md). `frame` matters only for ShProfile::Unity. For Json the

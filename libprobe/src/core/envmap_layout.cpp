@@ -621,19 +621,43 @@ bool directionToPixel(const EnvLayout& env, const glm::dvec3& dir, int& image, d
     return true;
 }
 
+namespace {
+// Right-hand rule about +Y: +X -> (c, 0, -s).
+glm::dmat3 yawMatrix(double deg) {
+    const double a = deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
+    return glm::dmat3(glm::dvec3(c, 0, -s), glm::dvec3(0, 1, 0), glm::dvec3(s, 0, c));
+}
+}  // namespace
+
+std::string_view latLongSourceName(LatLongSource s) {
+    switch (s) {
+        case LatLongSource::Option:
+            return "option";
+        case LatLongSource::Engine:
+            return "engine";
+        case LatLongSource::File:
+            return "file";
+        case LatLongSource::Default:
+            break;
+    }
+    return "default";
+}
+
 glm::dmat3 frameTransform(const FrameOptions& frame) {
     glm::dmat3 t(1.0);
+    // Exact quarter turns stay exact (cos 90 degrees is not 0 in floating point).
+    if (frame.reading_yaw_deg == 90.0 || frame.reading_yaw_deg == -90.0) {
+        const double s = frame.reading_yaw_deg > 0 ? 1.0 : -1.0;
+        t = glm::dmat3(glm::dvec3(0, 0, -s), glm::dvec3(0, 1, 0), glm::dvec3(s, 0, 0));
+    } else if (frame.reading_yaw_deg != 0.0) {
+        t = yawMatrix(frame.reading_yaw_deg);
+    }
     if (frame.up_z) {
         // (x, y, z) -> (x, z, -y); glm is column-major: columns are the images of the axes.
         const glm::dmat3 u(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
         t = u * t;
     }
-    if (frame.rotate_y_deg != 0.0) {
-        const double a = frame.rotate_y_deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
-        // Right-hand rule about +Y: +X -> (c, 0, -s).
-        const glm::dmat3 r(glm::dvec3(c, 0, -s), glm::dvec3(0, 1, 0), glm::dvec3(s, 0, c));
-        t = r * t;
-    }
+    if (frame.rotate_y_deg != 0.0) t = yawMatrix(frame.rotate_y_deg) * t;
     if (frame.rotate) t = glm::mat3_cast(glm::normalize(*frame.rotate)) * t;
     if (frame.flip_x) t = glm::dmat3(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1)) * t;
     return t;

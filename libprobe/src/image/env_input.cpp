@@ -20,6 +20,8 @@ namespace {
 struct OpenedEnv {
     std::vector<std::unique_ptr<ImageReader>> readers;
     EnvLayout layout;
+    LatLongSource latlong_source = LatLongSource::Default;
+    glm::dmat3 transform{1.0};
     std::unique_ptr<ColorConverter> converter;
     std::string colorspace;
     std::vector<std::string> warnings;
@@ -191,7 +193,22 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
         if (!d) return withPath(d.error(), info.path);
         env.layout = *d;
     }
+    // docs/conventions.md#environment-map-layouts: the option, else the engine's reading, else the
+    // file's attributes, else gltf.
+    FrameOptions frame = opt.frame;
+    if (env.layout.layout == Layout::LatLong) {
+        const bool file_says = !info.hints.probe_convention.empty() || info.hints.exr_envmap == 0;
+        env.latlong_source = file_says ? LatLongSource::File : LatLongSource::Default;
+        if (opt.convention) {
+            env.latlong_source = LatLongSource::Option;
+        } else if (opt.reading) {
+            env.layout.convention = opt.reading->convention;
+            frame.reading_yaw_deg = opt.reading->yaw_deg;
+            env.latlong_source = LatLongSource::Engine;
+        }
+    }
     if (opt.convention) env.layout.convention = *opt.convention;
+    env.transform = frameTransform(frame);
     Status st = validateLayout(env.layout);
     if (!st) return withPath(st.error(), info.path);
 
@@ -255,7 +272,8 @@ Result<EnvProjection> projectWithoutSun(const EnvInputOptions& opt) {
     out.info = img->info;
     out.colorspace = img->colorspace;
     out.warnings = img->warnings;
-    out.transform = frameTransform(opt.frame);
+    out.transform = img->transform;
+    out.latlong_source = img->latlong_source;
     Result<SunExtraction> x = extractSun(img->layout, img->rgb.data(), out.transform, *opt.sun);
     if (!x) return x.error();
     out.sun = x->sun;
@@ -279,7 +297,8 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     out.info = env.readers[0]->info();
     out.colorspace = env.colorspace;
     out.warnings = env.warnings;
-    out.transform = frameTransform(opt.frame);
+    out.transform = env.transform;
+    out.latlong_source = env.latlong_source;
 
     const int w = env.layout.width, h = env.layout.height;
     const int images = imageCount(env.layout);
@@ -342,6 +361,8 @@ Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt, const std::func
     out.info = env.readers[0]->info();
     out.colorspace = env.colorspace;
     out.warnings = env.warnings;
+    out.transform = env.transform;
+    out.latlong_source = env.latlong_source;
     const int w = env.layout.width, h = env.layout.height;
     out.rgb.resize(size_t(imageCount(env.layout)) * w * h * 3);
     for (int im = 0; im < imageCount(env.layout); ++im) {

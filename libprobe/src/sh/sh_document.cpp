@@ -37,10 +37,17 @@ ojson matricesJson(const IrradianceMatrices& m) {
 }
 
 ojson inputJson(const ShDocumentInput& in) {
-    ojson j = {
-        {"path", in.path},     {"layout", layoutName(in.layout)}, {"latlongConvention", nullptr}, {"width", in.width},
-        {"height", in.height}, {"colorspace", in.colorspace}};
-    if (in.layout == Layout::LatLong) j["latlongConvention"] = conventionName(in.convention);
+    ojson j = {{"path", in.path},
+               {"layout", layoutName(in.layout)},
+               {"latlongConvention", nullptr},
+               {"latlongSource", nullptr},
+               {"width", in.width},
+               {"height", in.height},
+               {"colorspace", in.colorspace}};
+    if (in.layout == Layout::LatLong) {
+        j["latlongConvention"] = conventionName(in.convention);
+        j["latlongSource"] = latLongSourceName(in.source);
+    }
     return j;
 }
 
@@ -214,6 +221,15 @@ Result<ShDocumentInput> readInput(const json& j) {
         const std::optional<LatLongConvention> c = parseConvention(convention);
         if (!c) return bad("input.latlongConvention '" + convention + "' is not a convention");
         in.convention = *c;
+    }
+    if (j.contains("latlongSource") && !j["latlongSource"].is_null()) {
+        std::string source;
+        PROBE_TRY(str("latlongSource", source));
+        bool known = false;
+        for (LatLongSource s :
+             {LatLongSource::Option, LatLongSource::Engine, LatLongSource::File, LatLongSource::Default})
+            if (source == latLongSourceName(s)) in.source = s, known = true;
+        if (!known) return bad("input.latlongSource '" + source + "' is not option, engine, file or default");
     }
     for (auto [key, dst] : {std::pair{"width", &in.width}, std::pair{"height", &in.height}}) {
         if (!j.contains(key)) continue;
@@ -407,10 +423,11 @@ Result<ojson> ShDocument::toProfileJson(ShProfile profile, UnityFrame frame) con
     if (!radiance) return makeError(ErrorCode::InvalidArgument, "the SH document has no radiance coefficients");
     Result<ojson> data = shProfileData(profile, *radiance, frame);
     if (!data) return data.error();
-    ojson doc{{"generator", generator},
-              {"convention", conventionJson()},
-              {"profile", shProfileName(profile)},
-              {"data", std::move(*data)}};
+    ojson doc{{"generator", generator}};
+    if (input) doc["input"] = inputJson(*input);
+    doc["convention"] = conventionJson();
+    doc["profile"] = shProfileName(profile);
+    doc["data"] = std::move(*data);
     if (sun && sun->sun) {
         Result<ojson> s = shProfileSun(profile, *sun->sun, frame);
         if (!s) return s.error();

@@ -27,7 +27,8 @@ TEST(ShDocument, RoundTripsEveryMember) {
     conv.transform = glm::dmat3(0, 0, -1, 0, 1, 0, 1, 0, 0);
     conv.working_space = "ACEScg";
     ShDocument doc = ShDocument::fromRadiance("test 1.0", testRadiance(), conv);
-    doc.input = ShDocumentInput{"a b.exr", Layout::LatLong, LatLongConvention::OpenExr, 64, 32, "lin_rec709"};
+    doc.input = ShDocumentInput{"a b.exr", Layout::LatLong, LatLongConvention::OpenExr, LatLongSource::Option, 64,
+                                32,        "lin_rec709"};
     doc.stats = ShDocumentStats{12.5, glm::dvec3(-1, 0, 0), glm::dvec3(7, 8, 9), glm::dvec3(0.25), 3, 4};
 
     Result<ShDocument> back = ShDocument::parse(doc.toJson().dump());

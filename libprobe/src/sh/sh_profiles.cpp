@@ -169,6 +169,21 @@ std::string_view shProfileName(ShProfile p) { return kProfileNames[static_cast<s
 
 bool shProfileIsJson(ShProfile p) { return p != ShProfile::Filament && p != ShProfile::Glsl && p != ShProfile::Hlsl; }
 
+std::optional<LatLongReading> shProfileReading(ShProfile p) {
+    switch (p) {
+        case ShProfile::ThreeJs:
+        case ShProfile::Gltf:
+            return LatLongReading{LatLongConvention::Gltf, 0.0};
+        case ShProfile::Babylon:
+            return LatLongReading{LatLongConvention::Gltf, -90.0};
+        case ShProfile::Filament:
+            return LatLongReading{LatLongConvention::OpenExr, 0.0};
+        default:
+            break;
+    }
+    return std::nullopt;
+}
+
 std::optional<UnityFrame> parseUnityFrame(std::string_view name) {
     if (name == "gltf-import") return UnityFrame::GltfImport;
     if (name == "skybox") return UnityFrame::Skybox;
