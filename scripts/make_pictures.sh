@@ -6,6 +6,8 @@
 #   docs/images/view_spot.png   the same scene lit by a spot light, PCF 5x5
 #   docs/images/view_point.png  the same scene lit by a point light (cube shadow map)
 #   docs/images/sheet_sky.png   sheet: sky with sun, SH vs exact irradiance, relative error
+#   docs/images/sheet_sky_sun.png  sheet of the sky's residual SH and extracted sun: SH alone, SH + sun,
+#                               exact, and both errors
 #   docs/images/sheet_studio.png
 #   docs/images/sun_spiaggia.png  the scene under a real sunny map: its SH alone | the residual's SH
 #                                 + the extracted sun and its shadow map (needs the shared data)
@@ -40,6 +42,8 @@ for light in spot point; do
 done
 # the sky's sun once: out of the SH (the residual's coefficients) and into the shadow-casting light
 "$bin/shproject" "$samples/sky_sun_latlong.exr" --extract-sun -q -o "$tmp/sky_residual.json"
+"$bin/probeview" --sheet "$samples/sky_sun_latlong.exr" --sh "$tmp/sky_residual.json" --exact "$tmp/sky_exact.exr" -q \
+  -o "$out/sheet_sky_sun.png"
 "$bin/shadowbake" "$samples/ground_box_sun.gltf" --sun-from "$tmp/sky_residual.json" -o "$tmp/sun" --size 2048 -q
 "$bin/probeview" "$samples/ground_box_sun.gltf" --sh "$tmp/sky_residual.json" --shadows "$tmp/sun.json" --filter pcf3 \
   --camera auto --view-from -1,1.1,0.6 --size 960x540 --ev -2.5 -o "$out/view_sun.png"

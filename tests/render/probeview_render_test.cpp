@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <probe/image_io.h>
 #include <probe/irradiance.h>
 #include <probe/sh.h>
+#include <probe/sun.h>
 
 #include "osmesa_context.h"
 #include "sh_lighting.h"
@@ -760,6 +762,103 @@ TEST(ProbeviewRender, GltfNormalsAreUsed) {
             EXPECT_NEAR(img->radiance.rgb[i * 3], want, kTol * want) << "sx " << sx << " pixel " << i;
         }
     }
+}
+
+}  // namespace
+}  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// The sheet with a sun (docs/probeview.md#the-sheet-with-a-sun): on the sample sky, the errors
+// the note reports equal a CPU computation of them (analytic sphere normals at the pixel centres,
+// E = n^T M n in double plus libprobe's sunIrradiance, the --exact map sampled bilinearly by an
+// independent lat-long lookup, the epsilon of docs/conventions.md#errors-where-values-reach-zero),
+// and SH + sun is closer to exact than SH alone.
+
+namespace probe::view {
+namespace {
+
+// Bilinear lookup of a glTF lat-long image (docs/conventions.md) at unit direction d: u = 0.5 +
+// atan2(z, x) / 2 pi, v = acos(y) / pi, wrapping in u, clamping in v.
+glm::dvec3 latLongBilinear(const Image& img, const glm::dvec3& d) {
+    const double pi = std::numbers::pi;
+    const double u = 0.5 + std::atan2(d.z, d.x) / (2 * pi), v = std::acos(std::clamp(d.y, -1.0, 1.0)) / pi;
+    const double fx = u * img.width - 0.5, fy = std::clamp(v * img.height - 0.5, 0.0, double(img.height - 1));
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const double tx = fx - x0, ty = fy - y0;
+    auto px = [&](int x, int y) {
+        x = ((x % img.width) + img.width) % img.width;
+        y = std::clamp(y, 0, img.height - 1);
+        const size_t i = (size_t(y) * img.width + x) * 3;
+        return glm::dvec3(img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]);
+    };
+    return (1 - ty) * ((1 - tx) * px(x0, y0) + tx * px(x0 + 1, y0)) +
+           ty * ((1 - tx) * px(x0, y0 + 1) + tx * px(x0 + 1, y0 + 1));
+}
+
+double lum(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+// "mean rel A, max rel B" numbers of the note, in order.
+std::vector<double> noteNumbers(const std::string& note) {
+    std::vector<double> v;
+    for (size_t at = note.find("rel "); at != std::string::npos; at = note.find("rel ", at + 4))
+        v.push_back(std::stod(note.substr(at + 4)));
+    return v;
+}
+
+TEST(ProbeviewSheet, SunErrorsInTheNoteEqualCpu) {
+    REQUIRE_GL();
+    const std::string d = probe::test::scratchDir("sheet_sun");
+    const std::string sky = std::string(PROBE_TEST_DATA_DIR) + "/sky_sun_latlong.exr";
+    auto r = probe::test::run("'" + probe::test::tool("shproject") + "' '" + sky + "' --extract-sun -q -o '" + d +
+                              "/sun.json' && '" + probe::test::tool("irradiance") + "' '" + sky +
+                              "' --method exact --size 128x64 -q -o '" + d + "/exact.exr'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    constexpr int kPanel = 128;
+    r = probe::test::run("LP_NUM_THREADS=2 '" + probe::test::tool("probeview") + "' --sheet '" + sky + "' --sh '" + d +
+                         "/sun.json' --exact '" + d + "/exact.exr' --panel " + std::to_string(kPanel) + " -o '" + d +
+                         "/sheet.exr'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_NE(r.err.find("SH + sun vs exact"), std::string::npos) << r.err;
+    const std::vector<double> note = noteNumbers(r.err);
+    ASSERT_EQ(note.size(), 4u) << r.err;
+
+    auto sh = parseShLighting(probe::test::slurp(d + "/sun.json"), d + "/sun.json");
+    ASSERT_TRUE(sh && sh->sun) << "the sample sky has a sun";
+    auto exact = readImage(d + "/exact.exr");
+    ASSERT_TRUE(exact);
+    // eps: 1e-3 x the solid-angle-weighted mean luminance of the exact map.
+    const double pi = std::numbers::pi;
+    double sum = 0, omega = 0;
+    for (int j = 0; j < exact->height; ++j) {
+        const double w =
+            (2 * pi / exact->width) * (std::cos(pi * j / exact->height) - std::cos(pi * (j + 1) / exact->height));
+        for (int i = 0; i < exact->width; ++i) {
+            const size_t k = (size_t(j) * exact->width + i) * 3;
+            sum += w * std::abs(lum({exact->rgb[k], exact->rgb[k + 1], exact->rgb[k + 2]}));
+            omega += w;
+        }
+    }
+    const double eps = 1e-3 * sum / omega;
+    double sum_alone = 0, sum_sun = 0, max_alone = 0, max_sun = 0;
+    long long n = 0;
+    for (int y = 0; y < kPanel; ++y)
+        for (int x = 0; x < kPanel; ++x) {
+            const double px = (x + 0.5) / kPanel * 2 - 1, py = 1 - (y + 0.5) / kPanel * 2;
+            if (px * px + py * py >= 1.0) continue;
+            const glm::dvec3 nrm(px, py, std::sqrt(1 - px * px - py * py));
+            const glm::dvec3 e = evalLighting(*sh, nrm), s = sunIrradiance(*sh->sun, nrm);
+            const double b = lum(latLongBilinear(*exact, nrm)), den = std::max(std::abs(b), eps);
+            const double ra = std::abs(lum(e) - b) / den, rs = std::abs(lum(e + s) - b) / den;
+            sum_alone += ra, sum_sun += rs, ++n;
+            max_alone = std::max(max_alone, ra), max_sun = std::max(max_sun, rs);
+        }
+    // The note prints 6 significant digits; GL's normals are those of a 256 x 512 tessellation.
+    EXPECT_NEAR(note[0], sum_alone / n, 1e-4 * note[0]);
+    EXPECT_NEAR(note[1], max_alone, 1e-4 * note[1]);
+    EXPECT_NEAR(note[2], sum_sun / n, 1e-4 * note[2]);
+    EXPECT_NEAR(note[3], max_sun, 1e-4 * note[3]);
+    EXPECT_LT(note[2], note[0]) << "SH + sun must be closer to exact than SH alone";
+    EXPECT_LT(note[3], note[1]);
 }
 
 }  // namespace

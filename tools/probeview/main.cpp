@@ -85,9 +85,7 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}},
                               {o.sheet_env, o.sh, o.exact});
     if (!st) return rep.error(st.error());
-    if (stats.pixels > 0)
-        rep.note(o.output, "SH vs exact on " + std::to_string(stats.pixels) + " sphere pixels: mean rel " +
-                               std::to_string(stats.mean_rel) + ", max rel " + std::to_string(stats.max_rel));
+    if (stats.pixels > 0) rep.note(o.output, sheetNote(stats));
     return cli::kExitOk;
 }
 

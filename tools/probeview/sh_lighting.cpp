@@ -22,6 +22,7 @@ Result<ShLighting> parseShLighting(const std::string& text, const std::string& p
         for (size_t i = 0; i < 9; ++i) sh.irradiance[i] = doc->irradiance->rgb[i];
         sh.has_irradiance = true;
     }
+    if (doc->sun) sh.sun = doc->sun->sun;
     return sh;
 }
 

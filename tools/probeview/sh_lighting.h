@@ -4,11 +4,13 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include <glm/glm.hpp>
 
 #include <probe/error.h>
+#include <probe/sun.h>
 
 namespace probe::view {
 
@@ -17,10 +19,12 @@ struct ShLighting {
     std::array<glm::dvec3, 9> irradiance{};  ///< E_lm, l <= 2 (zero when the JSON has none)
     bool has_irradiance = false;
     glm::dmat3 transform{1.0};  ///< convention.transform: d_world = T d_layout of the input map
+    /// The extracted sun (docs/sun.md#json) when the document has one; the SH are then the residual's.
+    std::optional<Sun> sun;
 };
 
 /// Reads the SH document (ShDocument::parse, sh_document.h). Requires "matrices"; "irradiance"
-/// (>= 9 RGB triples) and convention.transform are read when present.
+/// (>= 9 RGB triples), convention.transform and a non-null "sun" are read when present.
 /// Errors: those of ShDocument::parse, and InputInvalid without "matrices", all with `path` set.
 Result<ShLighting> parseShLighting(const std::string& text, const std::string& path);
 

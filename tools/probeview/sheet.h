@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // `probeview --sheet`: the environment, a diffuse sphere lit by the SH matrices, one lit by the
 // exact irradiance, and a false-colour relative-error map (docs/conventions.md#errors-where-values-reach-zero) with its
-// scale bar.
+// scale bar; with a sun in the SH document, SH alone, SH + sun and exact, with both errors
+// (docs/probeview.md#the-sheet-with-a-sun).
 #pragma once
 
 #include <optional>
@@ -21,14 +22,27 @@ struct SheetOptions {
     bool compute_exact = true;  ///< without an exact map: compute E exactly from the environment
 };
 
-/// Measured SH-vs-exact agreement on the sphere's covered pixels (luminance,
-/// docs/conventions.md#errors-where-values-reach-zero).
-struct SheetStats {
+/// Relative error of luminance against the exact irradiance over the sphere's covered pixels
+/// (docs/conventions.md#errors-where-values-reach-zero).
+struct SheetError {
     double mean_rel = 0.0, max_rel = 0.0;
-    long long pixels = 0;
-    double ev = 0.0;    ///< the exposure used for the PNG
-    int prefilter = 0;  ///< prefilter of the computed exact irradiance (0: not computed)
 };
+
+/// Measured agreement with the exact irradiance. Without a sun in the SH document `sh` is the SH
+/// vs exact; with one (docs/probeview.md#the-sheet-with-a-sun) `sh` is the residual's SH alone
+/// and `sh_sun` the residual's SH plus the sun's disc (probe::sunIrradiance).
+struct SheetStats {
+    SheetError sh, sh_sun;
+    bool has_sun = false;
+    long long pixels = 0;  ///< covered sphere pixels compared (0: no exact irradiance)
+    double ev = 0.0;       ///< the exposure used for the PNG
+    int prefilter = 0;     ///< prefilter of the computed exact irradiance (0: not computed)
+};
+
+/// The errors as one line for the note on stderr (docs/probeview.md#the-sheet-with-a-sun):
+/// "SH vs exact on N sphere pixels: mean rel A, max rel B", with a sun "SH alone vs exact on N
+/// sphere pixels: mean rel A, max rel B; SH + sun vs exact: mean rel C, max rel D" (%.6g).
+std::string sheetNote(const SheetStats& stats);
 
 /// Builds the sheet. `env`: the environment map and its layout; `exact`: an irradiance map (any
 /// layout libprobe reads, world frame) or nullptr, in which case (unless opt.compute_exact is
