@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <gtest/gtest.h>
 
 #include <probe/image_io.h>
 #include <probe/irradiance.h>
+#include <probe/ktx2.h>
 #include <probe/sh.h>
 #include <probe/sun.h>
 
@@ -859,6 +861,156 @@ TEST(ProbeviewSheet, SunErrorsInTheNoteEqualCpu) {
     EXPECT_NEAR(note[3], max_sun, 1e-4 * note[3]);
     EXPECT_LT(note[2], note[0]) << "SH + sun must be closer to exact than SH alone";
     EXPECT_LT(note[3], note[1]);
+}
+
+}  // namespace
+}  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// Split-sum IBL spheres (docs/probeview.md#split-sum-shading): GL through shaders/ibl_specular.glsl
+// against a CPU evaluation of the same formula with a cube sampler written here from
+// docs/conventions.md's face table (trilinear between levels, bilinear within a face, clamped at its
+// edges), on `specular`'s own cube of the sample sky and its ggx table, at sample pixels.
+
+#include "specular_sheet.h"
+
+namespace probe::view {
+namespace {
+
+// Bilinear lookup in face f of level l at face coordinates (s, t) in [0, 1] (t = 0 the top row),
+// clamped to the face (CLAMP_TO_EDGE, no seamless filtering).
+glm::dvec3 faceBilinear(const KtxCubeLevel& l, int f, double s, double t) {
+    const int n = l.size;
+    const double fx = s * n - 0.5, fy = t * n - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const double tx = fx - x0, ty = fy - y0;
+    auto px = [&](int x, int y) {
+        x = std::clamp(x, 0, n - 1), y = std::clamp(y, 0, n - 1);
+        const size_t i = ((size_t(f) * n + y) * n + x) * 3;
+        return glm::dvec3(l.rgb[i], l.rgb[i + 1], l.rgb[i + 2]);
+    };
+    return (1 - ty) * ((1 - tx) * px(x0, y0) + tx * px(x0 + 1, y0)) +
+           ty * ((1 - tx) * px(x0, y0 + 1) + tx * px(x0 + 1, y0 + 1));
+}
+
+// Direction -> face and (s, t), inverting +X (1, -b, -a), -X (-1, -b, a), +Y (a, 1, b), -Y (a, -1, -b),
+// +Z (a, -b, 1), -Z (-a, -b, -1) with a = 2s - 1, b = 2t - 1. `margin`: how far the direction is
+// from the nearest face edge (|major| - |second largest|, over |major|).
+glm::dvec3 cubeBilinear(const KtxCubeLevel& l, const glm::dvec3& d, double& margin) {
+    const glm::dvec3 m = glm::abs(d);
+    int f = 0;
+    double a = 0, b = 0, ma = 0;
+    if (m.x >= m.y && m.x >= m.z) {
+        ma = m.x, f = d.x > 0 ? 0 : 1, a = (d.x > 0 ? -d.z : d.z) / ma, b = -d.y / ma;
+        margin = (m.x - std::max(m.y, m.z)) / ma;
+    } else if (m.y >= m.z) {
+        ma = m.y, f = d.y > 0 ? 2 : 3, a = d.x / ma, b = (d.y > 0 ? d.z : -d.z) / ma;
+        margin = (m.y - std::max(m.x, m.z)) / ma;
+    } else {
+        ma = m.z, f = d.z > 0 ? 4 : 5, a = (d.z > 0 ? d.x : -d.x) / ma, b = -d.y / ma;
+        margin = (m.z - std::max(m.x, m.y)) / ma;
+    }
+    return faceBilinear(l, f, (a + 1) / 2, (b + 1) / 2);
+}
+
+// The split-sum radiance of docs/probeview.md#split-sum-shading at normal n, v = +Z.
+glm::dvec3 cpuIbl(const KtxCube& cube, const Image& lut, const ShLighting* sh, const IblMaterial& m,
+                  const glm::dvec3& n, double& margin) {
+    const glm::dvec3 v(0, 0, 1), base(m.base_color);
+    const double nv = std::clamp(glm::dot(n, v), 0.0, 1.0);
+    const glm::dvec3 r = 2.0 * glm::dot(n, v) * n - v;
+    const int levels = int(cube.levels.size());
+    const double lod = m.roughness * (levels - 1);
+    const int l0 = int(std::floor(lod)), l1 = std::min(l0 + 1, levels - 1);
+    double m0 = 0, m1 = 0;
+    const glm::dvec3 pre =
+        glm::mix(cubeBilinear(cube.levels[size_t(l0)], r, m0), cubeBilinear(cube.levels[size_t(l1)], r, m1), lod - l0);
+    margin = std::min(m0, m1);
+    // The table: u = n.v across, v = roughness down the rows (row 0 at t = 0), bilinear, clamped.
+    const double fx = nv * lut.width - 0.5, fy = double(m.roughness) * lut.height - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const double tx = fx - x0, ty = fy - y0;
+    auto ab = [&](int x, int y) {
+        x = std::clamp(x, 0, lut.width - 1), y = std::clamp(y, 0, lut.height - 1);
+        const size_t i = (size_t(y) * lut.width + x) * 3;
+        return glm::dvec2(lut.rgb[i], lut.rgb[i + 1]);
+    };
+    const glm::dvec2 AB = (1 - ty) * ((1 - tx) * ab(x0, y0) + tx * ab(x0 + 1, y0)) +
+                          ty * ((1 - tx) * ab(x0, y0 + 1) + tx * ab(x0 + 1, y0 + 1));
+    const glm::dvec3 f0 = glm::mix(glm::dvec3(0.04), base, double(m.metallic));
+    glm::dvec3 l = pre * (f0 * AB.x + AB.y);
+    if (sh) l += evalLighting(*sh, n) / std::numbers::pi * base * (1.0 - m.metallic);
+    return l;
+}
+
+struct IblFixture {
+    KtxCube cube;
+    Image lut;
+    ShLighting sh;
+};
+
+const IblFixture* iblFixture() {
+    static std::optional<IblFixture> fx = []() -> std::optional<IblFixture> {
+        const std::string d = probe::test::scratchDir("ibl_spheres");
+        const std::string sky = std::string(PROBE_TEST_DATA_DIR) + "/sky_sun_latlong.exr";
+        auto r = probe::test::run("'" + probe::test::tool("specular") + "' '" + sky + "' --size 64 -q -o '" + d +
+                                  "/cube.ktx2' > /dev/null && '" + probe::test::tool("specular") + "' --lut '" + d +
+                                  "/lut.exr' --lut-size 32 -q > /dev/null && '" + probe::test::tool("shproject") +
+                                  "' '" + sky + "' -q -o '" + d + "/sh.json'");
+        if (r.exit_code != 0) return std::nullopt;
+        auto cube = readKtx2CubeFile(d + "/cube.ktx2");
+        auto lut = readImage(d + "/lut.exr");
+        auto sh = parseShLighting(probe::test::slurp(d + "/sh.json"), d + "/sh.json");
+        if (!cube || !lut || !sh) return std::nullopt;
+        return IblFixture{std::move(*cube), std::move(*lut), std::move(*sh)};
+    }();
+    return fx ? &*fx : nullptr;
+}
+
+TEST(ProbeviewIbl, SpheresMatchCpuSplitSum) {
+    REQUIRE_GL();
+    const IblFixture* fx = iblFixture();
+    ASSERT_TRUE(fx) << "specular / shproject on the sample sky failed";
+    ASSERT_EQ(fx->cube.levels.size(), 3u);  // 64 -> 16: roughness 0, 0.5, 1
+    auto ibl = IblTextures::create(fx->cube.levels, fx->lut);
+    ASSERT_TRUE(ibl);
+    constexpr int kSize = 96;
+    double worst = 0;
+    std::string where;
+    long long checked = 0, skipped = 0;
+    for (float metallic : {0.0f, 1.0f})
+        for (float rough : {0.0f, 0.3f, 0.5f, 0.85f, 1.0f})
+            for (const ShLighting* sh : {static_cast<const ShLighting*>(nullptr), &fx->sh}) {
+                const IblMaterial m{glm::vec3(0.95f, 0.90f, 0.80f), metallic, rough};
+                auto gl = renderIblSphere(*ibl, sh, m, kSize);
+                ASSERT_TRUE(gl) << gl.error().message;
+                for (size_t i = 0; i < size_t(kSize) * kSize; i += 5) {
+                    if (gl->normal[i * 4 + 3] != 1.0f) continue;
+                    const glm::dvec3 n(gl->normal[i * 4], gl->normal[i * 4 + 1], gl->normal[i * 4 + 2]);
+                    double margin = 0;
+                    const glm::dvec3 cpu = cpuIbl(fx->cube, fx->lut, sh, m, n, margin);
+                    if (margin < 1e-4) {  // the face choice is a tie: GL may pick the other face
+                        ++skipped;
+                        continue;
+                    }
+                    const double scale = std::max({cpu.r, cpu.g, cpu.b});
+                    for (int c = 0; c < 3; ++c) {
+                        const double rel = std::abs(gl->radiance[i * 4 + c] - cpu[c]) / scale;
+                        if (rel > worst)
+                            worst = rel, where = "pixel " + std::to_string(i) + " channel " + std::to_string(c) +
+                                                 " metallic " + std::to_string(metallic) + " roughness " +
+                                                 std::to_string(rough) + (sh ? " with SH" : "") + ": GL " +
+                                                 std::to_string(gl->radiance[i * 4 + c]) + " CPU " +
+                                                 std::to_string(cpu[c]);
+                    }
+                    ++checked;
+                }
+            }
+    EXPECT_LE(worst, 1e-3) << where;
+    EXPECT_GT(checked, 20 * 1000);
+    EXPECT_LT(skipped, checked / 20);  // the image diagonals, where |n_x| = |n_y| exactly, give exact ties
+    std::printf("IBL spheres: %lld pixels (%lld at face edges skipped), max relative difference %.3g\n", checked,
+                skipped, worst);
 }
 
 }  // namespace

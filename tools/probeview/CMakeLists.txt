@@ -76,6 +76,7 @@ add_library(probeview_core STATIC
   image_out.cpp
   draw2d.cpp
   sheet.cpp
+  specular_sheet.cpp
   shadow_set.cpp
   scene_render.cpp
   ${_gen}/probe_shaders.h)

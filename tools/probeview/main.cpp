@@ -3,6 +3,7 @@
 //   probeview SCENE.gltf --sh SH.json [--shadows PREFIX.json] [--filter F] [--camera C] [--size WxH] [--ev EV] -o OUT
 //   probeview --sheet ENV --sh SH.json [--exact IRR.exr] [--panel N] [--ev EV] -o OUT
 //   probeview --light-depth PREFIX.json SCENE.gltf -o DIR
+//   probeview --specular CUBE.ktx2 --lut LUT.exr [--sh SH.json] [--panel N] [--ev EV] -o OUT
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include <probe/env_input.h>
 #include <probe/gltf_scene.h>
 #include <probe/image_io.h>
+#include <probe/ktx2.h>
 
 #include "cli_common.h"
 #include "image_out.h"
@@ -19,6 +21,7 @@
 #include "sheet.h"
 #include "sh_lighting.h"
 #include "shadow_set.h"
+#include "specular_sheet.h"
 
 namespace {
 
@@ -27,7 +30,7 @@ using namespace probe::view;
 
 struct Options {
     std::string scene, sh, shadows, camera, size = "1280x720", filter = "pcf3", output;
-    std::string sheet_env, exact, light_depth;
+    std::string sheet_env, exact, light_depth, specular, lut;
     std::vector<double> view_from = {1.0, 0.8, 1.4};
     std::optional<double> ev;
     int panel = 256;
@@ -86,6 +89,49 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
                               {o.sheet_env, o.sh, o.exact});
     if (!st) return rep.error(st.error());
     if (stats.pixels > 0) rep.note(o.output, sheetNote(stats));
+    return cli::kExitOk;
+}
+
+// The BRDF table of `specular --lut` (docs/specular.md#lookup-tables---lut): the ggx kind only.
+Result<Image> loadLut(const std::string& path) {
+    auto lut = readImage(path);
+    if (!lut) return lut.error();
+    auto kind = lut->info.string_attributes.find("probe:lut");
+    if (kind != lut->info.string_attributes.end() && kind->second != "ggx")
+        return makeError(ErrorCode::InputInvalid,
+                         "BRDF table of kind " + kind->second + "; the split-sum shading reads the ggx table (A, B)",
+                         path);
+    return lut;
+}
+
+int runSpecular(const Options& o, const cli::Reporter& rep) {
+    if (o.lut.empty()) return rep.error(cli::kExitUsage, "", "--specular needs --lut LUT.exr (see --help)");
+    if (!o.scene.empty())
+        return rep.error(cli::kExitUsage, o.scene, "--specular renders the sphere sheet and takes no scene");
+    if (auto k = outputKind(o.output); !k) return rep.error(k.error());
+    std::optional<ShLighting> sh;
+    if (!o.sh.empty()) {
+        auto l = loadSh(o.sh);
+        if (!l) return rep.error(l.error());
+        sh = std::move(*l);
+    }
+    auto cube = readKtx2CubeFile(o.specular);
+    if (!cube) return rep.error(cube.error());
+    auto lut = loadLut(o.lut);
+    if (!lut) return rep.error(lut.error());
+    auto ctx = OsMesaContext::create();
+    if (!ctx) return rep.error(ctx.error());
+    auto ibl = IblTextures::create(cube->levels, *lut);
+    if (!ibl) return rep.error(ibl.error());
+    SpecularSheetOptions so;
+    so.panel = o.panel;
+    so.ev = o.ev;
+    double ev = 0.0;
+    auto img = renderSpecularSheet(*ibl, sh ? &*sh : nullptr, so, ev);
+    if (!img) return rep.error(img.error());
+    Status st =
+        writeRendered(o.output, *img, ev, {{"probe:generator", "probeview --specular"}}, {o.specular, o.lut, o.sh});
+    if (!st) return rep.error(st.error());
     return cli::kExitOk;
 }
 
@@ -198,6 +244,9 @@ int main(int argc, char** argv) {
     app.add_flag("--no-exact", o.no_exact, "with --sheet and no --exact: do not compute the exact irradiance");
     app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")
         ->check(CLI::Range(64, 2048));
+    app.add_option("--specular", o.specular,
+                   "render metallic-roughness spheres lit by this prefiltered radiance cube (specular's KTX2)");
+    app.add_option("--lut", o.lut, "with --specular: the BRDF table (specular --lut, kind ggx)");
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
     app.add_option("-o,--output", o.output,
                    "output .png (tone-mapped), .exr (linear) or - (PNG on stdout); a folder for --light-depth");
@@ -214,14 +263,18 @@ int main(int argc, char** argv) {
         std::cout << (*ctx)->version() << "\n" << (*ctx)->renderer() << "\n" << (*ctx)->glslVersion() << "\n";
         return cli::kExitOk;
     }
-    int modes = int(!o.sheet_env.empty()) + int(!o.light_depth.empty());
-    if (modes > 1) return rep.error(cli::kExitUsage, "", "--sheet and --light-depth cannot be used together");
+    int modes = int(!o.sheet_env.empty()) + int(!o.light_depth.empty()) + int(!o.specular.empty());
+    if (modes > 1)
+        return rep.error(cli::kExitUsage, "", "--sheet, --light-depth and --specular cannot be used together");
+    if (!o.lut.empty() && o.specular.empty())
+        return rep.error(cli::kExitUsage, "", "--lut is for --specular CUBE.ktx2 (see --help)");
     if (o.output.empty()) return rep.error(cli::kExitUsage, "", "no output: give -o FILE (see --help)");
     if (!o.sheet_env.empty()) {
         if (!o.scene.empty()) return rep.error(cli::kExitUsage, o.scene, "--sheet takes no scene");
         return runSheet(o, rep);
     }
     if (!o.light_depth.empty()) return runLightDepth(o, rep);
+    if (!o.specular.empty()) return runSpecular(o, rep);
     if (o.scene.empty())
         return rep.error(cli::kExitUsage, "",
                          "no scene: give SCENE.gltf, --sheet ENV or --light-depth JSON (see --help)");

@@ -8,6 +8,7 @@
 
 #include <probe/error.h>
 
+#include "gl_util.h"
 #include "sh_lighting.h"
 
 namespace probe::view {
@@ -26,5 +27,10 @@ struct SphereImages {
 /// Needs a current context (OsMesaContext). Errors: InvalidArgument (shader/FBO failure).
 Result<SphereImages> renderIrradianceSphere(const ShLighting& sh, int size, const glm::dvec3& eye = {0, 0, 1},
                                             const glm::dvec3& up = {0, 1, 0});
+
+/// Draws the unit sphere (positions = normals, attribute 0 and 1) with `prog` (already in use),
+/// setting its u_view_proj: orthographic, filling the viewport, seen from direction `eye` with `up`
+/// as image up; depth test on, culling and blending off.
+void drawUnitSphere(const GlProgram& prog, const glm::dvec3& eye, const glm::dvec3& up);
 
 }  // namespace probe::view
