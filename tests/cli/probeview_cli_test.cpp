@@ -125,6 +125,39 @@ TEST(ProbeviewCli, BadInputsExit2WithoutOutput) {
     EXPECT_EQ(uobj["code"], 1);
 }
 
+// --specular (docs/probeview.md#split-sum-shading): the sheet is written; usage and input errors
+// exit 1 / 2 with one line and nothing written.
+TEST(ProbeviewCli, SpecularSheetAndErrors) {
+    REQUIRE_PROBEVIEW();
+    if (!fs::exists(tool("specular"))) GTEST_SKIP() << "specular not built";
+    std::string d = scratchDir("probeview_specular");
+    std::string sh = furnaceJson(d);
+    const std::string sp = "'" + tool("specular") + "'";
+    auto r = run(sp + " '" + sample("furnace_latlong.exr") + "' --size 16 -q -o '" + d + "/c.ktx2' && " + sp +
+                 " --lut '" + d + "/lut.exr' --lut-size 16 -q && " + sp + " --lut '" + d +
+                 "/charlie.exr' --lut-kind charlie --lut-size 16 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string cube = " --specular '" + d + "/c.ktx2'", lut = " --lut '" + d + "/lut.exr'";
+    r = run(pv() + cube + lut + " --sh '" + sh + "' --panel 64 -o '" + d + "/s.png'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(d + "/s.png"));
+    const std::string out = " -o '" + d + "/x.png'";
+    expectOneLineError(run(pv() + cube + out), 1, "--lut");
+    expectOneLineError(run(pv() + lut + " --sheet '" + sample("furnace_latlong.exr") + "' --sh '" + sh + "'" + out), 1,
+                       "--lut");
+    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "'" + cube + lut + out), 1, "scene");
+    expectOneLineError(run(pv() + cube + " --sheet a.exr" + lut + out), 1, "together");
+    expectOneLineError(run(pv() + " --specular '" + d + "/missing.ktx2'" + lut + out), 2, "missing.ktx2");
+    {
+        std::ofstream f(d + "/bad.ktx2");
+        f << "not a KTX2 file at all";
+    }
+    expectOneLineError(run(pv() + " --specular '" + d + "/bad.ktx2'" + lut + out), 2, "KTX2");
+    expectOneLineError(run(pv() + cube + " --lut '" + d + "/charlie.exr'" + out), 2, "charlie");
+    expectOneLineError(run(pv() + cube + " --lut '" + d + "/missing.exr'" + out), 2, "missing.exr");
+    EXPECT_FALSE(fs::exists(d + "/x.png"));
+}
+
 TEST(ProbeviewCli, OutputNotWritableExit4) {
     REQUIRE_PROBEVIEW();
     std::string d = scratchDir("probeview_out4");

@@ -19,6 +19,12 @@ target_compile_definitions(probeview_render_tests PRIVATE
   PROBE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   PROBE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(probeview_render_tests probeview)
+# The sheet and IBL tests make their inputs with the real tools.
+foreach(_t shproject irradiance specular)
+  if(TARGET ${_t})
+    add_dependencies(probeview_render_tests ${_t})
+  endif()
+endforeach()
 # llvmpipe with a fixed thread count: reproducible rasterisation and fair sharing of 2 cores.
 gtest_discover_tests(probeview_render_tests PROPERTIES LABELS render ENVIRONMENT "LP_NUM_THREADS=2"
                      DISCOVERY_TIMEOUT 60)
