@@ -9,6 +9,8 @@
 #   docs/images/sheet_sky_sun.png  sheet of the sky's residual SH and extracted sun: SH alone, SH + sun,
 #                               exact, and both errors
 #   docs/images/sheet_studio.png
+#   docs/images/specular_sky.png  split-sum IBL spheres (roughness x metallic) from specular's KTX2
+#                               cube and ggx table of the sample sky, diffuse from its SH
 #   docs/images/sun_spiaggia.png  the scene under a real sunny map: its SH alone | the residual's SH
 #                                 + the extracted sun and its shadow map (needs the shared data)
 # Usage: scripts/make_pictures.sh [BUILD_DIR]   (default build/release; needs probeview built)
@@ -23,7 +25,7 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 mkdir -p "$out"
 export LP_NUM_THREADS=2
 
-for t in shproject irradiance shadowbake probeview; do
+for t in shproject irradiance shadowbake probeview specular; do
   [ -x "$bin/$t" ] || { echo "make_pictures.sh: $bin/$t not built" >&2; exit 3; }
 done
 
@@ -36,6 +38,11 @@ done
   -o "$out/sheet_sky.png"
 "$bin/probeview" --sheet "$samples/studio_latlong.exr" --sh "$tmp/studio.json" --exact "$tmp/studio_exact.exr" -q \
   -o "$out/sheet_studio.png"
+
+"$bin/specular" "$samples/sky_sun_latlong.exr" -q -o "$tmp/sky.ktx2" >/dev/null
+"$bin/specular" --lut "$tmp/lut.exr" -q >/dev/null
+"$bin/probeview" --specular "$tmp/sky.ktx2" --lut "$tmp/lut.exr" --sh "$tmp/sky.json" --panel 160 -q \
+  -o "$out/specular_sky.png"
 
 for light in spot point; do
   "$bin/shadowbake" "$samples/ground_box_$light.gltf" -o "$tmp/$light" --size 2048 -q

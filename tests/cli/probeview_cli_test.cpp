@@ -154,6 +154,10 @@ TEST(ProbeviewCli, SpecularSheetAndErrors) {
     }
     expectOneLineError(run(pv() + " --specular '" + d + "/bad.ktx2'" + lut + out), 2, "KTX2");
     expectOneLineError(run(pv() + cube + " --lut '" + d + "/charlie.exr'" + out), 2, "charlie");
+    r = run(sp + " '" + sample("furnace_latlong.exr") + "' --size 16 --level-roughness babylon -q -o '" + d +
+            "/babylon.ktx2'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    expectOneLineError(run(pv() + " --specular '" + d + "/babylon.ktx2'" + lut + out), 2, "roughness");
     expectOneLineError(run(pv() + cube + " --lut '" + d + "/missing.exr'" + out), 2, "missing.exr");
     EXPECT_FALSE(fs::exists(d + "/x.png"));
 }

@@ -117,6 +117,7 @@ int runSpecular(const Options& o, const cli::Reporter& rep) {
     }
     auto cube = readKtx2CubeFile(o.specular);
     if (!cube) return rep.error(cube.error());
+    if (Status st = checkLevelRoughness(*cube, o.specular); !st) return rep.error(st.error());
     auto lut = loadLut(o.lut);
     if (!lut) return rep.error(lut.error());
     auto ctx = OsMesaContext::create();

@@ -4,11 +4,36 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "draw2d.h"
 #include "sphere_render.h"
 
 namespace probe::view {
+
+Status checkLevelRoughness(const KtxCube& cube, const std::string& path) {
+    for (const auto& [key, value] : cube.key_values) {
+        if (key != "probe:roughness") continue;
+        std::istringstream in(value);
+        const size_t n = cube.levels.size();
+        double r = 0.0;
+        size_t k = 0;
+        for (; in >> r; ++k) {
+            const double want = n > 1 ? double(k) / double(n - 1) : 0.0;
+            if (k >= n || std::abs(r - want) > 1e-6)
+                return makeError(ErrorCode::InputInvalid,
+                                 "KTX2: level " + std::to_string(k) + " has roughness " + std::to_string(r) +
+                                     "; the split-sum shading needs level k of N at k/(N-1) (specular's default chain)",
+                                 path);
+        }
+        if (k != n)
+            return makeError(
+                ErrorCode::InputInvalid,
+                "KTX2: probe:roughness lists " + std::to_string(k) + " values for " + std::to_string(n) + " levels",
+                path);
+    }
+    return {};
+}
 
 Result<IblTextures> IblTextures::create(const std::vector<KtxCubeLevel>& levels, const Image& lut) {
     if (levels.empty()) return makeError(ErrorCode::InputInvalid, "the cube has no level");

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -37,6 +38,11 @@ private:
     GLuint m_cube = 0, m_lut = 0;
     int m_levels = 0;
 };
+
+/// The cube's level roughness: its `probe:roughness` key (docs/specular.md#ktx2), when present, must
+/// be r_k = k / (N - 1) for its N levels (within 1e-6), the chain the shader assumes (a
+/// `--level-roughness babylon` chain is not). Errors: InputInvalid naming the mismatch, path set.
+Status checkLevelRoughness(const KtxCube& cube, const std::string& path);
 
 /// A glTF metallic-roughness material without textures.
 struct IblMaterial {
