@@ -3,7 +3,11 @@
 // probeview's scene shading (docs/probeview.md), one pass per term, added with GL_ONE/GL_ONE blending:
 //   pass u_light < 0:  L_out = baseColor/pi * n^T M n   (and the G-buffer: world position, normal)
 //   pass u_light = k:  L_out = baseColor/pi * V_k E_k   (and V_k in the mask target)
+// With u_has_ibl (probeview --specular, docs/probeview.md#split-sum-shading) the SH pass is the
+// split-sum IBL of ibl_specular.glsl: E/pi baseColor (1 - metallic) + P(r) (F0 A + B), and the
+// light passes keep the diffuse lobe, baseColor (1 - metallic)/pi V_k E_k.
 #include "sh_irradiance.glsl"
+#include "ibl_specular.glsl"
 #include "lights.glsl"
 #include "shadow.glsl"
 
@@ -18,6 +22,15 @@ uniform mat4 u_sh_r;
 uniform mat4 u_sh_g;
 uniform mat4 u_sh_b;
 uniform int u_pass_light;            // -1: the SH pass
+uniform int u_has_ibl;
+uniform samplerCube u_ibl_radiance;  // unit 6
+uniform sampler2D u_ibl_lut;         // unit 7
+uniform float u_ibl_levels;
+uniform float u_metallic;
+uniform float u_roughness;
+uniform int u_eye_ortho;             // 1: orthographic camera, v = u_eye_dir everywhere
+uniform vec3 u_eye;                  // camera position (perspective)
+uniform vec3 u_eye_dir;              // toward the camera (orthographic)
 
 uniform ProbeLight u_lamp;
 uniform int u_shadow_kind;           // 0 none, 1 2D map(s), 2 cube
@@ -74,7 +87,14 @@ void main() {
     const float kInvPi = 0.31830988618379067;
     if (u_pass_light < 0) {
         vec3 e = probeIrradianceFromMatrices(u_sh_r, u_sh_g, u_sh_b, n);
-        o_radiance = vec4(base * kInvPi * e, 1.0);
+        if (u_has_ibl != 0) {
+            vec3 v = u_eye_ortho != 0 ? u_eye_dir : normalize(u_eye - v_world);
+            vec3 f0 = probeF0(base, u_metallic);
+            o_radiance = vec4(probeDiffuseIbl(e, base, u_metallic) +
+                              probeSpecularIbl(u_ibl_radiance, u_ibl_lut, u_ibl_levels, n, v, f0, u_roughness), 1.0);
+        } else {
+            o_radiance = vec4(base * kInvPi * e, 1.0);
+        }
         o_mask = vec4(0.0);
         o_world = vec4(v_world, 1.0);
         o_normal = vec4(n, 1.0);
@@ -93,7 +113,8 @@ void main() {
     } else if (u_shadow_kind == 2) {
         v = probeShadowCube(u_shadow_cube, u_lamp.position, u_texel_size[0], u_bias[0], v_world, n);
     }
-    o_radiance = vec4(base * kInvPi * v * e, 0.0);
+    float diffuse = u_has_ibl != 0 ? 1.0 - u_metallic : 1.0;
+    o_radiance = vec4(base * (kInvPi * diffuse) * v * e, 0.0);
     o_mask = vec4(v, 0.0, 0.0, 0.0);
     o_world = vec4(0.0);
     o_normal = vec4(0.0);

@@ -145,7 +145,11 @@ TEST(ProbeviewCli, SpecularSheetAndErrors) {
     expectOneLineError(run(pv() + cube + out), 1, "--lut");
     expectOneLineError(run(pv() + lut + " --sheet '" + sample("furnace_latlong.exr") + "' --sh '" + sh + "'" + out), 1,
                        "--lut");
-    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "'" + cube + lut + out), 1, "scene");
+    expectOneLineError(run(pv() + " '" + sample("ground_box_sun.gltf") + "'" + cube + lut + out), 1, "--sh");
+    r = run(pv() + " '" + sample("ground_box_sun.gltf") + "' --sh '" + sh + "'" + cube + lut + " --size 64x36 -o '" +
+            d + "/v.png'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(d + "/v.png"));
     expectOneLineError(run(pv() + cube + " --sheet a.exr" + lut + out), 1, "together");
     expectOneLineError(run(pv() + " --specular '" + d + "/missing.ktx2'" + lut + out), 2, "missing.ktx2");
     {

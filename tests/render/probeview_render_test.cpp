@@ -913,10 +913,10 @@ glm::dvec3 cubeBilinear(const KtxCubeLevel& l, const glm::dvec3& d, double& marg
     return faceBilinear(l, f, (a + 1) / 2, (b + 1) / 2);
 }
 
-// The split-sum radiance of docs/probeview.md#split-sum-shading at normal n, v = +Z.
-glm::dvec3 cpuIbl(const KtxCube& cube, const Image& lut, const ShLighting* sh, const IblMaterial& m,
-                  const glm::dvec3& n, double& margin) {
-    const glm::dvec3 v(0, 0, 1), base(m.base_color);
+// The split-sum radiance of docs/probeview.md#split-sum-shading at normal n, toward the viewer v.
+glm::dvec3 cpuIblView(const KtxCube& cube, const Image& lut, const ShLighting* sh, const IblMaterial& m,
+                      const glm::dvec3& n, const glm::dvec3& v, double& margin) {
+    const glm::dvec3 base(m.base_color);
     const double nv = std::clamp(glm::dot(n, v), 0.0, 1.0);
     const glm::dvec3 r = 2.0 * glm::dot(n, v) * n - v;
     const int levels = int(cube.levels.size());
@@ -941,6 +941,12 @@ glm::dvec3 cpuIbl(const KtxCube& cube, const Image& lut, const ShLighting* sh, c
     glm::dvec3 l = pre * (f0 * AB.x + AB.y);
     if (sh) l += evalLighting(*sh, n) / std::numbers::pi * base * (1.0 - m.metallic);
     return l;
+}
+
+// The same seen along +Z (the sphere sheet's orthographic view).
+glm::dvec3 cpuIbl(const KtxCube& cube, const Image& lut, const ShLighting* sh, const IblMaterial& m,
+                  const glm::dvec3& n, double& margin) {
+    return cpuIblView(cube, lut, sh, m, n, glm::dvec3(0, 0, 1), margin);
 }
 
 struct IblFixture {
@@ -1011,6 +1017,54 @@ TEST(ProbeviewIbl, SpheresMatchCpuSplitSum) {
     EXPECT_LT(skipped, checked / 20);  // the image diagonals, where |n_x| = |n_y| exactly, give exact ties
     std::printf("IBL spheres: %lld pixels (%lld at face edges skipped), max relative difference %.3g\n", checked,
                 skipped, worst);
+}
+
+// The scene's metallic-roughness materials: a quad (NORMAL (0.3, 0.2, 1) normalised, so that the
+// reflection vectors sweep the cube) with metallicFactor / roughnessFactor from the glTF, seen by a
+// perspective camera, against the same CPU evaluation with v = normalize(eye - p) from the
+// G-buffer's world position and normal, and the glTF's own factors (not libprobe's reading of them).
+TEST(ProbeviewIbl, SceneMaterialsMatchCpuSplitSum) {
+    REQUIRE_GL();
+    const IblFixture* fx = iblFixture();
+    ASSERT_TRUE(fx) << "specular / shproject on the sample sky failed";
+    auto ibl = IblTextures::create(fx->cube.levels, fx->lut);
+    ASSERT_TRUE(ibl);
+    const glm::dvec3 attr = glm::normalize(glm::dvec3(0.3, 0.2, 1.0));
+    const glm::dvec3 eye(0.4, 0.3, 2.2);
+    ViewCamera cam;
+    cam.view = glm::lookAt(eye, glm::dvec3(0.0), glm::dvec3(0, 1, 0));
+    cam.projection = glm::perspective(glm::radians(60.0), 1.0, 0.1, 10.0);
+    double worst = 0;
+    long long checked = 0;
+    for (const auto& [metallic, rough] : {std::pair{1.0, 0.0}, {1.0, 0.35}, {0.0, 0.6}, {0.4, 1.0}}) {
+        nlohmann::json j = quadGltf(glm::dvec3(1.0), &attr);
+        j["materials"] = {
+            {{"pbrMetallicRoughness",
+              {{"baseColorFactor", {0.9, 0.6, 0.3, 1.0}}, {"metallicFactor", metallic}, {"roughnessFactor", rough}}}}};
+        auto scene = loadGltfScene(writeJson("ibl_quad.gltf", j));
+        ASSERT_TRUE(scene.ok()) << scene.error().message;
+        ViewOptions vo;
+        vo.width = vo.height = 64;
+        vo.ibl = &*ibl;
+        auto img = renderView(*scene, factors(*scene), fx->sh, {}, cam, vo);
+        ASSERT_TRUE(img.ok()) << img.error().message;
+        const IblMaterial m{glm::vec3(0.9f, 0.6f, 0.3f), float(metallic), float(rough)};
+        for (size_t i = 0; i < size_t(vo.width * vo.height); ++i) {
+            if (img->coverage[i] != 1.0f) continue;
+            const glm::dvec3 p(img->world[i * 3], img->world[i * 3 + 1], img->world[i * 3 + 2]);
+            const glm::dvec3 n(img->normal[i * 3], img->normal[i * 3 + 1], img->normal[i * 3 + 2]);
+            double margin = 0;
+            const glm::dvec3 cpu = cpuIblView(fx->cube, fx->lut, &fx->sh, m, n, glm::normalize(eye - p), margin);
+            if (margin < 1e-4) continue;
+            const double scale = std::max({cpu.r, cpu.g, cpu.b});
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(worst, std::abs(img->radiance.rgb[i * 3 + size_t(c)] - cpu[c]) / scale);
+            ++checked;
+        }
+    }
+    EXPECT_LE(worst, 1e-3);
+    EXPECT_GT(checked, 4 * 1000);
+    std::printf("IBL scene: %lld pixels, max relative difference %.3g\n", checked, worst);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 //   probeview --sheet ENV --sh SH.json [--exact IRR.exr] [--panel N] [--ev EV] -o OUT
 //   probeview --light-depth PREFIX.json SCENE.gltf -o DIR
 //   probeview --specular CUBE.ktx2 --lut LUT.exr [--sh SH.json] [--panel N] [--ev EV] -o OUT
+//   probeview SCENE.gltf --sh SH.json --specular CUBE.ktx2 --lut LUT.exr [view options] -o OUT
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -104,10 +105,23 @@ Result<Image> loadLut(const std::string& path) {
     return lut;
 }
 
+// The cube and table of --specular / --lut (docs/probeview.md#split-sum-shading), read before
+// the GL context exists.
+struct IblFiles {
+    KtxCube cube;
+    Image lut;
+};
+
+Result<IblFiles> loadIbl(const Options& o) {
+    auto cube = readKtx2CubeFile(o.specular);
+    if (!cube) return cube.error();
+    if (Status st = checkLevelRoughness(*cube, o.specular); !st) return st.error();
+    auto lut = loadLut(o.lut);
+    if (!lut) return lut.error();
+    return IblFiles{std::move(*cube), std::move(*lut)};
+}
+
 int runSpecular(const Options& o, const cli::Reporter& rep) {
-    if (o.lut.empty()) return rep.error(cli::kExitUsage, "", "--specular needs --lut LUT.exr (see --help)");
-    if (!o.scene.empty())
-        return rep.error(cli::kExitUsage, o.scene, "--specular renders the sphere sheet and takes no scene");
     if (auto k = outputKind(o.output); !k) return rep.error(k.error());
     std::optional<ShLighting> sh;
     if (!o.sh.empty()) {
@@ -115,14 +129,11 @@ int runSpecular(const Options& o, const cli::Reporter& rep) {
         if (!l) return rep.error(l.error());
         sh = std::move(*l);
     }
-    auto cube = readKtx2CubeFile(o.specular);
-    if (!cube) return rep.error(cube.error());
-    if (Status st = checkLevelRoughness(*cube, o.specular); !st) return rep.error(st.error());
-    auto lut = loadLut(o.lut);
-    if (!lut) return rep.error(lut.error());
+    auto files = loadIbl(o);
+    if (!files) return rep.error(files.error());
     auto ctx = OsMesaContext::create();
     if (!ctx) return rep.error(ctx.error());
-    auto ibl = IblTextures::create(cube->levels, *lut);
+    auto ibl = IblTextures::create(files->cube.levels, files->lut);
     if (!ibl) return rep.error(ibl.error());
     SpecularSheetOptions so;
     so.panel = o.panel;
@@ -202,9 +213,22 @@ int runView(const Options& o, const cli::Reporter& rep) {
     }
     auto cam = chooseCamera(*scene, o.camera, w, h, glm::dvec3(o.view_from[0], o.view_from[1], o.view_from[2]));
     if (!cam) return rep.error(cam.error());
+    std::optional<IblFiles> files;
+    if (!o.specular.empty()) {
+        auto loaded = loadIbl(o);
+        if (!loaded) return rep.error(loaded.error());
+        files = std::move(*loaded);
+    }
     auto ctx = OsMesaContext::create();
     if (!ctx) return rep.error(ctx.error());
+    std::optional<IblTextures> ibl;
+    if (files) {
+        auto t = IblTextures::create(files->cube.levels, files->lut);
+        if (!t) return rep.error(t.error());
+        ibl.emplace(std::move(*t));
+    }
     ViewOptions vo;
+    vo.ibl = ibl ? &*ibl : nullptr;
     vo.width = w;
     vo.height = h;
     vo.filter = f->second;
@@ -213,7 +237,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, img->radiance, o.ev.value_or(0.0),
                               {{"probe:generator", "probeview"}, {"probe:camera", cam->description}},
-                              {o.scene, o.sh, o.shadows});
+                              {o.scene, o.sh, o.shadows, o.specular, o.lut});
     if (!st) return rep.error(st.error());
     return cli::kExitOk;
 }
@@ -246,7 +270,8 @@ int main(int argc, char** argv) {
     app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")
         ->check(CLI::Range(64, 2048));
     app.add_option("--specular", o.specular,
-                   "render metallic-roughness spheres lit by this prefiltered radiance cube (specular's KTX2)");
+                   "split-sum IBL from this prefiltered radiance cube (specular's KTX2): a sheet of spheres, or with "
+                   "a scene its metallic-roughness materials");
     app.add_option("--lut", o.lut, "with --specular: the BRDF table (specular --lut, kind ggx)");
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
     app.add_option("-o,--output", o.output,
@@ -269,13 +294,15 @@ int main(int argc, char** argv) {
         return rep.error(cli::kExitUsage, "", "--sheet, --light-depth and --specular cannot be used together");
     if (!o.lut.empty() && o.specular.empty())
         return rep.error(cli::kExitUsage, "", "--lut is for --specular CUBE.ktx2 (see --help)");
+    if (!o.specular.empty() && o.lut.empty())
+        return rep.error(cli::kExitUsage, "", "--specular needs --lut LUT.exr (see --help)");
     if (o.output.empty()) return rep.error(cli::kExitUsage, "", "no output: give -o FILE (see --help)");
     if (!o.sheet_env.empty()) {
         if (!o.scene.empty()) return rep.error(cli::kExitUsage, o.scene, "--sheet takes no scene");
         return runSheet(o, rep);
     }
     if (!o.light_depth.empty()) return runLightDepth(o, rep);
-    if (!o.specular.empty()) return runSpecular(o, rep);
+    if (!o.specular.empty() && o.scene.empty()) return runSpecular(o, rep);
     if (o.scene.empty())
         return rep.error(cli::kExitUsage, "",
                          "no scene: give SCENE.gltf, --sheet ENV or --light-depth JSON (see --help)");

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gl_util.h"
+#include "specular_sheet.h"
 
 namespace probe::view {
 
@@ -266,6 +267,22 @@ static ViewImages readImages(const GlTarget& target, const ViewOptions& opt) {
     return out;
 }
 
+// The split-sum IBL inputs of scene.frag: textures on units 6 (cube) and 7 (table), and the eye
+// (v = normalize(eye - p) for perspective cameras, the camera's +Z axis for orthographic ones).
+static void setIblUniforms(const GlProgram& prog, const IblTextures* ibl, const ViewCamera& camera) {
+    prog.set("u_ibl_radiance", 6);
+    prog.set("u_ibl_lut", 7);
+    prog.set("u_has_ibl", ibl ? 1 : 0);
+    if (!ibl) return;
+    ibl->bind(6, 7);
+    prog.set("u_ibl_levels", float(ibl->levels()));
+    const glm::dmat4 cam_to_world = glm::inverse(camera.view);
+    const bool ortho = camera.projection[2][3] == 0.0;
+    prog.set("u_eye_ortho", ortho ? 1 : 0);
+    prog.set("u_eye", glm::vec3(cam_to_world[3]));
+    prog.set("u_eye_dir", glm::vec3(glm::normalize(glm::dvec3(cam_to_world[2]))));
+}
+
 Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>& base_colors, const ShLighting& sh,
                               const std::vector<ShadeLight>& lights, const ViewCamera& camera, const ViewOptions& opt) {
     auto prog = GlProgram::build("scene.vert", "scene.frag");
@@ -289,6 +306,7 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
     prog->set("u_shadow3", 4);
     prog->set("u_shadow_cube", 5);
     prog->set("u_filter", int(opt.filter));
+    setIblUniforms(*prog, opt.ibl, camera);
     // Base-colour textures (sRGB8_ALPHA8, mipmapped), one per Scene::color_textures entry.
     std::vector<std::unique_ptr<GlSrgbTexture>> color_textures;
     for (const ColorTexture& ct : scene.color_textures)
@@ -298,6 +316,9 @@ Result<ViewImages> renderView(const Scene& scene, const std::vector<glm::dvec3>&
         for (const auto& [mat, range] : batches.ranges) {
             glm::vec3 base = mat < base_colors.size() ? glm::vec3(base_colors[mat]) : glm::vec3(1.0f);
             prog->set("u_base_color", glm::vec4(base, 1.0f));
+            const bool known = mat < scene.materials.size();
+            prog->set("u_metallic", known ? float(scene.materials[mat].metallic) : 1.0f);
+            prog->set("u_roughness", known ? float(scene.materials[mat].roughness) : 1.0f);
             int tex = mat < scene.materials.size() ? scene.materials[mat].color_texture : -1;
             if (tex >= 0 && size_t(tex) < color_textures.size()) {
                 color_textures[size_t(tex)]->bind(0);

@@ -38,8 +38,13 @@ Result<ViewCamera> chooseCamera(const Scene& scene, const std::string& name, int
 /// the default material, white).
 std::vector<glm::dvec3> baseColors(const Scene& scene);
 
+class IblTextures;
+
 struct ViewOptions {
     int width = 1280, height = 720;
+    /// Split-sum IBL (docs/probeview.md#split-sum-shading) with each material's metallic and
+    /// roughness factors instead of the Lambertian SH pass; not owned, may be null.
+    const IblTextures* ibl = nullptr;
     ShadowFilter filter = ShadowFilter::Pcf3;
     /// Vertex normals rebuilt from the triangles: corners at one position average the face
     /// normals within this angle (degrees) of their own; 0 = flat shading.

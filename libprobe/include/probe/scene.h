@@ -80,6 +80,8 @@ struct SceneMaterial {
     int texture = -1;         ///< MASK materials only: index into Scene::textures (base colour alpha), or -1
     bool double_sided = false;
     glm::dvec4 base_color{1.0};  ///< base colour factor (linear RGBA)
+    double metallic = 1.0;       ///< metallicFactor (glTF default 1)
+    double roughness = 1.0;      ///< roughnessFactor, perceptual (glTF default 1)
     /// Every material with a decodable base-colour texture: index into Scene::color_textures,
     /// else -1.
     int color_texture = -1;

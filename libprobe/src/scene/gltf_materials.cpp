@@ -197,6 +197,8 @@ SceneMaterial materialFactors(const tinygltf::Material& gm, const json& jm) {
         sm.base_alpha = f[3];
         sm.base_color = glm::dvec4(f[0], f[1], f[2], f[3]);
     }
+    sm.metallic = gm.pbrMetallicRoughness.metallicFactor;
+    sm.roughness = gm.pbrMetallicRoughness.roughnessFactor;
     sm.tex_coord = std::max(0, gm.pbrMetallicRoughness.baseColorTexture.texCoord);
     return sm;
 }

@@ -212,6 +212,24 @@ TEST(GltfScene, AlphaMaskConstantAndTexture) {
     EXPECT_DOUBLE_EQ(sampleAlpha(tex, 0.6, 0.5), 1.0);
 }
 
+// metallicFactor and roughnessFactor as written, the glTF defaults (1, 1) when absent.
+TEST(GltfScene, MetallicRoughnessFactors) {
+    test::GltfBuilder b;
+    b.doc["materials"] = {{{"pbrMetallicRoughness", {{"metallicFactor", 0.25}, {"roughnessFactor", 0.75}}}},
+                          nlohmann::json::object()};
+    b.addNode({{"mesh", b.addTriangles(kTri, {}, 0)}});
+    b.addNode({{"mesh", b.addTriangles(kTri, {}, 1)}});
+    auto s = loadGltfScene(b.write(scratch("metallic_roughness"), "s"));
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    ASSERT_EQ(s->materials.size(), 3u);  // index 0: the default material of primitives without one
+    EXPECT_EQ(s->materials[1].metallic, 0.25);
+    EXPECT_EQ(s->materials[1].roughness, 0.75);
+    for (size_t m : {0u, 2u}) {
+        EXPECT_EQ(s->materials[m].metallic, 1.0) << m;
+        EXPECT_EQ(s->materials[m].roughness, 1.0) << m;
+    }
+}
+
 TEST(GltfScene, LightsAndCameras) {
     test::GltfBuilder b;
     b.addNode({{"mesh", b.addTriangles(kTri, {})}});
