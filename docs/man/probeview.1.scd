@@ -15,11 +15,18 @@ probeview - render and cross-check probe's outputs with OpenGL (OSMesa)
 
 *probeview* *--light-depth* _OUT_PREFIX.json_ _SCENE.gltf_ *-o* _DIR_
 
+*probeview* *--specular* _CUBE.ktx2_ *--lut* _LUT.exr_ [*--sh* _SH.json_] *-o* _SPHERES.png_
+
+*probeview* _SCENE.gltf_ *--sh* _SH.json_ *--specular* _CUBE.ktx2_ *--lut* _LUT.exr_ *-o* _VIEW.png_ [_OPTIONS_]
+
 # DESCRIPTION
 
 *probeview* renders a glTF scene lit by SH irradiance and shadow maps the way an engine would,
 with the GLSL installed in _/usr/share/probe/shaders_, makes comparison sheets of an environment
-(SH against exact irradiance), and renders every light view of a shadowbake sidecar.
+(SH against exact irradiance; with a sun in the SH document, SH alone, SH + sun and exact),
+renders every light view of a shadowbake sidecar, and shades metallic-roughness spheres or a
+scene's materials with split-sum image-based lighting from specular's radiance cube and BRDF
+table.
 
 # OPTIONS
 
@@ -63,7 +70,15 @@ with the GLSL installed in _/usr/share/probe/shaders_, makes comparison sheets o
 	With *--sheet* and no *--exact*: do not compute the exact irradiance.
 
 *--panel* _N_
-	With *--sheet*: sphere panel size in pixels (default 256).
+	With *--sheet* or *--specular*: sphere panel size in pixels (default 256).
+
+*--specular* _KTX2_
+	Split-sum IBL from this prefiltered radiance cube (specular's KTX2, level k of N at roughness
+	k/(N-1)): a sheet of spheres (roughness 0..1 across, metallic 0 and 1), or with a scene its
+	metallic-roughness materials.
+
+*--lut* _EXR_
+	With *--specular*: the BRDF table (specular --lut, kind ggx).
 
 *--light-depth* _JSON_
 	Render every light view of this shadowbake JSON into the folder *-o*.
@@ -92,6 +107,7 @@ run time; *4* an output that cannot be written.
 probeview scene.gltf --sh sky.json --shadows sun.json --filter pcf3 --ev -2.5 -o view.png
 probeview --sheet sky.exr --sh sky.json --exact exact.exr -o sheet.png
 probeview --light-depth sun.json scene.gltf -o gl_depth/
+probeview --specular sky.ktx2 --lut lut.exr --sh sky.json -o spheres.png
 ```
 
 # FILES
@@ -104,4 +120,4 @@ _/usr/share/doc/probe/probeview.md_
 
 # SEE ALSO
 
-*shproject*(1), *irradiance*(1), *shadowbake*(1)
+*shproject*(1), *irradiance*(1), *shadowbake*(1), *specular*(1)
