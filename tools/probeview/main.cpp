@@ -13,7 +13,6 @@
 #include <probe/env_input.h>
 #include <probe/gltf_scene.h>
 #include <probe/image_io.h>
-#include <probe/ktx2.h>
 
 #include "cli_common.h"
 #include "image_out.h"
@@ -93,34 +92,6 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     return cli::kExitOk;
 }
 
-// The BRDF table of `specular --lut` (docs/specular.md#lookup-tables---lut): the ggx kind only.
-Result<Image> loadLut(const std::string& path) {
-    auto lut = readImage(path);
-    if (!lut) return lut.error();
-    auto kind = lut->info.string_attributes.find("probe:lut");
-    if (kind != lut->info.string_attributes.end() && kind->second != "ggx")
-        return makeError(ErrorCode::InputInvalid,
-                         "BRDF table of kind " + kind->second + "; the split-sum shading reads the ggx table (A, B)",
-                         path);
-    return lut;
-}
-
-// The cube and table of --specular / --lut (docs/probeview.md#split-sum-shading), read before
-// the GL context exists.
-struct IblFiles {
-    KtxCube cube;
-    Image lut;
-};
-
-Result<IblFiles> loadIbl(const Options& o) {
-    auto cube = readKtx2CubeFile(o.specular);
-    if (!cube) return cube.error();
-    if (Status st = checkLevelRoughness(*cube, o.specular); !st) return st.error();
-    auto lut = loadLut(o.lut);
-    if (!lut) return lut.error();
-    return IblFiles{std::move(*cube), std::move(*lut)};
-}
-
 int runSpecular(const Options& o, const cli::Reporter& rep) {
     if (auto k = outputKind(o.output); !k) return rep.error(k.error());
     std::optional<ShLighting> sh;
@@ -129,7 +100,7 @@ int runSpecular(const Options& o, const cli::Reporter& rep) {
         if (!l) return rep.error(l.error());
         sh = std::move(*l);
     }
-    auto files = loadIbl(o);
+    auto files = loadIblFiles(o.specular, o.lut);
     if (!files) return rep.error(files.error());
     auto ctx = OsMesaContext::create();
     if (!ctx) return rep.error(ctx.error());
@@ -215,7 +186,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
     if (!cam) return rep.error(cam.error());
     std::optional<IblFiles> files;
     if (!o.specular.empty()) {
-        auto loaded = loadIbl(o);
+        auto loaded = loadIblFiles(o.specular, o.lut);
         if (!loaded) return rep.error(loaded.error());
         files = std::move(*loaded);
     }
@@ -267,7 +238,7 @@ int main(int argc, char** argv) {
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");
     app.add_option("--exact", o.exact, "with --sheet: the exact irradiance map (irradiance --method exact)");
     app.add_flag("--no-exact", o.no_exact, "with --sheet and no --exact: do not compute the exact irradiance");
-    app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")
+    app.add_option("--panel", o.panel, "with --sheet or --specular: sphere panel size in pixels (default 256)")
         ->check(CLI::Range(64, 2048));
     app.add_option("--specular", o.specular,
                    "split-sum IBL from this prefiltered radiance cube (specular's KTX2): a sheet of spheres, or with "

@@ -35,6 +35,20 @@ Status checkLevelRoughness(const KtxCube& cube, const std::string& path) {
     return {};
 }
 
+Result<IblFiles> loadIblFiles(const std::string& cube_path, const std::string& lut_path) {
+    auto cube = readKtx2CubeFile(cube_path);
+    if (!cube) return cube.error();
+    if (Status st = checkLevelRoughness(*cube, cube_path); !st) return st.error();
+    auto lut = readImage(lut_path);
+    if (!lut) return lut.error();
+    auto kind = lut->info.string_attributes.find("probe:lut");
+    if (kind != lut->info.string_attributes.end() && kind->second != "ggx")
+        return makeError(ErrorCode::InputInvalid,
+                         "BRDF table of kind " + kind->second + "; the split-sum shading reads the ggx table (A, B)",
+                         lut_path);
+    return IblFiles{std::move(*cube), std::move(*lut)};
+}
+
 Result<IblTextures> IblTextures::create(const std::vector<KtxCubeLevel>& levels, const Image& lut) {
     if (levels.empty()) return makeError(ErrorCode::InputInvalid, "the cube has no level");
     if (lut.width <= 0 || lut.height <= 0) return makeError(ErrorCode::InputInvalid, "empty BRDF table");

@@ -44,6 +44,18 @@ private:
 /// `--level-roughness babylon` chain is not). Errors: InputInvalid naming the mismatch, path set.
 Status checkLevelRoughness(const KtxCube& cube, const std::string& path);
 
+/// The inputs of --specular and --lut (docs/probeview.md#split-sum-shading), read before any GL
+/// context exists.
+struct IblFiles {
+    KtxCube cube;
+    Image lut;
+};
+
+/// Reads the cube (readKtx2CubeFile, then checkLevelRoughness) and the BRDF table (libprobe's image
+/// reader; refused when its `probe:lut` attribute names another kind than ggx). Errors: those of
+/// the readers, InputInvalid for the checks, with the file's path set.
+Result<IblFiles> loadIblFiles(const std::string& cube_path, const std::string& lut_path);
+
 /// A glTF metallic-roughness material without textures.
 struct IblMaterial {
     glm::vec3 base_color{1.0f};
