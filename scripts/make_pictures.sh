@@ -6,7 +6,11 @@
 #   docs/images/view_spot.png   the same scene lit by a spot light, PCF 5x5
 #   docs/images/view_point.png  the same scene lit by a point light (cube shadow map)
 #   docs/images/sheet_sky.png   sheet: sky with sun, SH vs exact irradiance, relative error
+#   docs/images/sheet_sky_sun.png  sheet of the sky's residual SH and extracted sun: SH alone, SH + sun,
+#                               exact, and both errors
 #   docs/images/sheet_studio.png
+#   docs/images/specular_sky.png  split-sum IBL spheres (roughness x metallic) from specular's KTX2
+#                               cube and ggx table of the sample sky, diffuse from its SH
 #   docs/images/sun_spiaggia.png  the scene under a real sunny map: its SH alone | the residual's SH
 #                                 + the extracted sun and its shadow map (needs the shared data)
 # Usage: scripts/make_pictures.sh [BUILD_DIR]   (default build/release; needs probeview built)
@@ -21,7 +25,7 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 mkdir -p "$out"
 export LP_NUM_THREADS=2
 
-for t in shproject irradiance shadowbake probeview; do
+for t in shproject irradiance shadowbake probeview specular; do
   [ -x "$bin/$t" ] || { echo "make_pictures.sh: $bin/$t not built" >&2; exit 3; }
 done
 
@@ -35,11 +39,18 @@ done
 "$bin/probeview" --sheet "$samples/studio_latlong.exr" --sh "$tmp/studio.json" --exact "$tmp/studio_exact.exr" -q \
   -o "$out/sheet_studio.png"
 
+"$bin/specular" "$samples/sky_sun_latlong.exr" -q -o "$tmp/sky.ktx2" >/dev/null
+"$bin/specular" --lut "$tmp/lut.exr" -q >/dev/null
+"$bin/probeview" --specular "$tmp/sky.ktx2" --lut "$tmp/lut.exr" --sh "$tmp/sky.json" --panel 160 -q \
+  -o "$out/specular_sky.png"
+
 for light in spot point; do
   "$bin/shadowbake" "$samples/ground_box_$light.gltf" -o "$tmp/$light" --size 2048 -q
 done
 # the sky's sun once: out of the SH (the residual's coefficients) and into the shadow-casting light
 "$bin/shproject" "$samples/sky_sun_latlong.exr" --extract-sun -q -o "$tmp/sky_residual.json"
+"$bin/probeview" --sheet "$samples/sky_sun_latlong.exr" --sh "$tmp/sky_residual.json" --exact "$tmp/sky_exact.exr" -q \
+  -o "$out/sheet_sky_sun.png"
 "$bin/shadowbake" "$samples/ground_box_sun.gltf" --sun-from "$tmp/sky_residual.json" -o "$tmp/sun" --size 2048 -q
 "$bin/probeview" "$samples/ground_box_sun.gltf" --sh "$tmp/sky_residual.json" --shadows "$tmp/sun.json" --filter pcf3 \
   --camera auto --view-from -1,1.1,0.6 --size 960x540 --ev -2.5 -o "$out/view_sun.png"

@@ -4,11 +4,15 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <gtest/gtest.h>
 
+#include <probe/image_io.h>
 #include <probe/irradiance.h>
+#include <probe/ktx2.h>
 #include <probe/sh.h>
+#include <probe/sun.h>
 
 #include "osmesa_context.h"
 #include "sh_lighting.h"
@@ -760,6 +764,307 @@ TEST(ProbeviewRender, GltfNormalsAreUsed) {
             EXPECT_NEAR(img->radiance.rgb[i * 3], want, kTol * want) << "sx " << sx << " pixel " << i;
         }
     }
+}
+
+}  // namespace
+}  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// The sheet with a sun (docs/probeview.md#the-sheet-with-a-sun): on the sample sky, the errors
+// the note reports equal a CPU computation of them (analytic sphere normals at the pixel centres,
+// E = n^T M n in double plus libprobe's sunIrradiance, the --exact map sampled bilinearly by an
+// independent lat-long lookup, the epsilon of docs/conventions.md#errors-where-values-reach-zero),
+// and SH + sun is closer to exact than SH alone.
+
+namespace probe::view {
+namespace {
+
+// Bilinear lookup of a glTF lat-long image (docs/conventions.md) at unit direction d: u = 0.5 +
+// atan2(z, x) / 2 pi, v = acos(y) / pi, wrapping in u, clamping in v.
+glm::dvec3 latLongBilinear(const Image& img, const glm::dvec3& d) {
+    const double pi = std::numbers::pi;
+    const double u = 0.5 + std::atan2(d.z, d.x) / (2 * pi), v = std::acos(std::clamp(d.y, -1.0, 1.0)) / pi;
+    const double fx = u * img.width - 0.5, fy = std::clamp(v * img.height - 0.5, 0.0, double(img.height - 1));
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const double tx = fx - x0, ty = fy - y0;
+    auto px = [&](int x, int y) {
+        x = ((x % img.width) + img.width) % img.width;
+        y = std::clamp(y, 0, img.height - 1);
+        const size_t i = (size_t(y) * img.width + x) * 3;
+        return glm::dvec3(img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]);
+    };
+    return (1 - ty) * ((1 - tx) * px(x0, y0) + tx * px(x0 + 1, y0)) +
+           ty * ((1 - tx) * px(x0, y0 + 1) + tx * px(x0 + 1, y0 + 1));
+}
+
+double lum(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+// "mean rel A, max rel B" numbers of the note, in order.
+std::vector<double> noteNumbers(const std::string& note) {
+    std::vector<double> v;
+    for (size_t at = note.find("rel "); at != std::string::npos; at = note.find("rel ", at + 4))
+        v.push_back(std::stod(note.substr(at + 4)));
+    return v;
+}
+
+TEST(ProbeviewSheet, SunErrorsInTheNoteEqualCpu) {
+    REQUIRE_GL();
+    const std::string d = probe::test::scratchDir("sheet_sun");
+    const std::string sky = std::string(PROBE_TEST_DATA_DIR) + "/sky_sun_latlong.exr";
+    auto r = probe::test::run("'" + probe::test::tool("shproject") + "' '" + sky + "' --extract-sun -q -o '" + d +
+                              "/sun.json' && '" + probe::test::tool("irradiance") + "' '" + sky +
+                              "' --method exact --size 128x64 -q -o '" + d + "/exact.exr'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    constexpr int kPanel = 128;
+    r = probe::test::run("LP_NUM_THREADS=2 '" + probe::test::tool("probeview") + "' --sheet '" + sky + "' --sh '" + d +
+                         "/sun.json' --exact '" + d + "/exact.exr' --panel " + std::to_string(kPanel) + " -o '" + d +
+                         "/sheet.exr'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_NE(r.err.find("SH + sun vs exact"), std::string::npos) << r.err;
+    const std::vector<double> note = noteNumbers(r.err);
+    ASSERT_EQ(note.size(), 4u) << r.err;
+
+    auto sh = parseShLighting(probe::test::slurp(d + "/sun.json"), d + "/sun.json");
+    ASSERT_TRUE(sh && sh->sun) << "the sample sky has a sun";
+    auto exact = readImage(d + "/exact.exr");
+    ASSERT_TRUE(exact);
+    // eps: 1e-3 x the solid-angle-weighted mean luminance of the exact map.
+    const double pi = std::numbers::pi;
+    double sum = 0, omega = 0;
+    for (int j = 0; j < exact->height; ++j) {
+        const double w =
+            (2 * pi / exact->width) * (std::cos(pi * j / exact->height) - std::cos(pi * (j + 1) / exact->height));
+        for (int i = 0; i < exact->width; ++i) {
+            const size_t k = (size_t(j) * exact->width + i) * 3;
+            sum += w * std::abs(lum({exact->rgb[k], exact->rgb[k + 1], exact->rgb[k + 2]}));
+            omega += w;
+        }
+    }
+    const double eps = 1e-3 * sum / omega;
+    double sum_alone = 0, sum_sun = 0, max_alone = 0, max_sun = 0;
+    long long n = 0;
+    for (int y = 0; y < kPanel; ++y)
+        for (int x = 0; x < kPanel; ++x) {
+            const double px = (x + 0.5) / kPanel * 2 - 1, py = 1 - (y + 0.5) / kPanel * 2;
+            if (px * px + py * py >= 1.0) continue;
+            const glm::dvec3 nrm(px, py, std::sqrt(1 - px * px - py * py));
+            const glm::dvec3 e = evalLighting(*sh, nrm), s = sunIrradiance(*sh->sun, nrm);
+            const double b = lum(latLongBilinear(*exact, nrm)), den = std::max(std::abs(b), eps);
+            const double ra = std::abs(lum(e) - b) / den, rs = std::abs(lum(e + s) - b) / den;
+            sum_alone += ra, sum_sun += rs, ++n;
+            max_alone = std::max(max_alone, ra), max_sun = std::max(max_sun, rs);
+        }
+    // The note prints 6 significant digits; GL's normals are those of a 256 x 512 tessellation.
+    EXPECT_NEAR(note[0], sum_alone / n, 1e-4 * note[0]);
+    EXPECT_NEAR(note[1], max_alone, 1e-4 * note[1]);
+    EXPECT_NEAR(note[2], sum_sun / n, 1e-4 * note[2]);
+    EXPECT_NEAR(note[3], max_sun, 1e-4 * note[3]);
+    EXPECT_LT(note[2], note[0]) << "SH + sun must be closer to exact than SH alone";
+    EXPECT_LT(note[3], note[1]);
+}
+
+}  // namespace
+}  // namespace probe::view
+
+// ---------------------------------------------------------------------------------------------
+// Split-sum IBL spheres (docs/probeview.md#split-sum-shading): GL through shaders/ibl_specular.glsl
+// against a CPU evaluation of the same formula with a cube sampler written here from
+// docs/conventions.md's face table (trilinear between levels, bilinear within a face, clamped at its
+// edges), on `specular`'s own cube of the sample sky and its ggx table, at sample pixels.
+
+#include "specular_sheet.h"
+
+namespace probe::view {
+namespace {
+
+// Bilinear lookup in face f of level l at face coordinates (s, t) in [0, 1] (t = 0 the top row),
+// clamped to the face (CLAMP_TO_EDGE, no seamless filtering).
+glm::dvec3 faceBilinear(const KtxCubeLevel& l, int f, double s, double t) {
+    const int n = l.size;
+    const double fx = s * n - 0.5, fy = t * n - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const double tx = fx - x0, ty = fy - y0;
+    auto px = [&](int x, int y) {
+        x = std::clamp(x, 0, n - 1), y = std::clamp(y, 0, n - 1);
+        const size_t i = ((size_t(f) * n + y) * n + x) * 3;
+        return glm::dvec3(l.rgb[i], l.rgb[i + 1], l.rgb[i + 2]);
+    };
+    return (1 - ty) * ((1 - tx) * px(x0, y0) + tx * px(x0 + 1, y0)) +
+           ty * ((1 - tx) * px(x0, y0 + 1) + tx * px(x0 + 1, y0 + 1));
+}
+
+// Direction -> face and (s, t), inverting +X (1, -b, -a), -X (-1, -b, a), +Y (a, 1, b), -Y (a, -1, -b),
+// +Z (a, -b, 1), -Z (-a, -b, -1) with a = 2s - 1, b = 2t - 1. `margin`: how far the direction is
+// from the nearest face edge (|major| - |second largest|, over |major|).
+glm::dvec3 cubeBilinear(const KtxCubeLevel& l, const glm::dvec3& d, double& margin) {
+    const glm::dvec3 m = glm::abs(d);
+    int f = 0;
+    double a = 0, b = 0, ma = 0;
+    if (m.x >= m.y && m.x >= m.z) {
+        ma = m.x, f = d.x > 0 ? 0 : 1, a = (d.x > 0 ? -d.z : d.z) / ma, b = -d.y / ma;
+        margin = (m.x - std::max(m.y, m.z)) / ma;
+    } else if (m.y >= m.z) {
+        ma = m.y, f = d.y > 0 ? 2 : 3, a = d.x / ma, b = (d.y > 0 ? d.z : -d.z) / ma;
+        margin = (m.y - std::max(m.x, m.z)) / ma;
+    } else {
+        ma = m.z, f = d.z > 0 ? 4 : 5, a = (d.z > 0 ? d.x : -d.x) / ma, b = -d.y / ma;
+        margin = (m.z - std::max(m.x, m.y)) / ma;
+    }
+    return faceBilinear(l, f, (a + 1) / 2, (b + 1) / 2);
+}
+
+// The split-sum radiance of docs/probeview.md#split-sum-shading at normal n, toward the viewer v.
+glm::dvec3 cpuIblView(const KtxCube& cube, const Image& lut, const ShLighting* sh, const IblMaterial& m,
+                      const glm::dvec3& n, const glm::dvec3& v, double& margin) {
+    const glm::dvec3 base(m.base_color);
+    const double nv = std::clamp(glm::dot(n, v), 0.0, 1.0);
+    const glm::dvec3 r = 2.0 * glm::dot(n, v) * n - v;
+    const int levels = int(cube.levels.size());
+    const double lod = m.roughness * (levels - 1);
+    const int l0 = int(std::floor(lod)), l1 = std::min(l0 + 1, levels - 1);
+    double m0 = 0, m1 = 0;
+    const glm::dvec3 pre =
+        glm::mix(cubeBilinear(cube.levels[size_t(l0)], r, m0), cubeBilinear(cube.levels[size_t(l1)], r, m1), lod - l0);
+    margin = std::min(m0, m1);
+    // The table: u = n.v across, v = roughness down the rows (row 0 at t = 0), bilinear, clamped.
+    const double fx = nv * lut.width - 0.5, fy = double(m.roughness) * lut.height - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const double tx = fx - x0, ty = fy - y0;
+    auto ab = [&](int x, int y) {
+        x = std::clamp(x, 0, lut.width - 1), y = std::clamp(y, 0, lut.height - 1);
+        const size_t i = (size_t(y) * lut.width + x) * 3;
+        return glm::dvec2(lut.rgb[i], lut.rgb[i + 1]);
+    };
+    const glm::dvec2 AB = (1 - ty) * ((1 - tx) * ab(x0, y0) + tx * ab(x0 + 1, y0)) +
+                          ty * ((1 - tx) * ab(x0, y0 + 1) + tx * ab(x0 + 1, y0 + 1));
+    const glm::dvec3 f0 = glm::mix(glm::dvec3(0.04), base, double(m.metallic));
+    glm::dvec3 l = pre * (f0 * AB.x + AB.y);
+    if (sh) l += evalLighting(*sh, n) / std::numbers::pi * base * (1.0 - m.metallic);
+    return l;
+}
+
+// The same seen along +Z (the sphere sheet's orthographic view).
+glm::dvec3 cpuIbl(const KtxCube& cube, const Image& lut, const ShLighting* sh, const IblMaterial& m,
+                  const glm::dvec3& n, double& margin) {
+    return cpuIblView(cube, lut, sh, m, n, glm::dvec3(0, 0, 1), margin);
+}
+
+struct IblFixture {
+    KtxCube cube;
+    Image lut;
+    ShLighting sh;
+};
+
+const IblFixture* iblFixture() {
+    static std::optional<IblFixture> fx = []() -> std::optional<IblFixture> {
+        const std::string d = probe::test::scratchDir("ibl_spheres");
+        const std::string sky = std::string(PROBE_TEST_DATA_DIR) + "/sky_sun_latlong.exr";
+        auto r = probe::test::run("'" + probe::test::tool("specular") + "' '" + sky + "' --size 64 -q -o '" + d +
+                                  "/cube.ktx2' > /dev/null && '" + probe::test::tool("specular") + "' --lut '" + d +
+                                  "/lut.exr' --lut-size 32 -q > /dev/null && '" + probe::test::tool("shproject") +
+                                  "' '" + sky + "' -q -o '" + d + "/sh.json'");
+        if (r.exit_code != 0) return std::nullopt;
+        auto cube = readKtx2CubeFile(d + "/cube.ktx2");
+        auto lut = readImage(d + "/lut.exr");
+        auto sh = parseShLighting(probe::test::slurp(d + "/sh.json"), d + "/sh.json");
+        if (!cube || !lut || !sh) return std::nullopt;
+        return IblFixture{std::move(*cube), std::move(*lut), std::move(*sh)};
+    }();
+    return fx ? &*fx : nullptr;
+}
+
+TEST(ProbeviewIbl, SpheresMatchCpuSplitSum) {
+    REQUIRE_GL();
+    const IblFixture* fx = iblFixture();
+    ASSERT_TRUE(fx) << "specular / shproject on the sample sky failed";
+    ASSERT_EQ(fx->cube.levels.size(), 3u);  // 64 -> 16: roughness 0, 0.5, 1
+    auto ibl = IblTextures::create(fx->cube.levels, fx->lut);
+    ASSERT_TRUE(ibl);
+    constexpr int kSize = 96;
+    double worst = 0;
+    std::string where;
+    long long checked = 0, skipped = 0;
+    for (float metallic : {0.0f, 1.0f})
+        for (float rough : {0.0f, 0.3f, 0.5f, 0.85f, 1.0f})
+            for (const ShLighting* sh : {static_cast<const ShLighting*>(nullptr), &fx->sh}) {
+                const IblMaterial m{glm::vec3(0.95f, 0.90f, 0.80f), metallic, rough};
+                auto gl = renderIblSphere(*ibl, sh, m, kSize);
+                ASSERT_TRUE(gl) << gl.error().message;
+                for (size_t i = 0; i < size_t(kSize) * kSize; i += 5) {
+                    if (gl->normal[i * 4 + 3] != 1.0f) continue;
+                    const glm::dvec3 n(gl->normal[i * 4], gl->normal[i * 4 + 1], gl->normal[i * 4 + 2]);
+                    double margin = 0;
+                    const glm::dvec3 cpu = cpuIbl(fx->cube, fx->lut, sh, m, n, margin);
+                    if (margin < 1e-4) {  // the face choice is a tie: GL may pick the other face
+                        ++skipped;
+                        continue;
+                    }
+                    const double scale = std::max({cpu.r, cpu.g, cpu.b});
+                    for (int c = 0; c < 3; ++c) {
+                        const double rel = std::abs(gl->radiance[i * 4 + c] - cpu[c]) / scale;
+                        if (rel > worst)
+                            worst = rel, where = "pixel " + std::to_string(i) + " channel " + std::to_string(c) +
+                                                 " metallic " + std::to_string(metallic) + " roughness " +
+                                                 std::to_string(rough) + (sh ? " with SH" : "") + ": GL " +
+                                                 std::to_string(gl->radiance[i * 4 + c]) + " CPU " +
+                                                 std::to_string(cpu[c]);
+                    }
+                    ++checked;
+                }
+            }
+    EXPECT_LE(worst, 1e-3) << where;
+    EXPECT_GT(checked, 20 * 1000);
+    EXPECT_LT(skipped, checked / 20);  // the image diagonals, where |n_x| = |n_y| exactly, give exact ties
+    std::printf("IBL spheres: %lld pixels (%lld at face edges skipped), max relative difference %.3g\n", checked,
+                skipped, worst);
+}
+
+// The scene's metallic-roughness materials: a quad (NORMAL (0.3, 0.2, 1) normalised, so that the
+// reflection vectors sweep the cube) with metallicFactor / roughnessFactor from the glTF, seen by a
+// perspective camera, against the same CPU evaluation with v = normalize(eye - p) from the
+// G-buffer's world position and normal, and the glTF's own factors (not libprobe's reading of them).
+TEST(ProbeviewIbl, SceneMaterialsMatchCpuSplitSum) {
+    REQUIRE_GL();
+    const IblFixture* fx = iblFixture();
+    ASSERT_TRUE(fx) << "specular / shproject on the sample sky failed";
+    auto ibl = IblTextures::create(fx->cube.levels, fx->lut);
+    ASSERT_TRUE(ibl);
+    const glm::dvec3 attr = glm::normalize(glm::dvec3(0.3, 0.2, 1.0));
+    const glm::dvec3 eye(0.4, 0.3, 2.2);
+    ViewCamera cam;
+    cam.view = glm::lookAt(eye, glm::dvec3(0.0), glm::dvec3(0, 1, 0));
+    cam.projection = glm::perspective(glm::radians(60.0), 1.0, 0.1, 10.0);
+    double worst = 0;
+    long long checked = 0;
+    for (const auto& [metallic, rough] : {std::pair{1.0, 0.0}, {1.0, 0.35}, {0.0, 0.6}, {0.4, 1.0}}) {
+        nlohmann::json j = quadGltf(glm::dvec3(1.0), &attr);
+        j["materials"] = {
+            {{"pbrMetallicRoughness",
+              {{"baseColorFactor", {0.9, 0.6, 0.3, 1.0}}, {"metallicFactor", metallic}, {"roughnessFactor", rough}}}}};
+        auto scene = loadGltfScene(writeJson("ibl_quad.gltf", j));
+        ASSERT_TRUE(scene.ok()) << scene.error().message;
+        ViewOptions vo;
+        vo.width = vo.height = 64;
+        vo.ibl = &*ibl;
+        auto img = renderView(*scene, factors(*scene), fx->sh, {}, cam, vo);
+        ASSERT_TRUE(img.ok()) << img.error().message;
+        const IblMaterial m{glm::vec3(0.9f, 0.6f, 0.3f), float(metallic), float(rough)};
+        for (size_t i = 0; i < size_t(vo.width * vo.height); ++i) {
+            if (img->coverage[i] != 1.0f) continue;
+            const glm::dvec3 p(img->world[i * 3], img->world[i * 3 + 1], img->world[i * 3 + 2]);
+            const glm::dvec3 n(img->normal[i * 3], img->normal[i * 3 + 1], img->normal[i * 3 + 2]);
+            double margin = 0;
+            const glm::dvec3 cpu = cpuIblView(fx->cube, fx->lut, &fx->sh, m, n, glm::normalize(eye - p), margin);
+            if (margin < 1e-4) continue;
+            const double scale = std::max({cpu.r, cpu.g, cpu.b});
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(worst, std::abs(img->radiance.rgb[i * 3 + size_t(c)] - cpu[c]) / scale);
+            ++checked;
+        }
+    }
+    EXPECT_LE(worst, 1e-3);
+    EXPECT_GT(checked, 4 * 1000);
+    std::printf("IBL scene: %lld pixels, max relative difference %.3g\n", checked, worst);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 //   probeview SCENE.gltf --sh SH.json [--shadows PREFIX.json] [--filter F] [--camera C] [--size WxH] [--ev EV] -o OUT
 //   probeview --sheet ENV --sh SH.json [--exact IRR.exr] [--panel N] [--ev EV] -o OUT
 //   probeview --light-depth PREFIX.json SCENE.gltf -o DIR
+//   probeview --specular CUBE.ktx2 --lut LUT.exr [--sh SH.json] [--panel N] [--ev EV] -o OUT
+//   probeview SCENE.gltf --sh SH.json --specular CUBE.ktx2 --lut LUT.exr [view options] -o OUT
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +21,7 @@
 #include "sheet.h"
 #include "sh_lighting.h"
 #include "shadow_set.h"
+#include "specular_sheet.h"
 
 namespace {
 
@@ -27,7 +30,7 @@ using namespace probe::view;
 
 struct Options {
     std::string scene, sh, shadows, camera, size = "1280x720", filter = "pcf3", output;
-    std::string sheet_env, exact, light_depth;
+    std::string sheet_env, exact, light_depth, specular, lut;
     std::vector<double> view_from = {1.0, 0.8, 1.4};
     std::optional<double> ev;
     int panel = 256;
@@ -85,9 +88,33 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}},
                               {o.sheet_env, o.sh, o.exact});
     if (!st) return rep.error(st.error());
-    if (stats.pixels > 0)
-        rep.note(o.output, "SH vs exact on " + std::to_string(stats.pixels) + " sphere pixels: mean rel " +
-                               std::to_string(stats.mean_rel) + ", max rel " + std::to_string(stats.max_rel));
+    if (stats.pixels > 0) rep.note(o.output, sheetNote(stats));
+    return cli::kExitOk;
+}
+
+int runSpecular(const Options& o, const cli::Reporter& rep) {
+    if (auto k = outputKind(o.output); !k) return rep.error(k.error());
+    std::optional<ShLighting> sh;
+    if (!o.sh.empty()) {
+        auto l = loadSh(o.sh);
+        if (!l) return rep.error(l.error());
+        sh = std::move(*l);
+    }
+    auto files = loadIblFiles(o.specular, o.lut);
+    if (!files) return rep.error(files.error());
+    auto ctx = OsMesaContext::create();
+    if (!ctx) return rep.error(ctx.error());
+    auto ibl = IblTextures::create(files->cube.levels, files->lut);
+    if (!ibl) return rep.error(ibl.error());
+    SpecularSheetOptions so;
+    so.panel = o.panel;
+    so.ev = o.ev;
+    double ev = 0.0;
+    auto img = renderSpecularSheet(*ibl, sh ? &*sh : nullptr, so, ev);
+    if (!img) return rep.error(img.error());
+    Status st =
+        writeRendered(o.output, *img, ev, {{"probe:generator", "probeview --specular"}}, {o.specular, o.lut, o.sh});
+    if (!st) return rep.error(st.error());
     return cli::kExitOk;
 }
 
@@ -157,9 +184,22 @@ int runView(const Options& o, const cli::Reporter& rep) {
     }
     auto cam = chooseCamera(*scene, o.camera, w, h, glm::dvec3(o.view_from[0], o.view_from[1], o.view_from[2]));
     if (!cam) return rep.error(cam.error());
+    std::optional<IblFiles> files;
+    if (!o.specular.empty()) {
+        auto loaded = loadIblFiles(o.specular, o.lut);
+        if (!loaded) return rep.error(loaded.error());
+        files = std::move(*loaded);
+    }
     auto ctx = OsMesaContext::create();
     if (!ctx) return rep.error(ctx.error());
+    std::optional<IblTextures> ibl;
+    if (files) {
+        auto t = IblTextures::create(files->cube.levels, files->lut);
+        if (!t) return rep.error(t.error());
+        ibl.emplace(std::move(*t));
+    }
     ViewOptions vo;
+    vo.ibl = ibl ? &*ibl : nullptr;
     vo.width = w;
     vo.height = h;
     vo.filter = f->second;
@@ -168,7 +208,7 @@ int runView(const Options& o, const cli::Reporter& rep) {
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, img->radiance, o.ev.value_or(0.0),
                               {{"probe:generator", "probeview"}, {"probe:camera", cam->description}},
-                              {o.scene, o.sh, o.shadows});
+                              {o.scene, o.sh, o.shadows, o.specular, o.lut});
     if (!st) return rep.error(st.error());
     return cli::kExitOk;
 }
@@ -198,8 +238,12 @@ int main(int argc, char** argv) {
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");
     app.add_option("--exact", o.exact, "with --sheet: the exact irradiance map (irradiance --method exact)");
     app.add_flag("--no-exact", o.no_exact, "with --sheet and no --exact: do not compute the exact irradiance");
-    app.add_option("--panel", o.panel, "with --sheet: sphere panel size in pixels (default 256)")
+    app.add_option("--panel", o.panel, "with --sheet or --specular: sphere panel size in pixels (default 256)")
         ->check(CLI::Range(64, 2048));
+    app.add_option("--specular", o.specular,
+                   "split-sum IBL from this prefiltered radiance cube (specular's KTX2): a sheet of spheres, or with "
+                   "a scene its metallic-roughness materials");
+    app.add_option("--lut", o.lut, "with --specular: the BRDF table (specular --lut, kind ggx)");
     app.add_option("--light-depth", o.light_depth, "render every light view of this shadowbake JSON into DIR");
     app.add_option("-o,--output", o.output,
                    "output .png (tone-mapped), .exr (linear) or - (PNG on stdout); a folder for --light-depth");
@@ -216,14 +260,20 @@ int main(int argc, char** argv) {
         std::cout << (*ctx)->version() << "\n" << (*ctx)->renderer() << "\n" << (*ctx)->glslVersion() << "\n";
         return cli::kExitOk;
     }
-    int modes = int(!o.sheet_env.empty()) + int(!o.light_depth.empty());
-    if (modes > 1) return rep.error(cli::kExitUsage, "", "--sheet and --light-depth cannot be used together");
+    int modes = int(!o.sheet_env.empty()) + int(!o.light_depth.empty()) + int(!o.specular.empty());
+    if (modes > 1)
+        return rep.error(cli::kExitUsage, "", "--sheet, --light-depth and --specular cannot be used together");
+    if (!o.lut.empty() && o.specular.empty())
+        return rep.error(cli::kExitUsage, "", "--lut is for --specular CUBE.ktx2 (see --help)");
+    if (!o.specular.empty() && o.lut.empty())
+        return rep.error(cli::kExitUsage, "", "--specular needs --lut LUT.exr (see --help)");
     if (o.output.empty()) return rep.error(cli::kExitUsage, "", "no output: give -o FILE (see --help)");
     if (!o.sheet_env.empty()) {
         if (!o.scene.empty()) return rep.error(cli::kExitUsage, o.scene, "--sheet takes no scene");
         return runSheet(o, rep);
     }
     if (!o.light_depth.empty()) return runLightDepth(o, rep);
+    if (!o.specular.empty() && o.scene.empty()) return runSpecular(o, rep);
     if (o.scene.empty())
         return rep.error(cli::kExitUsage, "",
                          "no scene: give SCENE.gltf, --sheet ENV or --light-depth JSON (see --help)");
