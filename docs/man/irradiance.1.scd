@@ -37,6 +37,14 @@ texel. *--compare* measures one against the other, or two irradiance maps agains
 	shproject JSON coefficients instead of INPUT (- = standard input). A document of
 	*shproject --extract-sun* adds its sun as a disc to the residual's SH irradiance.
 
+*--at* _X,Y,Z_
+	Print E at this world direction (repeatable) as JSON on standard output, or in *-o*
+	_OUT.json_, instead of writing a map; the same value the map holds at a texel with that
+	centre direction.
+
+*--radiance*
+	With *--at* and the sh method: also the SH radiance at each direction.
+
 *--extract-sun*
 	Sh method (and *--compare*): the residual's SH of INPUT plus its sun as a uniform disc
 	(docs/sun.md).

@@ -3,6 +3,7 @@
 // determinism across --threads, --compare/--report, and the error paths of
 // docs/conventions.md#input-errors-exit-codes-and-limits.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -347,6 +348,81 @@ TEST_F(IrradianceCli, ExactRefusesWhatDoesNotFitInMemory) {
         << r.err;
     EXPECT_NE(r.err.find("--prefilter"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
+}
+
+// docs/irradiance.md#one-direction-at-a-time: --at gives, at a texel centre's direction, the
+// value the map has at that texel, for the sh method (from the map, from an --sh document with a
+// sun) and the exact method; and the SH radiance with --radiance.
+TEST_F(IrradianceCli, AtDirectionsEqualTheMap) {
+    const std::string in = dir + "/sky.exr", doc = dir + "/sun.json";
+    writeSky(in, 128, 64);
+    const std::string sky_sun = std::string(PROBE_TEST_DATA_DIR) + "/sky_sun_latlong.exr";
+    ASSERT_EQ(run(shp + " " + q(sky_sun) + " --extract-sun -o " + q(doc)).exit_code, 0);
+    ASSERT_TRUE(nlohmann::json::parse(slurp(doc))["sun"].is_object());
+    const int w = 16, h = 8;
+    struct Case {
+        std::string name, source, args;
+    };
+    for (const Case& c : {Case{"sh", q(in), ""}, Case{"sh-sun", "--sh " + q(doc), ""},
+                          Case{"exact", q(in), " --method exact"}, Case{"e-over-pi", q(in), " --normalize E/pi"}}) {
+        const std::string map = dir + "/" + c.name + ".exr";
+        auto r = run(irr + " " + c.source + c.args + " --size 16x8 -o " + q(map));
+        ASSERT_EQ(r.exit_code, 0) << c.name << r.err;
+        const ExrRead e = readExr(map);
+        // texel centres of the gltf lat-long (docs/conventions.md#environment-map-layouts)
+        std::string at;
+        std::vector<std::pair<int, int>> texels = {{0, 0}, {3, 2}, {8, 4}, {12, 6}, {15, 7}, {5, 3}};
+        for (auto [i, j] : texels) {
+            const double t = kPi * (j + 0.5) / h, ph = 2 * kPi * ((i + 0.5) / w - 0.5);
+            char buf[128];
+            std::snprintf(buf, sizeof buf, " --at %.17g,%.17g,%.17g", std::sin(t) * std::cos(ph), std::cos(t),
+                          std::sin(t) * std::sin(ph));
+            at += buf;
+        }
+        r = run(irr + " " + c.source + c.args + at);
+        ASSERT_EQ(r.exit_code, 0) << c.name << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["method"], c.name == "exact" ? "exact" : "sh");
+        if (c.name == "sh-sun") {
+            EXPECT_EQ(j["sun"], true);
+        }
+        ASSERT_EQ(j["directions"].size(), texels.size());
+        for (size_t k = 0; k < texels.size(); ++k) {
+            const size_t px = size_t(texels[k].second) * w + size_t(texels[k].first);
+            const float map_v[3] = {e.r[px], e.g[px], e.b[px]};
+            for (int ch = 0; ch < 3; ++ch) {
+                const double v = j["directions"][k]["irradiance"][ch].get<double>();
+                EXPECT_NEAR(v, map_v[ch], 2 * kFloatStorage * std::abs(v)) << c.name << " texel " << k << " ch " << ch;
+            }
+        }
+    }
+    // The white furnace: E = pi and the SH radiance 1 in every direction.
+    writeWhite(dir + "/white.exr", 64, 32);
+    auto r = run(irr + " " + q(dir + "/white.exr") + " --at 0,0,1 --at -3,4,12 --radiance -o " + q(dir + "/at.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.out.empty());
+    const auto j = nlohmann::json::parse(slurp(dir + "/at.json"));
+    ASSERT_EQ(j["directions"].size(), 2u);
+    EXPECT_NEAR(j["directions"][1]["at"][0].get<double>(), -3.0 / 13.0, 1e-15);
+    for (int k = 0; k < 2; ++k)
+        for (int ch = 0; ch < 3; ++ch) {
+            EXPECT_NEAR(j["directions"][k]["irradiance"][ch].get<double>(), kPi, 1e-12);
+            EXPECT_NEAR(j["directions"][k]["radiance"][ch].get<double>(), 1.0, 1e-12);
+        }
+}
+
+TEST_F(IrradianceCli, AtErrors) {
+    writeWhite(dir + "/white.exr", 64, 32);
+    const std::string in = q(dir + "/white.exr");
+    for (const std::string bad :
+         {"--at 1,2", "--at 0,0,0", "--at 1,2,x", "--at 1,2,3,4", "--at nan,0,1", "--at 1,0,0 --compare",
+          "--at 1,0,0 --radiance --method exact", "--radiance -o x.exr"}) {
+        auto r = run(irr + " " + in + " " + bad);
+        EXPECT_EQ(r.exit_code, 1) << bad;
+        EXPECT_EQ(probe::test::lineCount(r.err), 1) << bad << r.err;
+        EXPECT_TRUE(r.out.empty()) << bad;
+    }
+    EXPECT_EQ(probe::test::countFiles(dir), 1);
 }
 
 TEST_F(IrradianceCli, BadInputs) {

@@ -6,6 +6,10 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <numbers>
+#include <locale>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +25,7 @@
 #include <probe/irradiance.h>
 #include <probe/sh.h>
 #include <probe/sh_document.h>
+#include <probe/sun.h>
 #include <probe/sun_irradiance.h>
 
 using namespace probe;
@@ -39,6 +44,8 @@ struct Options {
     long long max_pixels = 1LL << 30;
     bool compare = false, quiet = false, extract_sun = false;
     SunOptions sun;
+    std::vector<std::string> at;  ///< --at x,y,z (docs/irradiance.md#one-direction-at-a-time)
+    bool radiance = false;
 };
 
 // SH radiance, and the sun that goes with it (docs/sun.md): the coefficients are then the residual's.
@@ -316,7 +323,11 @@ int checkCombinations(const Options& o, const Reporter& rep) {
     if (!o.sh_path.empty() && !o.inputs.empty())
         return rep.error(kExitUsage, "", "--sh replaces INPUT: give one or the other");
     if (o.sh_path.empty() && o.inputs.empty()) return rep.error(kExitUsage, "", "no input (INPUT or --sh FILE|-)");
-    if (!o.compare && o.output.empty()) return rep.error(kExitUsage, "", "-o OUT.exr is required");
+    if (!o.compare && o.output.empty() && o.at.empty()) return rep.error(kExitUsage, "", "-o OUT.exr is required");
+    if (!o.at.empty() && o.compare) return rep.error(kExitUsage, "", "--at and --compare exclude each other");
+    if (o.radiance && o.at.empty()) return rep.error(kExitUsage, "", "--radiance goes with --at");
+    if (o.radiance && o.method != "sh")
+        return rep.error(kExitUsage, "", "--radiance is the SH radiance: it goes with the sh method");
     if (two_maps && !o.output.empty()) return rep.error(kExitUsage, "", "--compare A.exr B.exr writes no map: drop -o");
     if (!o.report.empty() && !o.compare) return rep.error(kExitUsage, "", "--report needs --compare");
     if (o.compare && o.output == "-")
@@ -379,6 +390,77 @@ Result<IrradianceMap> exactMap(const Options& o, const EnvImage& env, const EnvL
     return m;
 }
 
+// "x,y,z": three finite numbers, not all zero, as a unit vector.
+std::optional<glm::dvec3> parseDirection(const std::string& text) {
+    std::istringstream in(text);
+    in.imbue(std::locale::classic());
+    glm::dvec3 d;
+    char comma1 = 0, comma2 = 0, tail = 0;
+    if (!(in >> d.x >> comma1 >> d.y >> comma2 >> d.z) || comma1 != ',' || comma2 != ',' || (in >> tail)) return {};
+    const double len = glm::length(d);
+    if (!std::isfinite(len) || !(len > 0.0)) return {};
+    return d / len;
+}
+
+// --at: E (and with --radiance the SH radiance) at each direction, as JSON
+// (docs/irradiance.md#one-direction-at-a-time).
+int printDirections(const Options& o, AtomicFileSet& set, const Reporter& rep) {
+    std::vector<glm::dvec3> dirs;
+    for (const std::string& a : o.at) {
+        const std::optional<glm::dvec3> d = parseDirection(a);
+        if (!d)
+            return rep.error(kExitUsage, "",
+                             "--at '" + escapeText(a) + "' is not x,y,z (three finite numbers, not all zero)");
+        dirs.push_back(*d);
+    }
+    const double scale = o.normalize == "E/pi" ? 1.0 / std::numbers::pi : 1.0;
+    const std::string source = o.sh_path.empty() ? o.inputs[0] : o.sh_path;
+    nlohmann::ordered_json doc = {{"generator", versionString("irradiance")},
+                                  {"input", escapeText(source)},
+                                  {"method", o.method},
+                                  {"normalization", o.normalize}};
+    std::vector<glm::dvec3> e, radiance;
+    if (o.method == "exact") {
+        const EnvLayout one{Layout::LatLong, LatLongConvention::Gltf, 2, 1};
+        Result<EnvImage> env = readEnv(o.inputs[0], o, rep, &one);
+        if (!env) return rep.error(env.error());
+        ExactOptions xo;
+        xo.prefilter = o.prefilter;
+        xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+        Result<CosineSamples> samples = cosineSamples(env->layout, env->rgb.data(), xo);
+        if (!samples) return rep.error(makeError(samples.error().code, samples.error().message, o.inputs[0]));
+        ExecOptions ex;
+        ex.threads = o.threads;
+        e = exactIrradiance(*samples, dirs, ex);
+        doc["prefilter"] = o.prefilter;
+    } else {
+        Result<Lighting> r = o.sh_path.empty() ? mapRadiance(o, nullptr, rep) : documentRadiance(o);
+        if (!r) return rep.error(r.error());
+        for (const glm::dvec3& n : dirs) {
+            e.push_back(shIrradiance(r->radiance, n) + (r->sun ? sunIrradiance(*r->sun, n) : glm::dvec3(0.0)));
+            radiance.push_back(evalSh(r->radiance, n));
+        }
+        doc["order"] = r->radiance.order;
+        doc["window"] = o.window;
+        doc["sun"] = r->sun.has_value();
+    }
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (size_t k = 0; k < dirs.size(); ++k) {
+        nlohmann::ordered_json item = {{"at", {dirs[k].x, dirs[k].y, dirs[k].z}},
+                                       {"irradiance", {e[k].x * scale, e[k].y * scale, e[k].z * scale}}};
+        if (o.radiance) item["radiance"] = {radiance[k].x, radiance[k].y, radiance[k].z};
+        list.push_back(std::move(item));
+    }
+    doc["directions"] = std::move(list);
+    const std::string text = prettyJson(doc);
+    if (o.output.empty() || o.output == "-") {
+        std::cout << text << std::flush;
+        return std::cout ? kExitOk : rep.error(kExitOutput, "-", "cannot write to standard output");
+    }
+    if (Status st = set.addText(o.output, text); !st) return rep.error(st.error());
+    return kExitOk;
+}
+
 // One irradiance map by --method (or both, compared, with --compare).
 int run(const Options& o, const Reporter& rep) {
     if (int c = checkCombinations(o, rep)) return c;
@@ -393,6 +475,7 @@ int run(const Options& o, const Reporter& rep) {
         return st ? kExitOk : rep.error(st.error());
     };
     if (o.compare && o.inputs.size() == 2) return commit(compareMaps(o, set, rep));
+    if (!o.at.empty()) return commit(printDirections(o, set, rep));
 
     Result<EnvLayout> out = outputLayout(o);
     if (!out) return rep.error(kExitUsage, "", out.error().message);
@@ -493,6 +576,10 @@ int main(int argc, char** argv) {
     app.add_option("--sun-min-share", o.sun.min_share, "smallest flux share of a sun (default 0.1)")
         ->check(CLI::Range(0.0, 1.0))
         ->needs(extract);
+    app.add_option("--at", o.at,
+                   "print E at the direction x,y,z (world frame, repeatable) as JSON instead of writing a map")
+        ->allow_extra_args(false);
+    app.add_flag("--radiance", o.radiance, "with --at and the sh method: also the SH radiance there");
     addCommonFlags(app, o.quiet);
     addVersionFlag(app, "irradiance");
     int code = 0;
