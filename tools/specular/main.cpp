@@ -171,7 +171,7 @@ int runOne(const Options& o, probe::EnvInputOptions env, const std::vector<std::
     so.levels = o.levels;
     so.nonfinite = env.project.nonfinite;
     so.clamp_max = env.project.clamp_max;
-    so.transform = probe::frameTransform(env.frame);
+    so.transform = img->transform;
     so.exec.threads = threads;
     if (o.level_roughness == "babylon") so.level_alpha = probe::specular::babylonLevelAlphas(o.size);
     std::unique_ptr<probe::cli::Progress> bar;
