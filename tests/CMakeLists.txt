@@ -138,6 +138,9 @@ if(TARGET shproject)
                     "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SHPROJECT_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.exr")
   # docs/profiles.md#engine-mappings: --format threejs/babylon read a lat-long as the engines do
   probe_add_js_test(profiles_js_mapping mapping.test.mjs "js;cli" "PROBE_SHPROJECT=$<TARGET_FILE:shproject>")
+  # docs/profiles.md#the-sun: the profiles' sun members read by glTF-Validator, three.js and Babylon.js
+  probe_add_js_test(profiles_js_sun sun.test.mjs "js;cli"
+                    "PROBE_SHPROJECT=$<TARGET_FILE:shproject>;PROBE_SUN_INPUT=${PROBE_TEST_DATA_DIR}/sky_sun_latlong.hdr")
 endif()
 
 if(TARGET specular)
