@@ -17,6 +17,20 @@
 
 namespace probe {
 
+/// What becomes of pixels with a negative finite channel (docs/cli.md#negative-pixels):
+/// kept as they are (counted, with a warning), the negative channels set to 0, or an error.
+enum class NegativePolicy { Keep, Zero, Error };
+
+/// The pixels with a negative finite channel, of one environment (its files together).
+struct NegativePixels {
+    long long count = 0;
+    int first_image = 0;  ///< the image (the face, for six files) of the first, in row order
+    int first_x = -1, first_y = -1;
+};
+
+/// The warning of NegativePolicy::Keep: the count and the first position ("" when none).
+std::string negativeWarning(const NegativePixels& n, const EnvLayout& layout);
+
 struct EnvInputOptions {
     /// One path, or six face paths in the order +X -X +Y -Y +Z -Z (then layout is Faces).
     std::vector<std::string> paths;
@@ -30,6 +44,9 @@ struct EnvInputOptions {
     std::string working_space = "lin_rec709";
     ReadOptions read;
     ProjectOptions project;
+    /// Applied to the rows as they are read, after the colour conversion and before anything
+    /// else sees them (-Inf is the non-finite policy's, not this one's).
+    NegativePolicy negative = NegativePolicy::Keep;
     /// Rows per read, in a ring of two reads; 0 = EXR 64, else 8 on one thread, 2 in a ring of 16.
     int chunk_rows = 0;
     /// Set: the sun is extracted (docs/sun.md) and the residual is projected; the whole map is
@@ -46,13 +63,15 @@ struct EnvProjection {
     glm::dmat3 transform{1.0};  ///< frameTransform(frame), with the reading's yaw when it applied
     LatLongSource latlong_source = LatLongSource::Default;  ///< for a lat-long input
     std::vector<std::string> warnings;                      ///< for people (LDR clipping, negative pixels)
-    std::optional<Sun> sun;  ///< EnvInputOptions::sun set and a sun found: radiance is the residual's
-    std::string sun_reason;  ///< EnvInputOptions::sun set and no sun: why
+    NegativePixels negative;  ///< as read (under NegativePolicy::Zero: before they were set to 0)
+    std::optional<Sun> sun;   ///< EnvInputOptions::sun set and a sun found: radiance is the residual's
+    std::string sun_reason;   ///< EnvInputOptions::sun set and no sun: why
 };
 
 /// Projects an environment file (or six faces) onto SH. Peak memory is O(width x rows in flight).
 /// Errors: every error of openImage / detectLayout / validateLayout / colour conversion, and
-/// NonFinite from the projection; Error::path names the offending file.
+/// NonFinite from the projection, InputInvalid for a negative pixel under NegativePolicy::Error;
+/// Error::path names the offending file.
 Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt);
 
 /// Reads a whole environment (one file or six faces) into memory in the working space, with the
@@ -65,6 +84,7 @@ struct EnvImage {
     glm::dmat3 transform{1.0};  ///< as EnvProjection::transform
     LatLongSource latlong_source = LatLongSource::Default;
     std::vector<std::string> warnings;
+    NegativePixels negative;  ///< as read
 };
 /// `check`, when set, sees the layout once the files are open and before the pixels are allocated;
 /// its error is returned as it is (a caller refuses an input too large for what it will do).

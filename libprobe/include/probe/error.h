@@ -35,6 +35,7 @@ enum class ErrorHint {
     MaxPixels,             ///< the image exceeds the pixel limit: raise it
     NonfiniteZero,         ///< NaN/Inf pixels: accept them as black
     NonfiniteZeroOrClamp,  ///< NaN/Inf pixels: accept them as black or clamped
+    Negative,              ///< negative pixels: keep them or set them to 0
     ShDocument,            ///< the file is not the SH JSON document (docs/shproject.md#json-output)
     ShadowSidecar,         ///< the file is not the shadow-map sidecar (docs/shadowbake.md#json-sidecar)
     SceneIndex,            ///< the requested glTF scene does not exist: choose one of the file's

@@ -101,8 +101,8 @@ Result<ExrImage> renderShadowMap(const Scene& scene, const MapPlan& plan, const 
 
 /// Bakes everything: plans, renders each map and hands it to `sink` (which writes it; the
 /// image is freed afterwards), then returns the JSON sidecar (ShadowSidecar::toText() is what
-/// shadowbake writes). `exec.progress` is called
-/// after each map with (maps done, maps total).
+/// shadowbake writes). `exec.progress` is called with (done, total) in thousandths of a map: as
+/// each map's bands are rasterised and after each map.
 /// Errors: those of the steps above and whatever `sink` returns.
 Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& options, const ExecOptions& exec,
                                   const std::function<Status(const MapPlan&, const ExrImage&)>& sink);

@@ -61,7 +61,8 @@ struct RasterStats {
 };
 
 /// Rasterises every triangle of `scene` into a width×height float32 depth image (row-major,
-/// row 0 on top; +inf where empty). Multithreaded over horizontal bands through parallelFor.
+/// row 0 on top; +inf where empty). Multithreaded over horizontal bands through parallelFor;
+/// `exec.progress`, when set, is called with (bands done, bands) about 64 times a map.
 /// Errors: InvalidArgument (non-positive or absurd size, |row_zero_ndc_y| ≠ 1).
 Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& view, const ExecOptions& exec = {},
                                           RasterStats* stats = nullptr);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <condition_variable>
 #include <functional>
@@ -146,6 +147,57 @@ private:
     std::thread m_thread;  // last: started once everything above exists
 };
 
+// NegativePolicy applied to rows as they are read, in row order, counting the pixels with a
+// negative finite channel and remembering the first (docs/cli.md#negative-pixels).
+class NegativeFilter {
+public:
+    NegativeFilter(NegativePolicy p, const EnvLayout& layout) : m_policy(p), m_faces(layout.layout == Layout::Faces) {}
+    /// Rows [y0, y0 + rows) of image `image`, `w` RGB pixels each, in place.
+    Status apply(int image, int y0, int rows, int w, float* rgb, const std::string& path) {
+        const size_t n = size_t(w) * size_t(rows);
+        for (size_t k = 0; k < n; ++k) {
+            float* p = rgb + 3 * k;
+            // -Inf is not finite: the non-finite policy handles it (and NaN fails every comparison).
+            const bool neg = (p[0] < 0.0f && std::isfinite(p[0])) || (p[1] < 0.0f && std::isfinite(p[1])) ||
+                             (p[2] < 0.0f && std::isfinite(p[2]));
+            if (!neg) continue;
+            if (m_seen.count++ == 0) {
+                m_seen.first_image = image;
+                m_seen.first_x = int(k % size_t(w));
+                m_seen.first_y = y0 + int(k / size_t(w));
+            }
+            if (m_policy == NegativePolicy::Error)
+                return makeError(ErrorCode::InputInvalid,
+                                 "a pixel has a negative value, the first at " + position(m_seen, m_faces), path,
+                                 ErrorHint::Negative);
+            if (m_policy == NegativePolicy::Zero)
+                for (int c = 0; c < 3; ++c)
+                    if (p[c] < 0.0f && std::isfinite(p[c])) p[c] = 0.0f;
+        }
+        return {};
+    }
+    const NegativePixels& seen() const { return m_seen; }
+    /// The warning for the pixels seen, under NegativePolicy::Keep ("" otherwise or when none).
+    std::string warning(const EnvLayout& layout) const {
+        return m_policy == NegativePolicy::Keep ? negativeWarning(m_seen, layout) : std::string();
+    }
+    /// "(x, y)", and " of face N" for six files: as the non-finite pixels are reported.
+    static std::string position(const NegativePixels& n, bool faces) {
+        std::string where = "(";  // step by step: GCC 12 -Wrestrict false positive on "(" + string
+        where += std::to_string(n.first_x);
+        where += ", ";
+        where += std::to_string(n.first_y);
+        where += ")";
+        if (faces) where += " of face " + std::to_string(n.first_image);
+        return where;
+    }
+
+private:
+    NegativePolicy m_policy;
+    bool m_faces;
+    NegativePixels m_seen;
+};
+
 Error withPath(Error e, const std::string& path) {
     if (e.path.empty()) e.path = path;
     return e;
@@ -248,7 +300,7 @@ Result<OpenedEnv> openEnv(const EnvInputOptions& opt) {
 
 namespace {
 
-// The projection's coefficients with its warning about negative pixels, or its error, naming
+// The projection's coefficients, or its error, naming
 // `nonfinite_path` (the file of the first non-finite texel).
 Result<EnvProjection> withRadiance(EnvProjection out, Result<ShCoeffs> r, const std::string& nonfinite_path) {
     if (!r) {
@@ -257,9 +309,6 @@ Result<EnvProjection> withRadiance(EnvProjection out, Result<ShCoeffs> r, const 
         return e;
     }
     out.radiance = std::move(*r);
-    if (out.stats.negative_pixels > 0)
-        out.warnings.push_back(std::to_string(out.stats.negative_pixels) +
-                               " pixel(s) have negative values (kept as they are)");
     return out;
 }
 
@@ -274,6 +323,7 @@ Result<EnvProjection> projectWithoutSun(const EnvInputOptions& opt) {
     out.warnings = img->warnings;
     out.transform = img->transform;
     out.latlong_source = img->latlong_source;
+    out.negative = img->negative;
     Result<SunExtraction> x = extractSun(img->layout, img->rgb.data(), out.transform, *opt.sun);
     if (!x) return x.error();
     out.sun = x->sun;
@@ -330,6 +380,7 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
         [&](size_t r, size_t n, float* dst) { return env.readers[r / h]->readRows(int(r % h), int(n), dst); },
         inline_decode);
     ShProjector proj(env.layout, opt.project);  // its tables are built while the first rows decode
+    NegativeFilter negative(opt.negative, env.layout);
     for (size_t r = 0; r < size_t(total);) {
         float* rows = nullptr;
         size_t n = 0;
@@ -338,6 +389,8 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
         if (!st) return withPath(st.error(), env.readers[r / h]->info().path);
         const int image = int(r / h), y = int(r % h);
         if (env.converter) env.converter->apply(rows, (long long)w * n);
+        st = negative.apply(image, y, int(n), w, rows, env.readers[size_t(image)]->info().path);
+        if (!st) return st.error();
         const bool small = (long long)w * n < kParallelPixels;
         proj.setThreads(waited || r == 0 || small ? std::max(1, threads - 1) : threads);
         proj.addRows(image, y, int(n), rows);
@@ -347,6 +400,9 @@ Result<EnvProjection> projectEnvironmentFile(const EnvInputOptions& opt) {
     }
     auto r = proj.finish(out.transform);
     out.stats = proj.stats();
+    out.negative = negative.seen();
+    if (std::string warning = negative.warning(env.layout); !warning.empty())
+        out.warnings.push_back(std::move(warning));
     const std::string bad = env.readers[out.stats.first_nonfinite_image]->info().path;
     return withRadiance(std::move(out), std::move(r), bad);
 }
@@ -365,13 +421,25 @@ Result<EnvImage> readEnvironmentFile(const EnvInputOptions& opt, const std::func
     out.latlong_source = env.latlong_source;
     const int w = env.layout.width, h = env.layout.height;
     out.rgb.resize(size_t(imageCount(env.layout)) * w * h * 3);
+    NegativeFilter negative(opt.negative, env.layout);
     for (int im = 0; im < imageCount(env.layout); ++im) {
         float* dst = out.rgb.data() + size_t(im) * w * h * 3;
-        Status st = env.readers[im]->readRows(0, h, dst);
-        if (!st) return withPath(st.error(), env.readers[im]->info().path);
+        const std::string& path = env.readers[size_t(im)]->info().path;
+        Status st = env.readers[size_t(im)]->readRows(0, h, dst);
+        if (!st) return withPath(st.error(), path);
         if (env.converter) env.converter->apply(dst, (long long)w * h);
+        PROBE_TRY(negative.apply(im, 0, h, w, dst, path));
     }
+    out.negative = negative.seen();
+    if (std::string warning = negative.warning(env.layout); !warning.empty())
+        out.warnings.push_back(std::move(warning));
     return out;
+}
+
+std::string negativeWarning(const NegativePixels& n, const EnvLayout& layout) {
+    if (n.count == 0) return {};
+    return std::to_string(n.count) + " pixel(s) have a negative value, the first at " +
+           NegativeFilter::position(n, layout.layout == Layout::Faces) + "; kept as they are";
 }
 
 }  // namespace probe

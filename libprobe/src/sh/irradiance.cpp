@@ -429,11 +429,21 @@ glm::dvec3 treeIrradiance(const HorizonTree& t, const glm::dvec3& n) {
     return glm::dvec3(e[0], e[1], e[2]);
 }
 
-// Runs f(k) for k in [0, items) in batches of per_batch items per thread, reporting progress
-// (done / total normals, `lanes` normals an item) from the calling thread between batches.
+// Runs f(k) for k in [0, items) in batches of at most per_batch items per thread, small enough
+// for about kProgressSteps batches, reporting progress (done / total normals, `lanes` normals an
+// item) from the calling thread between batches: a bar on a terminal then moves in small steps
+// (docs/cli.md#progress). Without a callback, one batch. The items are independent: the
+// batching does not change the result.
 void forEachInBatches(const ExecOptions& exec, long long items, long long per_batch, size_t normals, int lanes,
                       const std::function<void(long long)>& f) {
-    const long long batch = std::max<long long>(1, (long long)resolvedThreads(exec) * per_batch);
+    if (!exec.progress) {
+        parallelFor(exec, items, f);
+        return;
+    }
+    constexpr long long kProgressSteps = 256;
+    const long long threads = resolvedThreads(exec);
+    const long long per_thread = std::clamp(items / (threads * kProgressSteps), 1LL, per_batch);
+    const long long batch = std::max<long long>(1, threads * per_thread);
     for (long long b0 = 0; b0 < items; b0 += batch) {
         const long long nb = std::min(batch, items - b0);
         parallelFor(exec, nb, [&](long long b) { f(b0 + b); });

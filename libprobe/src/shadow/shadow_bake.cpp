@@ -576,14 +576,22 @@ Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& o, cons
     ShadowSidecar sidecar;
     sidecar.scene = o.scene_name;
     for (const SceneLight& l : *lights) sidecar.lights.push_back(sidecarLight(l, o));
+    // Progress in thousandths of a map: the maps done, plus the share of its bands the current
+    // map has rasterised.
+    const long long total = 1000 * (long long)plans->size();
     long long done = 0;
+    ExecOptions map_exec = exec;
+    if (exec.progress)
+        map_exec.progress = [&](long long d, long long t) {
+            exec.progress(1000 * done + (t > 0 ? 1000 * d / t : 0), total);
+        };
     for (const MapPlan& m : *plans) {
-        auto img = renderShadowMap(scene, m, o, exec);
+        auto img = renderShadowMap(scene, m, o, map_exec);
         if (!img) return img.error();
         if (sink) PROBE_TRY(sink(m, *img));
         sidecar.lights[m.light].maps.push_back(shadowSidecarMap(m, o));
         ++done;
-        if (exec.progress) exec.progress(done, (long long)plans->size());
+        if (exec.progress) exec.progress(1000 * done, total);
     }
     return sidecar;
 }

@@ -468,7 +468,15 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
     Bins bins = binTriangles(chunks, ctx.H);
     std::vector<float> depth(std::size_t(ctx.W) * ctx.H, std::numeric_limits<float>::infinity());
     const int nbands = (ctx.H + kBandRows - 1) / kBandRows;
-    parallelFor(exec, nbands, [&](long long band) { rasterBand(ctx, chunks, bins, band, depth); });
+    // Bands are independent (each writes its own rows): with a progress callback they run in
+    // batches of about 1/64 of the map, the callback called between batches with (bands done,
+    // bands); without, in one parallelFor.
+    const long long batch = exec.progress ? std::max<long long>(2LL * resolvedThreads(exec), nbands / 64) : nbands;
+    for (long long b0 = 0; b0 < nbands; b0 += batch) {
+        const long long nb = std::min<long long>(batch, nbands - b0);
+        parallelFor(exec, nb, [&](long long b) { rasterBand(ctx, chunks, bins, b0 + b, depth); });
+        if (exec.progress) exec.progress(b0 + nb, nbands);
+    }
     if (stats) {
         stats->triangles_in = (long long)ntri;
         stats->triangles_drawn = bins.drawn;
