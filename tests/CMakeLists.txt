@@ -213,3 +213,19 @@ if(Python3_Interpreter_FOUND AND TARGET shproject AND TARGET irradiance AND TARG
                    ${CMAKE_BINARY_DIR}/bin ${PROBE_TEST_DATA_DIR} ${CMAKE_BINARY_DIR}/test_scratch/mutation_sweep)
   set_tests_properties(cli_mutation_sweep PROPERTIES LABELS "cli;slow" TIMEOUT 3600)
 endif()
+
+# The shared command-line language (docs/cli.md): help entries, defaults, values and messages
+# across the tools; --negative on crafted maps; progress bars under a pseudo-terminal. Label cli.
+if(Python3_Interpreter_FOUND AND TARGET shproject AND TARGET irradiance AND TARGET shadowbake AND TARGET specular)
+  add_test(NAME cli_help_consistency
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_consistency_test.py ${CMAKE_BINARY_DIR}/bin
+                   ${CMAKE_BINARY_DIR}/test_scratch/help_consistency)
+  add_test(NAME cli_negative_pixels
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/negative_test.py ${CMAKE_BINARY_DIR}/bin
+                   ${CMAKE_BINARY_DIR}/test_scratch/negative_pixels)
+  add_test(NAME cli_progress_pty
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress_pty_test.py ${CMAKE_BINARY_DIR}/bin
+                   ${PROBE_TEST_DATA_DIR} ${CMAKE_BINARY_DIR}/test_scratch/progress_pty)
+  set_tests_properties(cli_help_consistency cli_negative_pixels PROPERTIES LABELS cli TIMEOUT 120)
+  set_tests_properties(cli_progress_pty PROPERTIES LABELS cli TIMEOUT 600)
+endif()

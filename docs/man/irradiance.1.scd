@@ -87,7 +87,8 @@ texel. *--compare* measures one against the other, or two irradiance maps agains
 	SH window: none (default), hann, lanczos, sinc4, auto.
 
 *--window-cutoff* _C_
-	Window cutoff (default order + 1).
+	Window cutoff w > 0, or auto (with *--window sinc4*: the same as *--window auto*); default
+	order + 1.
 
 *--normalize* _N_
 	E (default: a white furnace gives pi) or E/pi.
@@ -105,11 +106,15 @@ texel. *--compare* measures one against the other, or two irradiance maps agains
 *--nonfinite* _MODE_
 	NaN/Inf pixels: error (default) or zero.
 
+*--negative* _MODE_
+	Pixels with a negative finite channel: keep (default; one warning per file with the count
+	and the first position), zero (those channels set to 0) or error (exit 2).
+
 *--max-pixels* _N_
-	Refuse larger inputs (default 2^30).
+	Refuse inputs that decode to more pixels than N (default 2^30, per image).
 
 *--threads* _N_
-	Worker threads (0 = all).
+	Worker threads, 0 (all cores, default) to 1024.
 
 *-q*, *--quiet*
 	Only print errors.

@@ -69,6 +69,10 @@ table.
 *--no-exact*
 	With *--sheet* and no *--exact*: do not compute the exact irradiance.
 
+*--negative* _MODE_
+	With *--sheet*: pixels of the environment with a negative finite channel: keep (default;
+	one warning), zero (those channels set to 0) or error (exit 2).
+
 *--panel* _N_
 	With *--sheet* or *--specular*: sphere panel size in pixels (default 256).
 

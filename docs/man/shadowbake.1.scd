@@ -95,7 +95,7 @@ written as temporaries and renamed together at the end.
 	and image it reads. A name no depfile spelling can give both tools is refused.
 
 *--max-pixels* _N_
-	Pixels all decoded textures may have together.
+	Refuse inputs that decode to more pixels than N: all the textures together (default 2^28).
 
 *--confine* _DIR_
 	Read buffers and images only from inside directory DIR.
@@ -107,7 +107,7 @@ written as temporaries and renamed together at the end.
 	List the files a run would write, one per line, and exit without rendering.
 
 *--threads* _N_
-	Worker threads (0 = all).
+	Worker threads, 0 (all cores, default) to 1024.
 
 *-q*, *--quiet*
 	Only print errors.

@@ -61,7 +61,8 @@ SH basis) are those of _/usr/share/doc/probe/conventions.md_.
 	none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff).
 
 *--window-cutoff* _C_
-	Window cutoff, or auto (default order + 1).
+	Window cutoff w > 0, or auto (with *--window sinc4*: the same as *--window auto*); default
+	order + 1.
 
 *--format* _F_
 	json (default), threejs, gltf, babylon, filament, unity, glsl, hlsl.
@@ -82,6 +83,10 @@ SH basis) are those of _/usr/share/doc/probe/conventions.md_.
 *--nonfinite* _MODE_
 	NaN/Inf pixels: error (default), zero, clamp.
 
+*--negative* _MODE_
+	Pixels with a negative finite channel: keep (default; one warning per file with the count
+	and the first position), zero (those channels set to 0) or error (exit 2).
+
 *--clamp* _MAX_
 	Clamp radiance to MAX (and +Inf under *--nonfinite clamp*).
 
@@ -100,13 +105,13 @@ SH basis) are those of _/usr/share/doc/probe/conventions.md_.
 	Smallest share of the map's luminous flux a sun carries (default 0.1).
 
 *--max-pixels* _N_
-	Refuse images with more pixels (default 2^30).
+	Refuse inputs that decode to more pixels than N (default 2^30, per image).
 
 *--channels* _LAYER_|part:_N_
 	EXR layer name or part index (default: the first RGB(A) set).
 
 *--threads* _N_
-	Worker threads (0 = all cores).
+	Worker threads, 0 (all cores, default) to 1024.
 
 *-q*, *--quiet*
 	Only print errors.

@@ -98,17 +98,21 @@ standard output.
 *--nonfinite* _MODE_
 	NaN/Inf pixels: error (default), zero, clamp.
 
+*--negative* _MODE_
+	Pixels with a negative finite channel: keep (default; one warning per file with the count
+	and the first position), zero (those channels set to 0) or error (exit 2).
+
 *--clamp* _MAX_
 	Clamp radiance to MAX (and +Inf under *--nonfinite clamp*).
 
 *--max-pixels* _N_
-	Refuse images with more pixels (default 2^30).
+	Refuse inputs that decode to more pixels than N (default 2^30, per image).
 
 *--channels* _LAYER_|part:_N_
 	EXR layer name or part index (default: the first RGB(A) set).
 
 *--threads* _N_
-	Worker threads (0 = all cores).
+	Worker threads, 0 (all cores, default) to 1024.
 
 *-q*, *--quiet*
 	Only print errors.

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <clocale>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -229,14 +231,26 @@ Status checkMemory(double bytes, const std::string& what) {
                                                      ": physical memory or ulimit -v)");
 }
 
-void addVersionFlag(CLI::App& app, const std::string& tool) { app.set_version_flag("--version", versionString(tool)); }
-
 void addCommonFlags(CLI::App& app, bool& quiet) {
     app.add_flag("-q,--quiet", quiet, "only print errors");
     app.add_flag("--json-errors")->description("errors as JSON objects on stderr, one per line");
 }
 
+namespace {
+
+// docs/cli.md#shared-options: `Usage: TOOL`, every default shown, --version last.
+void applyHelpConventions(CLI::App& app, const std::string& tool) {
+    app.name(tool);
+    // Flags have no default to show; a default the tool stated (->default_str) stays.
+    for (CLI::Option* o : app.get_options())
+        if (o->get_type_size() != 0 && o->get_default_str().empty()) o->capture_default_str();
+    app.set_version_flag("--version", versionString(tool), "print the tool's name and version, and exit");
+}
+
+}  // namespace
+
 bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_code) {
+    applyHelpConventions(app, reporter.tool());
     if (argc == 2 && std::string(argv[1]) == "--bash-completion") {  // docs/build.md#completions
         std::cout << bashCompletion(app, reporter.tool());
         exit_code = kExitOk;
@@ -265,29 +279,57 @@ bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_c
     return true;
 }
 
-Progress::Progress(const std::string& label, bool quiet) : m_label(label) {
+Progress::Progress(const std::string& label, bool quiet) : m_label(label), m_start(std::chrono::steady_clock::now()) {
     m_enabled = !quiet && isatty(STDERR_FILENO);
 }
 
 Progress::~Progress() { finish(); }
 
+namespace {
+
+// "1:05" or "2:03:07"; "--:--" when not known yet.
+std::string clockText(double seconds) {
+    if (!(seconds >= 0.0) || seconds > 360000.0) return "--:--";
+    const long long s = (long long)std::llround(seconds);
+    char buf[32];
+    if (s >= 3600)
+        std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%lld:%02lld", s / 60, s % 60);
+    return buf;
+}
+
+}  // namespace
+
 void Progress::update(long long done, long long total) {
     if (!m_enabled || total <= 0) return;
-    int pct = int(100 * done / total);
-    if (pct == m_last) return;
-    m_last = pct;
-    int bar = pct * 30 / 100;
-    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", m_label.c_str(), bar, "##############################", 30 - bar, "",
-                 pct);
+    done = std::clamp(done, 0LL, total);
+    const auto now = std::chrono::steady_clock::now();
+    if (m_drawn && done < total && now - m_last_draw < kRedraw) return;
+    m_drawn = true;
+    m_last_draw = now;
+    const double share = double(done) / double(total);
+    const double elapsed = std::chrono::duration<double>(now - m_start).count();
+    // The time left at the mean rate so far; unknown until some work is done.
+    const double eta = done > 0 ? elapsed * (1.0 - share) / share : -1.0;
+    constexpr int kBar = 30;
+    const int bar = int(share * kBar);
+    char line[256];
+    const int n =
+        std::snprintf(line, sizeof line, "\r%s [%.*s%*s] %5.1f%%  ETA %s ", m_label.c_str(), bar,
+                      "##############################", kBar - bar, "", 100.0 * share, clockText(eta).c_str());
+    if (n <= 0) return;
+    m_width = std::max(m_width, size_t(n));
+    std::fputs(line, stderr);
     std::fflush(stderr);
 }
 
 void Progress::finish() {
-    if (m_enabled && m_last >= 0) {
-        std::fprintf(stderr, "\r%*s\r", int(m_label.size()) + 40, "");
+    if (m_enabled && m_drawn) {
+        std::fprintf(stderr, "\r%*s\r", int(m_width), "");
         std::fflush(stderr);
     }
-    m_last = -1;
+    m_drawn = false;
     m_enabled = false;
 }
 

@@ -3,6 +3,7 @@
 // the terminal progress bar, and the CLI11 conventions every tool follows.
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <string>
@@ -81,9 +82,6 @@ private:
 /// (docs/reliability.md#memory).
 void initProcess();
 
-/// Sets --version to print versionString(tool).
-void addVersionFlag(CLI::App& app, const std::string& tool);
-
 /// True when `s` is valid UTF-8.
 bool isUtf8(std::string_view s);
 
@@ -100,23 +98,35 @@ constexpr size_t kMaxTextInput = size_t(64) << 20;
 void addCommonFlags(CLI::App& app, bool& quiet);
 
 /// Parses argv with CLI11; on --help/--version returns 0 through `exit_code` and false; on a
-/// parse error reports a one-line usage error and sets exit_code = 1. --json-errors anywhere
+/// parse error reports a one-line usage error and sets exit_code = 1. First it applies the
+/// conventions of docs/cli.md#shared-options to `app`: the name in `Usage:` is the tool's, every
+/// option that takes a value shows its default in --help (the value its variable holds now), and
+/// --version (printing versionString()) is the last option of the list. --json-errors anywhere
 /// in argv switches `reporter` to JSON first, so that it shapes even the parse errors. The sole
 /// argument `--bash-completion` prints the tool's bash completion script (completion.h), exit 0.
 bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_code);
 
-/// A progress bar on stderr, drawn only when stderr is a terminal and not quiet.
+/// A progress bar on stderr with the share done and an estimate of the time left, drawn only when
+/// stderr is a terminal and not quiet (docs/cli.md#progress). update() may be called as often as
+/// the work allows (per row, per tile): it redraws at most every kRedraw, and always when the
+/// work is complete. Not thread-safe: call it from one thread, or under a lock.
 class Progress {
 public:
+    static constexpr std::chrono::milliseconds kRedraw{100};
+
     Progress(const std::string& label, bool quiet);
     ~Progress();
+    Progress(const Progress&) = delete;
+    Progress& operator=(const Progress&) = delete;
     void update(long long done, long long total);
     void finish();
 
 private:
     std::string m_label;
     bool m_enabled = false;
-    int m_last = -1;
+    bool m_drawn = false;
+    std::chrono::steady_clock::time_point m_start, m_last_draw;
+    size_t m_width = 0;  // of the last line drawn, for finish()
 };
 
 /// JSON text with 2-space indentation where arrays of scalars stay on one line (so an RGB triple

@@ -70,10 +70,4 @@ std::string bashCompletion(const CLI::App& app, const std::string& tool) {
     return out.str();
 }
 
-CLI::Validator listedValues(const std::vector<std::string>& values) {
-    std::string desc;
-    for (const std::string& v : values) desc += (desc.empty() ? "" : ",") + v;
-    return CLI::Validator([](std::string&) { return std::string(); }, "{" + desc + "}");
-}
-
 }  // namespace probe::cli

@@ -15,9 +15,4 @@ namespace probe::cli {
 /// and for positionals.
 std::string bashCompletion(const CLI::App& app, const std::string& tool);
 
-/// A validator that accepts every value and only names the values of an enumerated option that
-/// the tool checks itself (its own message and exit code): --help shows TYPE:{a,b,c} and
-/// bashCompletion() completes them.
-CLI::Validator listedValues(const std::vector<std::string>& values);
-
 }  // namespace probe::cli

@@ -19,6 +19,7 @@
 
 #include "cli_common.h"
 #include "completion.h"
+#include "env_options.h"
 #include <probe/color.h>
 #include <probe/env_input.h>
 #include <probe/image_io.h>
@@ -38,8 +39,7 @@ struct Options {
     std::vector<std::string> inputs;
     std::string output, sh_path, method = "sh", layout = "latlong", convention = "gltf";
     std::string input_layout = "auto", input_convention, size, window = "none", normalize = "E";
-    std::string nonfinite = "error", report;
-    std::optional<double> window_cutoff;
+    std::string nonfinite = "error", negative = "keep", report, window_cutoff;
     int face = 0, order = -1, prefilter = 1, threads = 0;
     long long max_pixels = 1LL << 30;
     bool compare = false, quiet = false, extract_sun = false;
@@ -119,6 +119,7 @@ const HintTable kHints = {
     {ErrorHint::NonfiniteZero, " (use --nonfinite zero to treat them as black)"},
     {ErrorHint::NonfiniteZeroOrClamp, "; use --nonfinite zero to accept them"},
     {ErrorHint::ShDocument, " (expected shproject's --format json output)"},
+    {ErrorHint::Negative, kNegativeHint},
 };
 
 // The environment input of one file, as shproject reads it (env_input.h): the layout from the
@@ -132,6 +133,7 @@ EnvInputOptions envOptions(const std::string& path, const Options& o) {
     e.read.threads = o.threads;
     e.project.order = o.order >= 0 ? o.order : 2;
     e.project.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+    e.negative = negativePolicy(o.negative);
     e.project.exec.threads = o.threads;
     return e;
 }
@@ -151,11 +153,14 @@ Status checkExactMemory(const EnvLayout& in, const EnvLayout& out, int prefilter
 }
 
 // Reads a whole environment map (for the exact method and for --compare); `out` set = the
-// exact method's memory is checked first.
+// exact method's memory is checked first; not set = an irradiance map of --compare A B, whose
+// negative texels (SH ringing) are kept whatever --negative says.
 Result<EnvImage> readEnv(const std::string& path, const Options& o, const Reporter& rep, const EnvLayout* out) {
     std::function<Status(const EnvLayout&)> check;
     if (out) check = [&](const EnvLayout& in) { return checkExactMemory(in, *out, o.prefilter, path); };
-    Result<EnvImage> e = readEnvironmentFile(envOptions(path, o), check);
+    EnvInputOptions eo = envOptions(path, o);
+    if (!out) eo.negative = NegativePolicy::Keep;
+    Result<EnvImage> e = readEnvironmentFile(eo, check);
     if (!e) return e.error();
     for (const auto& w : e->warnings) rep.warning(path, w);
     return e;
@@ -163,13 +168,15 @@ Result<EnvImage> readEnv(const std::string& path, const Options& o, const Report
 
 // Windows the radiance as asked; `prior` is the window the coefficients already carry.
 Result<ShCoeffs> windowed(const ShCoeffs& radiance, Window prior, const Options& o) {
-    const Window w = *parseWindow(o.window);
+    Result<WindowRequest> req = parseWindowRequest(o.window, o.window_cutoff);
+    if (!req) return req.error();
+    const Window w = req->window;
     if (w != Window::None && prior != Window::None)
         return makeError(ErrorCode::InvalidArgument,
                          "the coefficients are already windowed (convention.window = " +
                              std::string(windowName(prior)) + "); drop --window",
                          o.sh_path);
-    return applyWindow(radiance, resolveWindow(radiance, w, o.window_cutoff));
+    return applyWindow(radiance, resolveWindow(radiance, w, req->cutoff));
 }
 
 // SH radiance from the --sh document: order cut to --order, then windowed; and its sun.
@@ -343,7 +350,8 @@ int checkCombinations(const Options& o, const Reporter& rep) {
         return rep.error(kExitUsage, "", "unknown --input-latlong-convention '" + o.input_convention + "'");
     if (o.input_layout != "auto" && !parseLayout(o.input_layout))
         return rep.error(kExitUsage, "", "unknown --input-layout '" + o.input_layout + "'");
-    if (!parseWindow(o.window)) return rep.error(kExitUsage, "", "unknown --window '" + o.window + "'");
+    if (Result<WindowRequest> w = parseWindowRequest(o.window, o.window_cutoff); !w)
+        return rep.error(kExitUsage, "", w.error().message);
     if (o.extract_sun && !o.sh_path.empty())
         return rep.error(kExitUsage, "", "--extract-sun separates the sun of INPUT; an --sh document carries its own");
     if (o.extract_sun && o.method == "exact" && !o.compare)
@@ -543,17 +551,18 @@ int main(int argc, char** argv) {
     app.add_option(
            "--layout", o.layout,
            "output layout: latlong, hcross, vcross, hstrip, vstrip, cube3x2, exrcube, faces, angular, mirrorball")
-        ->check(listedValues({"latlong", "hcross", "vcross", "hstrip", "vstrip", "cube3x2", "exrcube", "faces",
-                              "angular", "mirrorball"}));
-    app.add_option("--latlong-convention", o.convention, "output lat-long convention: gltf (default) or openexr");
-    app.add_option("--input-layout", o.input_layout, "input layout (default auto: file attributes, then aspect ratio)");
-    app.add_option("--input-latlong-convention", o.input_convention, "input lat-long convention (gltf or openexr)");
+        ->check(CLI::IsMember({"latlong", "hcross", "vcross", "hstrip", "vstrip", "cube3x2", "exrcube", "faces",
+                               "angular", "mirrorball"}));
+    app.add_option("--latlong-convention", o.convention, "output lat-long convention: gltf or openexr")
+        ->check(CLI::IsMember({"gltf", "openexr"}));
+    addInputLayoutOption(app, o.input_layout, "--input-layout");
+    addConventionOption(app, o.input_convention, "--input-latlong-convention");
     app.add_option("--size", o.size, "output size WxH (default 128x64 lat-long)");
-    app.add_option("--face", o.face, "output cube face size (default 32)")->check(CLI::Range(1, 16384));
-    app.add_option("--order", o.order, "SH order of the sh method (default 2, or that of --sh)")
-        ->check(CLI::Range(0, kMaxShOrder));
-    app.add_option("--window", o.window, "SH window: none (default), hann, lanczos, sinc4, auto");
-    app.add_option("--window-cutoff", o.window_cutoff, "window cutoff (default order + 1)");
+    app.add_option("--face", o.face, "output cube face size")->check(CLI::Range(1, 16384))->default_str("32");
+    app.add_option("--order", o.order, "SH order of the sh method (default: 2, or that of --sh)")
+        ->check(CLI::Range(0, kMaxShOrder))
+        ->default_str("2");
+    addWindowOptions(app, o.window, o.window_cutoff);
     app.add_option("--normalize", o.normalize, "E (default: white furnace = pi) or E/pi")
         ->check(CLI::IsMember({"E", "E/pi"}));
     app.add_option("--prefilter", o.prefilter, "exact method: downsample by N, bright texels kept")
@@ -561,10 +570,10 @@ int main(int argc, char** argv) {
     app.add_flag("--compare", o.compare,
                  "SH map against the exact one (or two given irradiance EXRs A B): table on stdout");
     app.add_option("--report", o.report, "with --compare: write the comparison as JSON");
-    app.add_option("--nonfinite", o.nonfinite, "NaN/Inf pixels: error (default) or zero")
-        ->check(CLI::IsMember({"error", "zero"}));
-    app.add_option("--max-pixels", o.max_pixels, "refuse larger inputs (default 2^30)")->check(CLI::PositiveNumber);
-    app.add_option("--threads", o.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
+    addNonfiniteOption(app, o.nonfinite, false);
+    addNegativeOption(app, o.negative);
+    addMaxPixelsOption(app, o.max_pixels);
+    addThreadsOption(app, o.threads);
     auto* extract = app.add_flag("--extract-sun", o.extract_sun,
                                  "sh method: residual SH of INPUT plus its sun as a disc (docs/sun.md)");
     app.add_option("--sun-threshold", o.sun.threshold, "sun region: luminance >= this x the mean (default 100)")
@@ -581,7 +590,6 @@ int main(int argc, char** argv) {
         ->allow_extra_args(false);
     app.add_flag("--radiance", o.radiance, "with --at and the sh method: also the SH radiance there");
     addCommonFlags(app, o.quiet);
-    addVersionFlag(app, "irradiance");
     int code = 0;
     if (!parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);

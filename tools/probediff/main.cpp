@@ -203,7 +203,6 @@ int main(int argc, char** argv) {
         "probediff: compare two outputs of probe's tools (SH JSON, environment/irradiance maps, specular KTX2 "
         "cubes, shadow-map sets) "
         "and exit 0 when they agree within the tolerances, 5 when they differ"};
-    addVersionFlag(app, "probediff");
     Options o;
     app.add_option("a", o.a,
                    "the file under test (shproject JSON, EXR/.hdr map or faces pattern with %s, specular KTX2, "

@@ -15,6 +15,7 @@
 #include <probe/image_io.h>
 
 #include "cli_common.h"
+#include "env_options.h"
 #include "image_out.h"
 #include "osmesa_context.h"
 #include "scene_render.h"
@@ -30,7 +31,7 @@ using namespace probe::view;
 
 struct Options {
     std::string scene, sh, shadows, camera, size = "1280x720", filter = "pcf3", output;
-    std::string sheet_env, exact, light_depth, specular, lut;
+    std::string sheet_env, exact, light_depth, specular, lut, negative = "keep";
     std::vector<double> view_from = {1.0, 0.8, 1.4};
     std::optional<double> ev;
     int panel = 256;
@@ -48,13 +49,16 @@ Result<ShLighting> loadSh(const std::string& path) {
 const cli::HintTable kHints = {
     {ErrorHint::ShDocument, " (expected shproject's JSON output, docs/shproject.md)"},
     {ErrorHint::ShadowSidecar, " (expected shadowbake's JSON sidecar, docs/shadowbake.md)"},
+    {ErrorHint::Negative, cli::kNegativeHint},
 };
 
 // An environment map as shproject reads it (env_input.h): layout detected from the file, colour
 // converted to the lin_rec709 working space.
-Result<std::pair<Image, EnvLayout>> loadEnv(const std::string& path, const cli::Reporter& rep) {
+Result<std::pair<Image, EnvLayout>> loadEnv(const std::string& path, const cli::Reporter& rep,
+                                            NegativePolicy negative = NegativePolicy::Keep) {
     EnvInputOptions eo;
     eo.paths = {path};
+    eo.negative = negative;
     auto env = readEnvironmentFile(eo);
     if (!env) return env.error();
     for (const auto& w : env->warnings) rep.warning(path, w);
@@ -67,7 +71,7 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     if (auto k = outputKind(o.output); !k) return rep.error(k.error());
     auto sh = loadSh(o.sh);
     if (!sh) return rep.error(sh.error());
-    auto env = loadEnv(o.sheet_env, rep);
+    auto env = loadEnv(o.sheet_env, rep, cli::negativePolicy(o.negative));
     if (!env) return rep.error(env.error());
     std::optional<std::pair<Image, EnvLayout>> exact;
     if (!o.exact.empty()) {
@@ -81,9 +85,12 @@ int runSheet(const Options& o, const cli::Reporter& rep) {
     so.panel = o.panel;
     so.ev = o.ev;
     so.compute_exact = !o.no_exact;
+    cli::Progress bar("probeview: exact", o.quiet);
+    so.exec.progress = [&](long long done, long long total) { bar.update(done, total); };
     SheetStats stats;
     auto img = renderSheet(env->first, env->second, *sh, exact ? &exact->first : nullptr,
                            exact ? &exact->second : nullptr, so, stats);
+    bar.finish();
     if (!img) return rep.error(img.error());
     Status st = writeRendered(o.output, *img, stats.ev, {{"probe:generator", "probeview --sheet"}},
                               {o.sheet_env, o.sh, o.exact});
@@ -223,7 +230,7 @@ int main(int argc, char** argv) {
     app.add_option("scene", o.scene, "glTF scene (.gltf/.glb)");
     app.add_option("--sh", o.sh, "shproject JSON (its \"matrices\")");
     app.add_option("--shadows", o.shadows, "shadowbake's OUT_PREFIX.json (lights and maps)");
-    app.add_option("--filter", o.filter, "shadow filter: hard, pcf3 (default), pcf5, poisson");
+    app.add_option("--filter", o.filter, "shadow filter")->check(CLI::IsMember({"hard", "pcf3", "pcf5", "poisson"}));
     app.add_option("--camera", o.camera,
                    "glTF camera name or index, or auto (default: the first camera, else auto-framed)");
     app.add_option("--view-from", o.view_from,
@@ -238,6 +245,7 @@ int main(int argc, char** argv) {
     app.add_option("--sheet", o.sheet_env, "make a comparison sheet of this environment map");
     app.add_option("--exact", o.exact, "with --sheet: the exact irradiance map (irradiance --method exact)");
     app.add_flag("--no-exact", o.no_exact, "with --sheet and no --exact: do not compute the exact irradiance");
+    cli::addNegativeOption(app, o.negative);
     app.add_option("--panel", o.panel, "with --sheet or --specular: sphere panel size in pixels (default 256)")
         ->check(CLI::Range(64, 2048));
     app.add_option("--specular", o.specular,
@@ -249,7 +257,6 @@ int main(int argc, char** argv) {
                    "output .png (tone-mapped), .exr (linear) or - (PNG on stdout); a folder for --light-depth");
     app.add_flag("--gl-info", o.gl_info, "print the OpenGL version and renderer and exit");
     cli::addCommonFlags(app, o.quiet);
-    cli::addVersionFlag(app, "probeview");
     int code = 0;
     if (!cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);

@@ -82,7 +82,7 @@ static Status exactAtNormals(const Image& env, const EnvLayout& env_layout, cons
         stats.prefilter = eo.prefilter;
         auto samples = cosineSamples(env_layout, env.rgb.data(), eo);
         if (!samples) return samples.error();
-        exact_at = exactIrradiance(*samples, normals);
+        exact_at = exactIrradiance(*samples, normals, opt.exec);
         // epsilon from the mean over a 64x32 glTF lat-long of directions (solid-angle weighted)
         std::vector<glm::dvec3> dirs;
         std::vector<double> omegas;

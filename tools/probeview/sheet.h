@@ -10,6 +10,7 @@
 
 #include <probe/error.h>
 #include <probe/image_io.h>
+#include <probe/parallel.h>
 
 #include "image_out.h"
 #include "sh_lighting.h"
@@ -20,6 +21,7 @@ struct SheetOptions {
     int panel = 256;            ///< sphere panel size in pixels (the environment is 2x1 panels)
     std::optional<double> ev;   ///< exposure; unset: auto (mean E/pi of the SH sphere -> 0.18)
     bool compute_exact = true;  ///< without an exact map: compute E exactly from the environment
+    ExecOptions exec;           ///< of the exact convolution: its progress is per sphere normal
 };
 
 /// Relative error of luminance against the exact irradiance over the sphere's covered pixels

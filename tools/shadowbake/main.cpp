@@ -14,6 +14,7 @@
 
 #include "cli_common.h"
 #include "depfile.h"
+#include "env_options.h"
 
 #include <probe/gltf_scene.h>
 #include <probe/image_io.h>
@@ -250,7 +251,6 @@ int run(const Options& opt, const Reporter& rep) {
 int main(int argc, char** argv) {
     initProcess();
     CLI::App app{"shadowbake: light-space shadow maps (float EXR + JSON) for glTF 2.0 scenes"};
-    addVersionFlag(app, "shadowbake");
     Options opt;
     app.add_option("scene", opt.input, "glTF scene (.gltf or .glb)")->required();
     app.add_option("-o,--output", opt.prefix,
@@ -261,7 +261,8 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 32768))
         ->capture_default_str();
     app.add_option("--scene", opt.scene, "glTF scene index (default: the file's default scene)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::NonNegativeNumber)
+        ->default_str("default");
     app.add_option("--sun", opt.sun, "directional light travelling along DX,DY,DZ");
     app.add_option("--sun-to", opt.sun_to, "directional light, DX,DY,DZ points toward the sun");
     app.add_option("--sun-from", opt.sun_from,
@@ -270,7 +271,8 @@ int main(int argc, char** argv) {
     app.add_option("--point", opt.point, "point light X,Y,Z");
     app.add_option("--intensity", opt.intensity,
                    "intensity of the command-line light (default 1; --sun-from: the sun's)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::NonNegativeNumber)
+        ->default_str("1");
     app.add_option("--color", opt.color,
                    "colour R,G,B of the command-line light (default 1,1,1; --sun-from: the sun's)");
     app.add_option("--camera", opt.camera, "glTF camera NAME or INDEX for cascades");
@@ -298,14 +300,12 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--planar", opt.planar, "plane A,B,C,D for planar projection-shadow matrices");
     app.add_option("--depfile", opt.depfile, "write a depfile for make and Ninja (OUT_PREFIX.json: inputs)");
-    app.add_option("--max-pixels", opt.max_pixels, "pixels all decoded textures may have together")
-        ->check(CLI::PositiveNumber)
-        ->capture_default_str();
+    addMaxPixelsOption(app, opt.max_pixels);
     app.add_option("--confine", opt.confine, "read buffers and images only from inside directory DIR")
         ->type_name("DIR");
     app.add_option("--manifest", opt.manifest, "write the JSON sidecar to FILE instead of OUT_PREFIX.json");
     app.add_flag("--print-outputs", opt.print_outputs, "list the files a run would write, one per line, and exit");
-    app.add_option("--threads", opt.threads, "worker threads (0 = all)")->check(CLI::Range(0, 1024));
+    addThreadsOption(app, opt.threads);
     addCommonFlags(app, opt.quiet);
     Reporter rep("shadowbake", kHints);
     int code = 0;

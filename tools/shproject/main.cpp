@@ -3,6 +3,7 @@
 // profiles (docs/shproject.md). Parses options, calls libprobe, writes atomically, exits.
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -54,6 +55,7 @@ const probe::cli::HintTable kHints = {
     {probe::ErrorHint::Channels, "; pick a layer or part with --channels"},
     {probe::ErrorHint::MaxPixels, "; raise --max-pixels"},
     {probe::ErrorHint::NonfiniteZeroOrClamp, "; use --nonfinite zero or --nonfinite clamp to accept them"},
+    {probe::ErrorHint::Negative, probe::cli::kNegativeHint},
 };
 
 // The SH document of one projected input (docs/shproject.md#json-output).
@@ -111,23 +113,10 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     if (o.env.inputs.size() > 1 && o.out_dir.empty())
         return usage("several inputs need --out-dir DIR (one output file each)");
     if (!o.out_dir.empty() && !o.output.empty()) return usage("-o and --out-dir are exclusive");
-    auto w = probe::parseWindow(o.window);
-    if (!w) return usage("unknown --window '" + o.window + "' (none, hann, lanczos, sinc4, auto)");
-    job.window = *w;
-    if (o.cutoff == "auto") {
-        // cmgen's spelling: sinc4 with the automatic (largest ringing-free) cutoff.
-        if (job.window != probe::Window::Sinc4 && job.window != probe::Window::Auto)
-            return usage("--window-cutoff auto goes with --window sinc4 (or --window auto)");
-        job.window = probe::Window::Auto;
-    } else if (!o.cutoff.empty()) {
-        double c = 0.0;
-        std::istringstream ss(o.cutoff);
-        ss.imbue(std::locale::classic());
-        char tail;
-        if (!(ss >> c) || (ss >> tail) || !(c > 0.0) || !std::isfinite(c))
-            return usage("--window-cutoff takes a positive number or auto");
-        job.cutoff = c;
-    }
+    auto w = probe::cli::parseWindowRequest(o.window, o.cutoff);
+    if (!w) return usage(w.error().message);
+    job.window = w->window;
+    job.cutoff = w->cutoff;
     auto f = probe::parseShProfile(o.format);
     if (!f)
         return usage("unknown --format '" + o.format + "' (json, threejs, gltf, babylon, filament, unity, glsl, hlsl)");
@@ -157,19 +146,22 @@ int buildJob(const Options& o, const Reporter& rep, Job& job) {
     return 0;
 }
 
+// How runOne reports its rows: `update` per row (from the thread running it), `end` before any
+// message (a bar on the terminal is cleared first).
+struct RowProgress {
+    std::function<void(long long, long long)> update;
+    std::function<void()> end;
+};
+
 // Projects one input (one file or the six faces) and renders it; returns the exit code.
 int runOne(const Job& base, const std::vector<std::string>& paths, const std::string& label,
-           const std::string& out_path, const Reporter& rep, int threads, bool progress) {
+           const std::string& out_path, const Reporter& rep, int threads, const RowProgress& progress) {
     Job job = base;
     job.env.paths = paths;
     job.env.project.exec.threads = threads;
-    std::unique_ptr<probe::cli::Progress> bar;
-    if (progress) {
-        bar = std::make_unique<probe::cli::Progress>("shproject", rep.quiet());
-        job.env.project.exec.progress = [&](long long d, long long t) { bar->update(d, t); };
-    }
+    job.env.project.exec.progress = progress.update;
     auto p = probe::projectEnvironmentFile(job.env);
-    if (bar) bar->finish();
+    if (progress.end) progress.end();
     if (!p) return rep.error(p.error());
     for (const auto& wmsg : p->warnings) rep.warning(label, wmsg);
     auto text = render(job, label, *p);
@@ -191,23 +183,19 @@ int main(int argc, char** argv) {
     CLI::App app{
         "shproject: project HDR environment maps onto spherical harmonics (SH coefficients, "
         "Ramamoorthi-Hanrahan irradiance matrices, engine profiles)"};
-    probe::cli::addVersionFlag(app, "shproject");
     Options o;
     probe::cli::addEnvOptions(app, o.env);
     app.add_option("-o,--output", o.output, "output file (default: standard output)");
     app.add_option("--out-dir", o.out_dir, "output folder for several inputs (one file each, named after the input)");
     app.add_option("--order", o.order, "highest SH band (0..8, default 2)")->check(CLI::Range(0, 8));
-    app.add_option("--window", o.window,
-                   "none, hann, lanczos, sinc4, auto (sinc4 with the largest ringing-free cutoff)");
-    app.add_option("--window-cutoff", o.cutoff,
-                   "window cutoff w, or auto (default order + 1; the upper bound of --window auto)");
+    probe::cli::addWindowOptions(app, o.window, o.cutoff);
     app.add_option("--format", o.format, "json, threejs, gltf, babylon, filament, unity, glsl, hlsl")
-        ->check(probe::cli::listedValues({"json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"}));
+        ->check(CLI::IsMember({"json", "threejs", "gltf", "babylon", "filament", "unity", "glsl", "hlsl"}));
     app.add_option("--glsl-prefix,--hlsl-prefix", o.shader_prefix,
                    "with --format glsl or hlsl: prefix of the generated names, NAMEIrradiance and NAMEMr/g/b "
                    "(default probe)");
-    app.add_option("--unity-frame", o.unity_frame,
-                   "gltf-import (UnityGLTF, default) or skybox (Unity's panoramic skybox)");
+    app.add_option("--unity-frame", o.unity_frame, "gltf-import (UnityGLTF) or skybox (Unity's panoramic skybox)")
+        ->check(CLI::IsMember({"gltf-import", "skybox"}));
     auto* extract =
         app.add_flag("--extract-sun", o.extract_sun,
                      "separate the sun (docs/sun.md): the coefficients are the residual's, the JSON gains \"sun\"");
@@ -234,33 +222,48 @@ int main(int argc, char** argv) {
     if (int c = buildJob(o, rep, job)) return c;
 
     job.inputs = o.env.inputs;
+    probe::cli::Progress bar("shproject", o.quiet);
+    const RowProgress single{[&](long long d, long long t) { bar.update(d, t); }, [&] { bar.finish(); }};
     if (!o.env.faces.empty()) {
         auto faces = probe::cli::expandFaces(o.env.faces);
         if (!faces) return rep.error(probe::cli::kExitUsage, "", faces.error().message);
         job.inputs = *faces;
         std::string out = o.output;
         if (!o.out_dir.empty()) out = (fs::path(o.out_dir) / ("faces" + extensionFor(job.profile))).string();
-        return runOne(job, *faces, o.env.faces, out, rep, o.env.threads, true);
+        return runOne(job, *faces, o.env.faces, out, rep, o.env.threads, single);
     }
-    if (o.out_dir.empty()) return runOne(job, {o.env.inputs[0]}, o.env.inputs[0], o.output, rep, o.env.threads, true);
+    if (o.out_dir.empty()) return runOne(job, {o.env.inputs[0]}, o.env.inputs[0], o.output, rep, o.env.threads, single);
 
     // Batch: one output per input, named after its stem; the same stem twice is a usage error.
     std::vector<std::string> outs;
     if (int c = probe::cli::batchOutputs(o.env.inputs, o.out_dir, extensionFor(job.profile), rep, outs)) return c;
     std::atomic<int> worst{0};
-    std::atomic<long long> done{0};
+    // Progress per row (docs/cli.md#progress): the share of its rows each input has done, summed
+    // over the inputs, in thousandths of an input.
     std::mutex mu;
-    probe::cli::Progress bar("shproject", o.quiet);
+    std::vector<long long> permille(o.env.inputs.size(), 0);
+    long long permille_sum = 0;
+    const long long permille_total = 1000 * (long long)o.env.inputs.size();
     probe::ExecOptions outer;
     outer.threads = o.env.threads;
     // Inputs run in parallel, each projection on one thread: results do not depend on either.
     probe::parallelFor(outer, (long long)o.env.inputs.size(), [&](long long k) {
-        const int c = runOne(job, {o.env.inputs[k]}, o.env.inputs[k], outs[k], rep, 1, false);
+        const RowProgress rows{[&, k](long long d, long long t) {
+                                   const long long now = t > 0 ? 1000 * d / t : 0;
+                                   std::lock_guard<std::mutex> lock(mu);
+                                   permille_sum += now - permille[size_t(k)];
+                                   permille[size_t(k)] = now;
+                                   bar.update(permille_sum, permille_total);
+                               },
+                               {}};
+        const int c = runOne(job, {o.env.inputs[k]}, o.env.inputs[k], outs[k], rep, 1, rows);
         int prev = worst.load();
         while (c > prev && !worst.compare_exchange_weak(prev, c)) {
         }
         std::lock_guard<std::mutex> lock(mu);
-        bar.update(++done, (long long)o.env.inputs.size());
+        permille_sum += 1000 - permille[size_t(k)];  // an input that failed early counts as done
+        permille[size_t(k)] = 1000;
+        bar.update(permille_sum, permille_total);
     });
     bar.finish();
     return worst.load();

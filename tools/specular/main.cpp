@@ -304,26 +304,28 @@ int checkOutputOptions(Options& o, const Reporter& rep) {
 int main(int argc, char** argv) {
     probe::cli::initProcess();
     CLI::App app{"specular: GGX-prefiltered radiance cube mip chains and BRDF lookup tables for image-based lighting"};
-    probe::cli::addVersionFlag(app, "specular");
     Options o;
     probe::cli::addEnvOptions(app, o.env);
     app.add_option("-o,--output", o.output, "output EXR name with %l (level) and %f (face: px nx py ny pz nz)");
     app.add_option("--out-dir", o.out_dir, "output folder for several inputs (STEM_%l_%f.exr each)");
     app.add_option("--size", o.size, "face size of level 0, a power of two (default 256)");
     app.add_option("--levels", o.levels, "mip levels (default: down to 16x16)");
-    app.add_option("--pixel-format", o.pixel_format,
-                   "KTX2 output (-o NAME.ktx2): rgba16f (default), rgba32f or b10g11r11");
+    app.add_option("--pixel-format", o.pixel_format, "KTX2 output (-o NAME.ktx2): rgba16f, rgba32f or b10g11r11")
+        ->check(CLI::IsMember({"rgba16f", "rgba32f", "b10g11r11"}));
     app.add_option("--format", o.format,
-                   "exr, ktx2, gltf (-o DIR/: RGBD PNGs + ibl.gltf) or babylon-env (-o NAME.env); default from -o");
+                   "exr, ktx2, gltf (-o DIR/: RGBD PNGs + ibl.gltf) or babylon-env (-o NAME.env); default from -o")
+        ->check(CLI::IsMember({"exr", "ktx2", "gltf", "babylon-env"}));
     app.add_option("--inject", o.inject, "glTF scene to merge the EXT_lights_image_based light into (-o OUT.gltf)");
     app.add_option("--level-roughness", o.level_roughness,
-                   "linear (default: r = k/(N-1)) or babylon (Babylon.js mip alphas, all levels to 1x1)");
+                   "linear (r = k/(N-1)) or babylon (Babylon.js mip alphas, all levels to 1x1)")
+        ->check(CLI::IsMember({"linear", "babylon"}));
     app.add_option("--lut", o.lut, "write the BRDF lookup table to this EXR or 16-bit PNG (no input map)");
     app.add_option("--lut-size", o.lut_size, "LUT size (default 128)");
-    app.add_option("--lut-kind", o.lut_kind, "ggx (default), ggx-multiscatter, charlie");
+    app.add_option("--lut-kind", o.lut_kind, "BRDF of the lookup table")
+        ->check(CLI::IsMember({"ggx", "ggx-multiscatter", "charlie"}));
     probe::cli::addCommonFlags(app, o.quiet);
 
-    Reporter rep("specular");
+    Reporter rep("specular", {{probe::ErrorHint::Negative, probe::cli::kNegativeHint}});
     int code = 0;
     if (!probe::cli::parse(app, argc, argv, rep, code)) return code;
     rep.setQuiet(o.quiet);
