@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <condition_variable>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <thread>
 #include <memory>
@@ -155,6 +156,10 @@ public:
     /// Rows [y0, y0 + rows) of image `image`, `w` RGB pixels each, in place.
     Status apply(int image, int y0, int rows, int w, float* rgb, const std::string& path) {
         const size_t n = size_t(w) * size_t(rows);
+        // The common case first, in one branch-free (vectorisable) pass: no negative finite value.
+        bool any = false;
+        for (size_t k = 0; k < 3 * n; ++k) any |= (rgb[k] < 0.0f) & (rgb[k] > -kInf);
+        if (!any) return {};
         for (size_t k = 0; k < n; ++k) {
             float* p = rgb + 3 * k;
             // -Inf is not finite: the non-finite policy handles it (and NaN fails every comparison).
@@ -193,6 +198,7 @@ public:
     }
 
 private:
+    static constexpr float kInf = std::numeric_limits<float>::infinity();
     NegativePolicy m_policy;
     bool m_faces;
     NegativePixels m_seen;
