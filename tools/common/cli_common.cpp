@@ -82,6 +82,17 @@ extern "C" void onTerminatingSignal(int sig) {
     ::raise(sig);
 }
 
+// The width of the progress line drawn on the terminal (0: none): a message clears it first, so
+// that it starts on a line of its own (docs/cli.md#progress).
+std::atomic<size_t> g_bar_width{0};
+
+void clearProgressLine() {
+    if (const size_t w = g_bar_width.exchange(0); w > 0) {
+        std::fprintf(stderr, "\r%*s\r", int(w), "");
+        std::fflush(stderr);
+    }
+}
+
 // The reporter of the running tool, for the last-resort handlers below.
 std::atomic<const Reporter*> g_reporter{nullptr};
 
@@ -166,6 +177,7 @@ std::string escapeText(std::string_view s) {
 
 void Reporter::emit(const char* level, int code, const std::string& path, const std::string& message) const {
     const std::string p = escapeText(path), m = escapeText(message);
+    clearProgressLine();
     if (m_json) {
         // Every field is valid UTF-8 after escapeText(): dump() cannot throw.
         nlohmann::ordered_json j = {{"level", level}, {"code", code}, {"tool", m_tool}, {"path", p}, {"message", m}};
@@ -322,13 +334,11 @@ void Progress::update(long long done, long long total) {
     m_width = std::max(m_width, size_t(n));
     std::fputs(line, stderr);
     std::fflush(stderr);
+    g_bar_width.store(m_width);
 }
 
 void Progress::finish() {
-    if (m_enabled && m_drawn) {
-        std::fprintf(stderr, "\r%*s\r", int(m_width), "");
-        std::fflush(stderr);
-    }
+    if (m_enabled && m_drawn) clearProgressLine();
     m_drawn = false;
     m_enabled = false;
 }
