@@ -10,7 +10,7 @@ import shutil
 import subprocess
 import sys
 
-BIN, SCRATCH = sys.argv[1], sys.argv[2]
+BIN, SCRATCH = (os.path.abspath(a) for a in sys.argv[1:3])
 TOOLS = ["shproject", "irradiance", "shadowbake", "specular", "probeview"]
 # The options of docs/cli.md#shared-options and, for each, the tools that have it.
 SHARED = {

@@ -14,7 +14,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfm import write_pfm  # noqa: E402
 
-BIN, SCRATCH = sys.argv[1], sys.argv[2]
+BIN, SCRATCH = (os.path.abspath(a) for a in sys.argv[1:3])
 W, H = 256, 128
 # Negative pixels: (x, y) -> the pixel. Rows 2 to 120: many reads of every chunk size.
 NEG = {(5, 2): (-0.25, 0.5, 0.5), (200, 2): (0.5, -1.0, 0.5), (7, 40): (0.5, 0.5, -2.0), (3, 120): (-1, -1, -1)}

@@ -11,7 +11,7 @@ import shutil
 import subprocess
 import sys
 
-BIN, DATA, SCRATCH = sys.argv[1], sys.argv[2], sys.argv[3]
+BIN, DATA, SCRATCH = (os.path.abspath(a) for a in sys.argv[1:4])
 BAR = re.compile(rb"\r(\S[^\r\n]*?) \[[# ]{30}\] +(\d+\.\d)%  ETA (\d+:\d\d|--:--)")
 failures = []
 
@@ -78,7 +78,7 @@ def main():
                     "-o", "small.exr"], cwd=SCRATCH, check=True)
     check("shproject batch", [tool("shproject"), *maps, "--order", "8", "--out-dir", "sh"], b"shproject")
     check("irradiance --method exact",
-          [tool("irradiance"), "small.exr", "--method", "exact", "--size", "128x64", "-o", "exact.exr"],
+          [tool("irradiance"), "small.exr", "--method", "exact", "--size", "256x128", "-o", "exact.exr"],
           b"irradiance: exact")
     check("shadowbake", [tool("shadowbake"), os.path.join(DATA, "ground_box_sun.gltf"), "-o", "sb",
                          "--size", "4096", "--cascades", "4", "--camera", "0"], b"shadowbake")

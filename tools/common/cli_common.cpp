@@ -291,7 +291,7 @@ bool parse(CLI::App& app, int argc, char** argv, Reporter& reporter, int& exit_c
     return true;
 }
 
-Progress::Progress(const std::string& label, bool quiet) : m_label(label), m_start(std::chrono::steady_clock::now()) {
+Progress::Progress(const std::string& label, bool quiet) : m_label(label) {
     m_enabled = !quiet && isatty(STDERR_FILENO);
 }
 
@@ -317,13 +317,18 @@ void Progress::update(long long done, long long total) {
     if (!m_enabled || total <= 0) return;
     done = std::clamp(done, 0LL, total);
     const auto now = std::chrono::steady_clock::now();
+    if (m_start_done < 0) {  // the rate is measured from the first report: set-up work is not counted
+        m_start = now;
+        m_start_done = done;
+    }
     if (m_drawn && done < total && now - m_last_draw < kRedraw) return;
     m_drawn = true;
     m_last_draw = now;
     const double share = double(done) / double(total);
     const double elapsed = std::chrono::duration<double>(now - m_start).count();
-    // The time left at the mean rate so far; unknown until some work is done.
-    const double eta = done > 0 ? elapsed * (1.0 - share) / share : -1.0;
+    // The time left at the mean rate since the first report; unknown until some work is done.
+    const double eta =
+        done > m_start_done && elapsed > 0.0 ? elapsed * double(total - done) / double(done - m_start_done) : -1.0;
     constexpr int kBar = 30;
     const int bar = int(share * kBar);
     char line[256];

@@ -126,7 +126,8 @@ private:
     bool m_enabled = false;
     bool m_drawn = false;
     std::chrono::steady_clock::time_point m_start, m_last_draw;
-    size_t m_width = 0;  // of the last line drawn, for finish()
+    long long m_start_done = -1;  // units done at the first update(), when m_start was taken
+    size_t m_width = 0;           // of the last line drawn, for finish()
 };
 
 /// JSON text with 2-space indentation where arrays of scalars stay on one line (so an RGB triple
