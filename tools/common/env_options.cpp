@@ -21,7 +21,7 @@ CLI::Option* addConventionOption(CLI::App& app, std::string& convention, const s
     return app
         .add_option(name, convention,
                     "lat-long convention of the input: gltf (three.js, Blender) or openexr (ImfEnvmap, USD, cmgen); "
-                    "default: the file's, else gltf")
+                    "default: the file's, else gltf; shproject's engine formats: the engine's reading")
         ->check(CLI::IsMember({"gltf", "openexr"}));
 }
 
