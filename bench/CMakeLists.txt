@@ -36,3 +36,12 @@ target_link_libraries(decode_floor_hdr PRIVATE probe::probe probe_warnings)
 # What a second thread buys on this machine by job size (docs/performance.md).
 add_executable(two_thread_speedup two_thread_speedup.cpp)
 target_link_libraries(two_thread_speedup PRIVATE Threads::Threads probe_warnings)
+
+# What each OpenEXR compression costs on shadow maps (docs/shadowbake.md#compression).
+add_executable(exr_compression exr_compression.cpp)
+target_link_libraries(exr_compression PRIVATE OpenEXR::OpenEXR probe_warnings)
+
+# Dense glTF scenes (height fields, many small random triangles) for the rasteriser against
+# llvmpipe (docs/performance.md#shadowbake-against-llvmpipe); written to a scratch folder.
+add_executable(dense_scene dense_scene.cpp)
+target_link_libraries(dense_scene PRIVATE probe_warnings)

@@ -81,6 +81,10 @@ written as temporaries and renamed together at the end.
 *--moments* _MODE_
 	Extra moment channels: none (default), vsm, esm.
 
+*--compression* _CODEC_
+	OpenEXR compression of the maps, one that keeps depth bit for bit: none, rle, zips, zip
+	(default), piz, b44, b44a, dwaa, dwab. pxr24 is lossy on float depth and refused.
+
 *--moments-blur* _T_
 	VSM Gaussian sigma in texels (default 1).
 

@@ -7,8 +7,11 @@
 #include <functional>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <limits>
+#include <map>
 
+#include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
@@ -118,6 +121,77 @@ TEST(ShadowbakeCli, ThreadsGiveIdenticalBytesAndPointFaces) {
     EXPECT_FALSE(ja["lights"][0]["maps"][3].contains("shadowMatrix"));
     ja["lights"][0]["maps"][0]["file"] = jb["lights"][0]["maps"][0]["file"];
     EXPECT_EQ(ja["lights"][0]["maps"][0], jb["lights"][0]["maps"][0]);
+}
+
+// Every channel of an EXR, as float, by name.
+std::map<std::string, std::vector<float>> readChannels(const std::string& path, Imf::Compression& compression) {
+    Imf::InputFile f(path.c_str());
+    compression = f.header().compression();
+    auto dw = f.header().dataWindow();
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    std::map<std::string, std::vector<float>> planes;
+    Imf::FrameBuffer fb;
+    for (auto c = f.header().channels().begin(); c != f.header().channels().end(); ++c) {
+        auto& v = planes[c.name()];
+        v.resize(std::size_t(w) * h);
+        fb.insert(c.name(),
+                  Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(v.data()), sizeof(float), sizeof(float) * w));
+    }
+    f.setFrameBuffer(fb);
+    f.readPixels(dw.min.y, dw.max.y);
+    return planes;
+}
+
+// Each accepted codec keeps depth and moments bit for bit (docs/shadowbake.md#compression): the
+// planes read back equal those of the uncompressed map, +inf texels (faces that see nothing)
+// included; 96 rows span several line blocks of every codec (16 for zip, 32 for piz and b44).
+TEST(ShadowbakeCli, EveryAcceptedCompressionKeepsDepthBitForBit) {
+    std::string dir = scratchDir("sbcli_compression");
+    std::string scene = writeScene(dir + "/in", "scene", false);
+    for (std::string moments : {"vsm", "esm"}) {
+        std::string base = tool("shadowbake") + " " + q(scene) + " --size 96 -q --point 0.3,2,0.1 --moments " + moments;
+        ASSERT_EQ(run(base + " --compression none -o " + q(dir + "/none")).exit_code, 0);
+        for (std::string codec : {"rle", "zips", "zip", "piz", "b44", "b44a", "dwaa", "dwab"}) {
+            auto r = run(base + " --threads 2 --compression " + codec + " -o " + q(dir + "/" + codec));
+            ASSERT_EQ(r.exit_code, 0) << codec << ": " << r.err;
+            bool some_inf = false;
+            for (int f = 0; f < 6; ++f) {
+                const std::string face = "_point_f" + std::to_string(f) + ".exr";
+                Imf::Compression ca, cb;
+                auto a = readChannels(dir + "/none" + face, ca);
+                auto b = readChannels(dir + "/" + codec + face, cb);
+                EXPECT_EQ(ca, Imf::NO_COMPRESSION);
+                EXPECT_NE(cb, Imf::NO_COMPRESSION) << codec;
+                ASSERT_EQ(a.size(), moments == "vsm" ? 3u : 2u) << moments;  // Z, M1, M2 or Z, E
+                ASSERT_EQ(b.size(), a.size());
+                for (const auto& [name, plane] : a) {
+                    ASSERT_EQ(b[name].size(), plane.size()) << codec << " " << name;
+                    EXPECT_EQ(std::memcmp(b[name].data(), plane.data(), plane.size() * sizeof(float)), 0)
+                        << codec << " " << moments << " face " << f << " channel " << name;
+                    some_inf =
+                        some_inf || std::any_of(plane.begin(), plane.end(), [](float v) { return std::isinf(v); });
+                }
+            }
+            EXPECT_TRUE(some_inf);  // the test covers the empty texels
+        }
+    }
+}
+
+TEST(ShadowbakeCli, BadCompressionExits1ListingTheValidOnes) {
+    std::string dir = scratchDir("sbcli_badcompression");
+    std::string scene = writeScene(dir + "/in", "scene");
+    const std::string valid = "choose one of none, rle, zips, zip, piz, b44, b44a, dwaa, dwab";
+    for (std::string bad : {"pxr24", "zip2", "ZIP", ""}) {
+        auto r =
+            run(tool("shadowbake") + " " + q(scene) + " --size 8 -o " + q(dir + "/o") + " --compression " + q(bad));
+        EXPECT_EQ(r.exit_code, 1) << bad;
+        EXPECT_EQ(lineCount(r.err), 1) << r.err;
+        EXPECT_NE(r.err.find(valid), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(bad == "pxr24" ? "pxr24 is lossy on float depth" : "is not an EXR compression"),
+                  std::string::npos)
+            << r.err;
+    }
+    EXPECT_EQ(countFiles(dir), 1);  // only the input folder
 }
 
 TEST(ShadowbakeCli, DepfileEscapesSpacesAndDollars) {

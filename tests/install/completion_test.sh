@@ -36,6 +36,7 @@ done
 expect "back|front|none" shadowbake --cull ""
 expect "--cull" shadowbake --cu
 expect "esm|none|vsm" shadowbake --moments ""
+expect "b44|b44a|dwaa|dwab|none|piz|rle|zip|zips" shadowbake --compression ""
 expect "babylon|filament|glsl|gltf|hlsl|json|threejs|unity" shproject --format ""
 expect "angular" shproject --layout an
 expect "--format" shproject --form

@@ -37,7 +37,8 @@ const HintTable kHints = {
 
 struct Options {
     std::string input, prefix, light = "all", sun, sun_to, sun_from, spot, point, color, camera, cull = "none",
-                               blend = "opaque", moments = "none", planar, depfile, confine, manifest;
+                               blend = "opaque", moments = "none", compression = "zip", planar, depfile, confine,
+                               manifest;
     int size = 2048, scene = -1, cascades = 0, threads = 0;
     long long max_pixels = GltfLoadOptions{}.max_texture_pixels;
     double split_lambda = 0.5, aspect = 1.777, moments_blur = 1.0, esm_exponent = 80.0;
@@ -61,6 +62,27 @@ std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, 
     }
     if (out.size() != count) return std::nullopt;
     return out;
+}
+
+// --compression: the codecs that keep depth bit for bit (docs/shadowbake.md#compression). The
+// description "{none,rle,...}" is what --help and the completion list (completion.h).
+CLI::Validator compressionCheck() {
+    std::vector<std::string> valid;
+    for (std::string_view n : kExrCompressionNames)
+        if (losslessOnDepth(*parseExrCompression(n))) valid.emplace_back(n);
+    std::string list, braces;
+    for (const std::string& v : valid) {
+        list += (list.empty() ? "" : ", ") + v;
+        braces += (braces.empty() ? "" : ",") + v;
+    }
+    return CLI::Validator(
+        [list](std::string& name) -> std::string {
+            const auto c = parseExrCompression(name);
+            if (c && losslessOnDepth(*c)) return {};
+            return (c ? name + " is lossy on float depth" : "'" + name + "' is not an EXR compression") +
+                   "; choose one of " + list;
+        },
+        "{" + braces + "}");
 }
 
 // The JSON sidecar: --manifest, else PREFIX.json.
@@ -181,6 +203,7 @@ int run(const Options& opt, const Reporter& rep) {
     bo.cull = opt.cull == "back" ? CullMode::Back : opt.cull == "front" ? CullMode::Front : CullMode::None;
     bo.moments = opt.moments == "vsm" ? MomentsMode::Vsm : opt.moments == "esm" ? MomentsMode::Esm : MomentsMode::None;
     bo.moments_blur = opt.moments_blur;
+    bo.compression = parseExrCompression(opt.compression).value_or(ExrCompression::Zip);  // checked by the parser
     bo.esm_exponent = opt.esm_exponent;
     bo.prefix = opt.prefix;
     auto slash = opt.input.find_last_of('/');
@@ -289,6 +312,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--moments", opt.moments, "extra moment channels")
         ->check(CLI::IsMember({"none", "vsm", "esm"}))
+        ->capture_default_str();
+    app.add_option("--compression", opt.compression, "EXR compression of the maps (lossless codecs)")
+        ->check(compressionCheck())
         ->capture_default_str();
     app.add_option("--moments-blur", opt.moments_blur, "VSM Gaussian sigma in texels")
         ->check(CLI::Range(0.0, 64.0))

@@ -48,9 +48,15 @@ struct BakeOptions {
     double moments_blur = 1.0;         ///< VSM Gaussian sigma in texels (0 = none)
     double esm_exponent = 80.0;        ///< ESM c, at most 88 (exp(88) < FLT_MAX)
     std::optional<glm::dvec4> planar;  ///< plane (A, B, C, D) for planar projection shadows
-    std::string prefix = "out";        ///< OUT_PREFIX; map file k is PREFIX_<light>_n<node>[...].exr
-    std::string scene_name;            ///< the "scene" field of the JSON (usually the file name)
+    /// The maps' EXR compression: lossless only (docs/shadowbake.md#compression).
+    ExrCompression compression = ExrCompression::Zip;
+    std::string prefix = "out";  ///< OUT_PREFIX; map file k is PREFIX_<light>_n<node>[...].exr
+    std::string scene_name;      ///< the "scene" field of the JSON (usually the file name)
 };
+
+/// Whether shadow maps may be written with `c`: every compression that keeps float depth bit for
+/// bit, i.e. all but pxr24 (docs/shadowbake.md#compression).
+inline bool losslessOnDepth(ExrCompression c) { return c != ExrCompression::Pxr24; }
 
 /// One planned map.
 struct MapPlan {

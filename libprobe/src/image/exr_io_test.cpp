@@ -134,7 +134,7 @@ TEST(ExrIoWrite, DepthChannelUncompressedWithoutEnvmap) {
     img.height = 2;
     img.channel_names = {"Z"};
     img.data = {{0.f, 0.25f, 0.5f, 0.75f, 1.f, -2.f}};
-    img.zip_compression = false;
+    img.compression = ExrCompression::None;
     ASSERT_TRUE(writeExr(path, img));
     Imf::InputFile in(path.c_str());
     EXPECT_EQ(in.header().compression(), Imf::NO_COMPRESSION);

@@ -21,7 +21,7 @@
 #include "core/plugin_loader.h"
 
 /// Bumped whenever ExrApi, ExrImage, ReadOptions, ImageInfo or ImageReader change.
-#define PROBE_EXR_ABI_VERSION 2
+#define PROBE_EXR_ABI_VERSION 3
 
 namespace probe::detail {
 

@@ -521,6 +521,8 @@ Result<ExrImage> renderShadowMap(const Scene& scene, const MapPlan& m, const Bak
     ExrImage img;
     img.width = m.raster.width;
     img.height = m.raster.height;
+    img.compression = o.compression;
+    img.threads = exec.threads;
     img.channel_names.push_back("Z");
     if (o.moments != MomentsMode::None) {
         std::vector<float> t(z->size());
@@ -569,6 +571,10 @@ Result<ShadowSidecar> bakeShadows(const Scene& scene, const BakeOptions& o, cons
                          "the ESM exponent must be in (0, 88] (exp(88 t) must fit a float)");
     if (o.moments_blur < 0.0 || o.moments_blur > 64.0)
         return makeError(ErrorCode::InvalidArgument, "the moments blur must be in [0, 64] texels");
+    if (!losslessOnDepth(o.compression))
+        return makeError(
+            ErrorCode::InvalidArgument,
+            "EXR compression " + std::string(exrCompressionName(o.compression)) + " is lossy on float depth");
     auto lights = selectLights(scene, o);
     if (!lights) return lights.error();
     auto plans = planShadowMaps(scene, *lights, o);

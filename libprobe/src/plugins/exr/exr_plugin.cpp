@@ -38,10 +38,43 @@ namespace detail {
 
 namespace {
 
+Imf::Compression imfCompression(ExrCompression c) {
+    switch (c) {
+        case ExrCompression::None:
+            return Imf::NO_COMPRESSION;
+        case ExrCompression::Rle:
+            return Imf::RLE_COMPRESSION;
+        case ExrCompression::Zips:
+            return Imf::ZIPS_COMPRESSION;
+        case ExrCompression::Zip:
+            return Imf::ZIP_COMPRESSION;
+        case ExrCompression::Piz:
+            return Imf::PIZ_COMPRESSION;
+        case ExrCompression::Pxr24:
+            return Imf::PXR24_COMPRESSION;
+        case ExrCompression::B44:
+            return Imf::B44_COMPRESSION;
+        case ExrCompression::B44a:
+            return Imf::B44A_COMPRESSION;
+        case ExrCompression::Dwaa:
+            return Imf::DWAA_COMPRESSION;
+        case ExrCompression::Dwab:
+            return Imf::DWAB_COMPRESSION;
+    }
+    return Imf::ZIP_COMPRESSION;
+}
+
+// OpenEXR's thread pool for reading and writing: `requested` threads, 0 = one per core.
+int useThreads(int requested) {
+    const int threads = requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
+    if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+    return threads;
+}
+
 Status writeExrImpl(const std::string& path, const ExrImage& image) {
     try {
         Imf::Header header(image.width, image.height);
-        header.compression() = image.zip_compression ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
+        header.compression() = imfCompression(image.compression);
         for (const auto& [name, value] : image.string_attributes) header.insert(name, Imf::StringAttribute(value));
         for (const auto& [name, value] : image.float_attributes) header.insert(name, Imf::FloatAttribute(value));
         for (const auto& [name, value] : image.m44f_attributes) {
@@ -60,7 +93,8 @@ Status writeExrImpl(const std::string& path, const ExrImage& image) {
             fb.insert(image.channel_names[c], Imf::Slice(Imf::FLOAT, (char*)image.data[c].data(), sizeof(float),
                                                          sizeof(float) * size_t(image.width)));
         }
-        Imf::OutputFile file(path.c_str(), header);
+        // Line blocks are compressed on OpenEXR's global pool (docs/shadowbake.md#compression).
+        Imf::OutputFile file(path.c_str(), header, useThreads(image.threads));
         file.setFrameBuffer(fb);
         file.writePixels(image.height);
     } catch (const std::exception& ex) {
@@ -233,8 +267,7 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
 }
 
 Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const ReadOptions& opt) {
-    const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+    const int threads = useThreads(opt.threads);
 
     auto file = std::make_unique<Imf::MultiPartInputFile>(path.c_str(), threads);
     auto chosen = choosePart(*file, opt.channels, path);
