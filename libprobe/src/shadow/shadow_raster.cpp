@@ -423,30 +423,40 @@ void rasterTriangle(const RasterContext& ctx, const Chunk& ch, const SetupTri& s
 }
 
 // Step 3: one band. Triangles are visited front to back (by zmin) where they overlap, so that
-// near surfaces fill the tiles first; sorting pays only above 2× overdraw of bounding boxes.
-void rasterBand(const RasterContext& ctx, const std::vector<Chunk>& chunks, Bins& bins, long long band,
+// near surfaces fill the tiles first; sorting pays only above 2× overdraw of bounding boxes. The
+// band's triangles are first copied in bin order into one contiguous array (a sequential read of
+// the chunks), and the sort orders 8-byte (zmin, position) keys: visiting the chunks' triangles
+// in depth order directly was mostly cache misses. Ties keep bin order, as the output does not
+// depend on the order at all (the minimum is order-free).
+struct BandTri {
+    SetupTri s;
+    std::uint32_t chunk;
+};
+
+void rasterBand(const RasterContext& ctx, const std::vector<Chunk>& chunks, const Bins& bins, long long band,
                 std::vector<float>& depth) {
     const int row0 = int(band) * kBandRows, row1 = std::min(ctx.H - 1, row0 + kBandRows - 1);
     auto first = bins.refs.begin() + bins.band_start[std::size_t(band)],
          last = bins.refs.begin() + bins.band_start[std::size_t(band) + 1];
+    thread_local std::vector<BandTri> tris;
+    thread_local std::vector<std::pair<float, std::uint32_t>> order;
+    tris.clear();
+    order.clear();
     long long boxes = 0;
     for (auto it = first; it != last; ++it) {
         const SetupTri& t = chunks[it->first].tris[it->second];
         boxes += (long long)(t.x1 - t.x0 + 1) * (std::min(t.y1, row1) - std::max(t.y0, row0) + 1);
+        order.emplace_back(t.zmin, std::uint32_t(tris.size()));
+        tris.push_back({t, it->first});
     }
-    if (boxes > 2LL * ctx.W * (row1 - row0 + 1))
-        std::sort(first, last, [&](const auto& x, const auto& y) {
-            const float zx = chunks[x.first].tris[x.second].zmin, zy = chunks[y.first].tris[y.second].zmin;
-            if (zx != zy) return zx < zy;
-            return x < y;
-        });
+    if (boxes > 2LL * ctx.W * (row1 - row0 + 1)) std::sort(order.begin(), order.end());
     TileCuller culler(depth, ctx.W, row0, row1);
-    for (auto it = first; it != last; ++it) {
-        const Chunk& ch = chunks[it->first];
-        const SetupTri& s = ch.tris[it->second];
+    for (const auto& key : order) {
+        const BandTri& bt = tris[key.second];
         int cx0 = 0, cx1 = 0;
-        if (!culler.columns(s, cx0, cx1)) continue;
-        rasterTriangle(ctx, ch, s, cx0, cx1, std::max(s.y0, row0), std::min(s.y1, row1), depth, culler);
+        if (!culler.columns(bt.s, cx0, cx1)) continue;
+        rasterTriangle(ctx, chunks[bt.chunk], bt.s, cx0, cx1, std::max(bt.s.y0, row0), std::min(bt.s.y1, row1), depth,
+                       culler);
     }
 }
 
