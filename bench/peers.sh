@@ -7,8 +7,17 @@
 #   SH              shproject IN -o sh.json                      cmgen --sh=3 --sh-output=sh.txt IN
 #   irradiance SH   irradiance IN --layout faces --face 128      cmgen --size=128 --ibl-irradiance=DIR IN
 #   irradiance exact  the same with --method exact               the same cmgen run
+#   specular        specular IN --size 256 (5 levels, 256..16)   cmgen -f exr --size=256 --ibl-min-lod-size=16 --ibl-ld=DIR IN
 # (cmgen has no exact irradiance: its --ibl-irradiance is a Monte-Carlo integral of a 128^2 cube.)
 # Without cmgen the probe times alone are printed.
+# Shadows, against Mesa's llvmpipe through probeview (when built with OSMesa), whole processes:
+#   shadowbake SCENE --sun 0.3,-1,0.2 --size S   probeview --light-depth SIDECAR SCENE (same maps)
+# on 2CylinderEngine (../shared/data/gltf, when present) and the scenes of bench/dense_scene
+# (height field and random small triangles, 62k / 1M / 4M triangles, written once into
+# BENCH_DIR/dense), at S = 2048 and 4096; ratio = probeview median / shadowbake median, and the
+# median CPU times (user + system, all threads) beside, the figure to compare on a loaded machine.
+# PEERS=env or PEERS=shadow runs only the cmgen or only the llvmpipe rows.
+# SHADOW_SCENES="heightfield:62000 random:1000000 ..." and SHADOW_SIZES="2048 4096" choose rows.
 #   bench/peers.sh [BUILD_DIR (build/release)] [BENCH_DIR (/tmp/bench)] [RUNS (5)] [THREADS (0 = default)]
 set -euo pipefail
 build="${1:-build/release}"
@@ -16,18 +25,19 @@ dir="${2:-/tmp/bench}"
 runs="${3:-5}"
 threads="${4:-0}"
 here="$(cd "$(dirname "$0")" && pwd)"
-[[ -f "$dir/bench_sky_sun_2048x1024.hdr" ]] || "$build/bin/probe_make_samples" --bench "$dir" -q
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 cmgen="$(command -v cmgen || true)"
 topt=()
 [[ $threads != 0 ]] && topt=(--threads "$threads")
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg), runs $runs"
+if [[ ${PEERS:-all} != shadow ]]; then
+[[ -f "$dir/bench_sky_sun_2048x1024.hdr" ]] || "$build/bin/probe_make_samples" --bench "$dir" -q
 printf "%-26s %-17s %20s %20s %9s %9s %8s\n" input row "probe min/med ms" "cmgen min/med ms" "probe MB" "cmgen MB" ratio
 for size in 1024x512 2048x1024; do
   f="$dir/bench_sky_sun_$size.hdr"
   [[ -f "$f" ]] || continue
-  for row in sh irr-sh irr-exact; do
+  for row in sh irr-sh irr-exact specular; do
     case $row in
       sh)
         probe=("$build/bin/shproject" "$f" -o "$out/sh.json" "${topt[@]}")
@@ -38,6 +48,9 @@ for size in 1024x512 2048x1024; do
       irr-exact)
         probe=("$build/bin/irradiance" "$f" --method exact --layout faces --face 128 -o "$out/x_%s.exr" -q "${topt[@]}")
         peer=("$cmgen" -q --size=128 --ibl-irradiance="$out/cm" "$f") ;;
+      specular)
+        probe=("$build/bin/specular" "$f" --size 256 -o "$out/s_%l_%f.exr" -q "${topt[@]}")
+        peer=("$cmgen" -q --format=exr --size=256 --ibl-min-lod-size=16 --ibl-ld="$out/cm" "$f") ;;
     esac
     mkdir -p "$out/cm"
     if [[ -n $cmgen ]]; then
@@ -52,5 +65,34 @@ for size in 1024x512 2048x1024; do
     fi
     printf "%-26s %-17s %9s/%-10s %9s/%-10s %9s %9s %8s\n" "$(basename "$f")" "$row" "$pmin" "$pmed" "$cmin" "$cmed" \
       "$prss" "$crss" "$ratio"
+  done
+done
+
+fi
+
+# shadows against llvmpipe
+[[ ${PEERS:-all} != env && -x "$build/bin/probeview" && -x "$build/bin/shadowbake" ]] || exit 0
+mkdir -p "$dir/dense"
+scenes=()
+engine="$here/../../shared/data/gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"
+[[ -f $engine && -z ${SHADOW_SCENES:-} ]] && scenes+=("$engine")
+for spec in ${SHADOW_SCENES:-heightfield:62000 random:62000 heightfield:1000000 random:1000000 heightfield:4000000 random:4000000}; do
+  g="$dir/dense/${spec%%:*}_${spec##*:}.gltf"
+  [[ -f $g ]] || "$build/bench/dense_scene" "${spec%%:*}" "${spec##*:}" "$g" >/dev/null
+  scenes+=("$g")
+done
+printf "\n%-26s %6s %20s %20s %9s %9s %8s %16s\n" scene size "shadowbake min/med ms" "llvmpipe min/med ms" \
+  "probe MB" "GL MB" ratio "CPU ms probe/GL"
+for g in "${scenes[@]}"; do
+  for size in ${SHADOW_SIZES:-2048 4096}; do
+    "$build/bin/shadowbake" "$g" --sun 0.3,-1,0.2 --size "$size" -o "$out/sb" -q "${topt[@]}"
+    probe=("$build/bin/shadowbake" "$g" --sun 0.3,-1,0.2 --size "$size" -o "$out/sb" -q "${topt[@]}")
+    peer=(env LP_NUM_THREADS="${threads/#0/$(nproc)}" "$build/bin/probeview" --light-depth "$out/sb.json" "$g" -o "$out/gl/" -q)
+    mkdir -p "$out/gl"
+    mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" --cpu -- "${probe[@]}" --- "${peer[@]}")
+    read -r pmin pmed prss pcpu <<<"${lines[0]}"
+    read -r cmin cmed crss ccpu <<<"${lines[1]}"
+    printf "%-26s %6s %9s/%-10s %9s/%-10s %9s %9s %8s %16s\n" "$(basename "$g")" "$size" "$pmin" "$pmed" "$cmin" "$cmed" \
+      "$prss" "$crss" "$(awk -v a="$cmed" -v b="$pmed" 'BEGIN{printf "%.2fx", a/b}')" "$pcpu/$ccpu"
   done
 done

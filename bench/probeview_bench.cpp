@@ -3,8 +3,10 @@
 // light), a sheet, and the GL light-depth pass against libprobe's CPU rasteriser on the same
 // scene and map size. Wall-clock times (llvmpipe renders on its own threads; reads back with
 // glFinish), shader compilation excluded by a warm-up.
-//   LP_NUM_THREADS=2 build/bench/probeview_bench [--benchmark_min_time=1]
+//   [PROBE_BENCH_SCENE=SCENE.gltf] LP_NUM_THREADS=2 build/bench/probeview_bench [--benchmark_min_time=1]
 #include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <string>
 
 #include <benchmark/benchmark.h>
@@ -81,12 +83,16 @@ void BM_SheetSphere256(benchmark::State& state) {
 }
 BENCHMARK(BM_SheetSphere256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Light-depth: GL (llvmpipe) vs libprobe's CPU rasteriser (2 threads), same plan.
+// Light-depth: GL (llvmpipe) vs libprobe's CPU rasteriser (2 threads), same plan, on
+// 2CylinderEngine or on the scene $PROBE_BENCH_SCENE names (bench/dense_scene).
 Fixture& engine(int size) {
     static std::map<int, Fixture> cache;
     auto it = cache.find(size);
     if (it != cache.end()) return it->second;
-    std::string p = std::string(PROBE_SHARED_DATA_DIR) + "/gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb";
+    const char* env = std::getenv("PROBE_BENCH_SCENE");
+    std::string p = env && *env
+                        ? std::string(env)
+                        : std::string(PROBE_SHARED_DATA_DIR) + "/gltf/2CylinderEngine/glTF-Binary/2CylinderEngine.glb";
     return cache[size] = load("", p, size, commandLineLight(LightKind::Directional, {0, 0, 0}, {-0.3, -0.8, -0.5}));
 }
 
