@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <exception>
+#include <iterator>
 #include <optional>
 #include <set>
 #include <string>
@@ -38,31 +39,11 @@ namespace detail {
 
 namespace {
 
-Imf::Compression imfCompression(ExrCompression c) {
-    switch (c) {
-        case ExrCompression::None:
-            return Imf::NO_COMPRESSION;
-        case ExrCompression::Rle:
-            return Imf::RLE_COMPRESSION;
-        case ExrCompression::Zips:
-            return Imf::ZIPS_COMPRESSION;
-        case ExrCompression::Zip:
-            return Imf::ZIP_COMPRESSION;
-        case ExrCompression::Piz:
-            return Imf::PIZ_COMPRESSION;
-        case ExrCompression::Pxr24:
-            return Imf::PXR24_COMPRESSION;
-        case ExrCompression::B44:
-            return Imf::B44_COMPRESSION;
-        case ExrCompression::B44a:
-            return Imf::B44A_COMPRESSION;
-        case ExrCompression::Dwaa:
-            return Imf::DWAA_COMPRESSION;
-        case ExrCompression::Dwab:
-            return Imf::DWAB_COMPRESSION;
-    }
-    return Imf::ZIP_COMPRESSION;
-}
+// OpenEXR's codec for each ExrCompression, in enum order (exr_image.h).
+constexpr Imf::Compression kImfCompression[] = {
+    Imf::NO_COMPRESSION,    Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION, Imf::ZIP_COMPRESSION,  Imf::PIZ_COMPRESSION,
+    Imf::PXR24_COMPRESSION, Imf::B44_COMPRESSION, Imf::B44A_COMPRESSION, Imf::DWAA_COMPRESSION, Imf::DWAB_COMPRESSION};
+static_assert(std::size(kImfCompression) == kExrCompressionNames.size());
 
 // OpenEXR's thread pool for reading and writing: `requested` threads, 0 = one per core.
 int useThreads(int requested) {
@@ -74,7 +55,7 @@ int useThreads(int requested) {
 Status writeExrImpl(const std::string& path, const ExrImage& image) {
     try {
         Imf::Header header(image.width, image.height);
-        header.compression() = imfCompression(image.compression);
+        header.compression() = kImfCompression[std::size_t(image.compression)];  // range checked by exr_io.cpp
         for (const auto& [name, value] : image.string_attributes) header.insert(name, Imf::StringAttribute(value));
         for (const auto& [name, value] : image.float_attributes) header.insert(name, Imf::FloatAttribute(value));
         for (const auto& [name, value] : image.m44f_attributes) {
