@@ -45,7 +45,9 @@ struct ExrImage {
     std::map<std::string, glm::mat4> m44f_attributes;  ///< glm column-major, copied verbatim into M44f::x
     int envmap = -1;                                   ///< write the OpenEXR envmap attribute (0 latlong, 1 cube)
     ExrCompression compression = ExrCompression::Zip;
-    int threads = 0;  ///< OpenEXR's compression threads (0 = all cores, 1 = the calling thread only)
+    /// OpenEXR's compression threads: N, 0 = one per core, −1 = its global pool as it stands (as
+    /// the last reader set it, or none).
+    int threads = -1;
 };
 
 }  // namespace probe

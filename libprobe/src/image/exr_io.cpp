@@ -51,9 +51,9 @@ Status validateExrImage(const ExrImage& image) {
     if (std::size_t(image.compression) >= kExrCompressionNames.size())
         return makeError(ErrorCode::InvalidArgument,
                          "EXR compression " + std::to_string(int(image.compression)) + " does not exist");
-    if (image.threads < 0)
-        return makeError(ErrorCode::InvalidArgument,
-                         "EXR threads must be 0 (all cores) or more, not " + std::to_string(image.threads));
+    if (image.threads < -1)
+        return makeError(ErrorCode::InvalidArgument, "EXR threads must be -1 (as set), 0 (all cores) or more, not " +
+                                                         std::to_string(image.threads));
     if (image.envmap != -1 && image.envmap != 0 && image.envmap != 1)
         return makeError(ErrorCode::InvalidArgument, "EXR envmap must be -1, 0 (latlong) or 1 (cube)");
     return {};

@@ -182,6 +182,39 @@ TEST(ExrIoWrite, InvalidImageIsRefusedAndLeavesNoTemporary) {
     EXPECT_EQ(countEntries(dir), 0);
 }
 
+TEST(ExrIoWrite, CompressionAndThreadsAreWrittenOrRefused) {
+    const std::string dir = scratch("codecs");
+    // Every name parses to its codec and back; the header says the codec that was asked for.
+    const Imf::Compression imf[] = {Imf::NO_COMPRESSION,  Imf::RLE_COMPRESSION,  Imf::ZIPS_COMPRESSION,
+                                    Imf::ZIP_COMPRESSION, Imf::PIZ_COMPRESSION,  Imf::PXR24_COMPRESSION,
+                                    Imf::B44_COMPRESSION, Imf::B44A_COMPRESSION, Imf::DWAA_COMPRESSION,
+                                    Imf::DWAB_COMPRESSION};
+    for (std::size_t k = 0; k < kExrCompressionNames.size(); ++k) {
+        const auto c = parseExrCompression(kExrCompressionNames[k]);
+        ASSERT_TRUE(c.has_value()) << kExrCompressionNames[k];
+        EXPECT_EQ(exrCompressionName(*c), kExrCompressionNames[k]);
+        ExrImage img = rampImage(8, 40);
+        img.compression = *c;
+        img.threads = int(k % 3);  // 0 (all cores), 1, 2
+        const std::string path = dir + "/" + std::string(kExrCompressionNames[k]) + ".exr";
+        ASSERT_TRUE(writeExr(path, img)) << path;
+        EXPECT_EQ(Imf::InputFile(path.c_str()).header().compression(), imf[k]) << path;
+    }
+    EXPECT_FALSE(parseExrCompression("ZIP").has_value());
+    EXPECT_FALSE(parseExrCompression("").has_value());
+    ExrImage bad = rampImage(2, 2);
+    bad.compression = ExrCompression(10);
+    Status st = writeExr(dir + "/bad.exr", bad);
+    ASSERT_FALSE(st);
+    EXPECT_EQ(st.error().code, ErrorCode::InvalidArgument);
+    bad = rampImage(2, 2);
+    bad.threads = -2;
+    st = writeExr(dir + "/bad.exr", bad);
+    ASSERT_FALSE(st);
+    EXPECT_EQ(st.error().code, ErrorCode::InvalidArgument);
+    EXPECT_FALSE(fs::exists(dir + "/bad.exr"));
+}
+
 TEST(ExrIoWrite, TextAtomicReplacesExistingFile) {
     const std::string dir = scratch("text");
     const std::string path = dir + "/a.json";

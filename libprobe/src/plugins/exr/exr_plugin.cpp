@@ -75,7 +75,8 @@ Status writeExrImpl(const std::string& path, const ExrImage& image) {
                                                          sizeof(float) * size_t(image.width)));
         }
         // Line blocks are compressed on OpenEXR's global pool (docs/shadowbake.md#compression).
-        Imf::OutputFile file(path.c_str(), header, useThreads(image.threads));
+        Imf::OutputFile file(path.c_str(), header,
+                             image.threads >= 0 ? useThreads(image.threads) : Imf::globalThreadCount());
         file.setFrameBuffer(fb);
         file.writePixels(image.height);
     } catch (const std::exception& ex) {
