@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <exception>
+#include <iterator>
 #include <optional>
 #include <set>
 #include <string>
@@ -38,10 +39,23 @@ namespace detail {
 
 namespace {
 
+// OpenEXR's codec for each ExrCompression, in enum order (exr_image.h).
+constexpr Imf::Compression kImfCompression[] = {
+    Imf::NO_COMPRESSION,    Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION, Imf::ZIP_COMPRESSION,  Imf::PIZ_COMPRESSION,
+    Imf::PXR24_COMPRESSION, Imf::B44_COMPRESSION, Imf::B44A_COMPRESSION, Imf::DWAA_COMPRESSION, Imf::DWAB_COMPRESSION};
+static_assert(std::size(kImfCompression) == kExrCompressionNames.size());
+
+// OpenEXR's thread pool for reading and writing: `requested` threads, 0 = one per core.
+int useThreads(int requested) {
+    const int threads = requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
+    if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+    return threads;
+}
+
 Status writeExrImpl(const std::string& path, const ExrImage& image) {
     try {
         Imf::Header header(image.width, image.height);
-        header.compression() = image.zip_compression ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
+        header.compression() = kImfCompression[std::size_t(image.compression)];  // range checked by exr_io.cpp
         for (const auto& [name, value] : image.string_attributes) header.insert(name, Imf::StringAttribute(value));
         for (const auto& [name, value] : image.float_attributes) header.insert(name, Imf::FloatAttribute(value));
         for (const auto& [name, value] : image.m44f_attributes) {
@@ -60,7 +74,9 @@ Status writeExrImpl(const std::string& path, const ExrImage& image) {
             fb.insert(image.channel_names[c], Imf::Slice(Imf::FLOAT, (char*)image.data[c].data(), sizeof(float),
                                                          sizeof(float) * size_t(image.width)));
         }
-        Imf::OutputFile file(path.c_str(), header);
+        // Line blocks are compressed on OpenEXR's global pool (docs/shadowbake.md#compression).
+        Imf::OutputFile file(path.c_str(), header,
+                             image.threads >= 0 ? useThreads(image.threads) : Imf::globalThreadCount());
         file.setFrameBuffer(fb);
         file.writePixels(image.height);
     } catch (const std::exception& ex) {
@@ -233,8 +249,7 @@ Result<PartChoice> choosePart(const Imf::MultiPartInputFile& file, const std::st
 }
 
 Result<std::unique_ptr<ImageReader>> openExrImpl(const std::string& path, const ReadOptions& opt) {
-    const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+    const int threads = useThreads(opt.threads);
 
     auto file = std::make_unique<Imf::MultiPartInputFile>(path.c_str(), threads);
     auto chosen = choosePart(*file, opt.channels, path);
