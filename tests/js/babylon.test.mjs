@@ -9,7 +9,7 @@
 //   with x negated: E/pi.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { loadFixture, importPackage, maxAbs } from "./fixture.mjs";
+import { loadFixture, importPackage, maxAbs, computeEnvironmentIrradiance } from "./fixture.mjs";
 
 // Babylon computes in JS doubles with exact Math.sqrt constants; the remaining error is double
 // rounding (~1e-15 relative), so 1e-12 of max|E| is tight yet never trips on rounding.
@@ -21,8 +21,8 @@ const { module: BSH, skip: shaderSkip } = await importPackage("@babylonjs/core/S
 const skip = importSkip ?? shaderSkip ?? fixtureSkip;
 if (skip) console.log(skip);
 
-// computeEnvironmentIrradiance, SPHERICAL_HARMONICS branch, transcribed from the shader text;
-// the first test checks that the installed Babylon still has exactly this text.
+// computeEnvironmentIrradiance, SPHERICAL_HARMONICS branch, as fixture.mjs transcribes it; the
+// first test checks that the installed Babylon still has exactly this text.
 const kShaderPolynomial = [
     "vec3 computeEnvironmentIrradiance(vec3 normal) {return vSphericalL00",
     "+ vSphericalL1_1*(normal.y)",
@@ -34,21 +34,6 @@ const kShaderPolynomial = [
     "+ vSphericalL21*(normal.z*normal.x)",
     "+ vSphericalL22*(normal.x*normal.x-(normal.y*normal.y));}",
 ].join("\n");
-
-function computeEnvironmentIrradiance(h, n) {
-    const [x, y, z] = n;
-    const terms = [
-        [h.l00, 1], [h.l1_1, y], [h.l10, z], [h.l11, x], [h.l2_2, y * x], [h.l2_1, y * z],
-        [h.l20, 3.0 * z * z - 1.0], [h.l21, z * x], [h.l22, x * x - y * y],
-    ];
-    const out = [0, 0, 0];
-    for (const [v, p] of terms) {
-        out[0] += v.x * p;
-        out[1] += v.y * p;
-        out[2] += v.z * p;
-    }
-    return out;
-}
 
 function worstError(harmonics, frame) {
     let worst = 0;

@@ -26,3 +26,21 @@ export function maxAbs(rows) {
     for (const r of rows) for (const v of r) m = Math.max(m, Math.abs(v));
     return m;
 }
+
+// Babylon.js's computeEnvironmentIrradiance (harmonicsFunctions.fx, SPHERICAL_HARMONICS branch)
+// at normal n of Babylon's frame, transcribed: babylon.test.mjs checks that the installed shader
+// still has exactly this polynomial.
+export function computeEnvironmentIrradiance(h, n) {
+    const [x, y, z] = n;
+    const terms = [
+        [h.l00, 1], [h.l1_1, y], [h.l10, z], [h.l11, x], [h.l2_2, y * x], [h.l2_1, y * z],
+        [h.l20, 3.0 * z * z - 1.0], [h.l21, z * x], [h.l22, x * x - y * y],
+    ];
+    const out = [0, 0, 0];
+    for (const [v, p] of terms) {
+        out[0] += v.x * p;
+        out[1] += v.y * p;
+        out[2] += v.z * p;
+    }
+    return out;
+}

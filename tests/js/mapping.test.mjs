@@ -17,7 +17,7 @@ import { execFileSync } from "node:child_process";
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
-import { importPackage } from "./fixture.mjs";
+import { importPackage, computeEnvironmentIrradiance } from "./fixture.mjs";
 
 const bin = process.env.PROBE_SHPROJECT;
 const { module: THREE, skip: threeSkip } = await importPackage("three");
@@ -96,19 +96,6 @@ function shproject(path, args) {
     return JSON.parse(execFileSync(bin, [path, ...args], { encoding: "utf8" }));
 }
 
-// Babylon's computeEnvironmentIrradiance (SPHERICAL_HARMONICS path; its text is checked in
-// babylon.test.mjs) at a normal of Babylon's frame.
-function babylonIrradiance(h, [x, y, z]) {
-    const terms = [[h.l00, 1], [h.l1_1, y], [h.l10, z], [h.l11, x], [h.l2_2, y * x], [h.l2_1, y * z],
-                   [h.l20, 3 * z * z - 1], [h.l21, z * x], [h.l22, x * x - y * y]];
-    const out = [0, 0, 0];
-    for (const [v, p] of terms) {
-        out[0] += v.x * p;
-        out[1] += v.y * p;
-        out[2] += v.z * p;
-    }
-    return out;
-}
 
 function babylonOwn(path) {
     const buf = readFileSync(path);
@@ -214,13 +201,13 @@ test("--format babylon reads a lat-long as Babylon.js's HDRCubeTexture does", { 
         const path = join(dir, `spot${k}.hdr`);
         writeHdr(path, makeImage(ci, cj));
         const pre = babylonOwn(path);
-        const engine = normals.map((n) => babylonIrradiance(pre, n));
+        const engine = normals.map((n) => computeEnvironmentIrradiance(pre, n));
         const doc = shproject(path, ["--format", "babylon"]);
         assert.equal(doc.input.latlongSource, "engine");
         const oursPre = babylonOurs(doc);
-        const ours = normals.map((n) => babylonIrradiance(oursPre, n));
+        const ours = normals.map((n) => computeEnvironmentIrradiance(oursPre, n));
         const other = babylonOurs(shproject(path, ["--format", "babylon", "--latlong-convention", "gltf"]));
-        const control = normals.map((n) => babylonIrradiance(other, n));
+        const control = normals.map((n) => computeEnvironmentIrradiance(other, n));
         const e = relativeError(engine, ours), c = relativeError(engine, control);
         console.log(`Babylon, spot at (${ci}, ${cj}): ours ${e.toFixed(4)}, gltf ${c.toFixed(3)} max|E|`);
         worst.own = Math.max(worst.own, e);
