@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <clocale>
 #include <cmath>
@@ -470,6 +471,24 @@ Result<std::vector<std::string>> expandFaces(const std::string& faces) {
                              std::to_string(out.size()));
     for (const auto& f : out)
         if (f.empty()) return makeError(ErrorCode::InvalidArgument, "--faces has an empty file name");
+    return out;
+}
+
+// The numbers of the comma-separated options (shadowbake --sun/--spot/--point/--color/--planar, irradiance --at).
+std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, std::size_t count) {
+    std::vector<double> out;
+    const char* p = s.data();
+    const char* end = s.data() + s.size();
+    while (p <= end) {
+        const char* q = std::find(p, end, sep);
+        double v;
+        auto r = std::from_chars(p, q, v);
+        if (r.ec != std::errc() || r.ptr != q || !std::isfinite(v)) return std::nullopt;
+        out.push_back(v);
+        if (q == end) break;
+        p = q + 1;
+    }
+    if (out.size() != count) return std::nullopt;
     return out;
 }
 

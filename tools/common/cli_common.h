@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -144,6 +145,10 @@ Result<std::vector<std::string>> expandFaces(const std::string& faces);
 /// (0 = fine) after reporting it.
 int batchOutputs(const std::vector<std::string>& inputs, const std::string& dir, const std::string& suffix,
                  const Reporter& rep, std::vector<std::string>& outs);
+
+/// Exactly `count` finite numbers separated by `sep` ("0.3,-1,0.2"), read with std::from_chars
+/// (independent of the locale; no spaces, no leading '+'); nullopt otherwise.
+std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, std::size_t count);
 
 /// Reads a whole file or "-" (stdin), pipes and devices included, at most `max_bytes`.
 /// Errors: InputUnreadable (missing, a directory, empty: "no input", longer than max_bytes).

@@ -7,9 +7,7 @@
 #include <functional>
 #include <iostream>
 #include <numbers>
-#include <locale>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -376,11 +374,17 @@ int compareMaps(const Options& o, AtomicFileSet& set, const Reporter& rep) {
     return printComparison(*c, meta, o, set, rep);
 }
 
-// The exact map of the input in memory.
-Result<IrradianceMap> exactMap(const Options& o, const EnvImage& env, const EnvLayout& out, const Reporter& rep) {
+// The exact method's options from the command line.
+ExactOptions exactOptions(const Options& o) {
     ExactOptions xo;
     xo.prefilter = o.prefilter;
     xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
+    return xo;
+}
+
+// The exact map of the input in memory.
+Result<IrradianceMap> exactMap(const Options& o, const EnvImage& env, const EnvLayout& out, const Reporter& rep) {
+    const ExactOptions xo = exactOptions(o);
     // full resolution beyond the 1024x512 -> 128x64 budget (4.3e9 texel-normal pairs, ~0.35 s)
     const double pairs = double(env.layout.width) * env.layout.height * imageCount(env.layout) * out.width *
                          out.height * imageCount(out) / (double(o.prefilter) * o.prefilter);
@@ -400,11 +404,9 @@ Result<IrradianceMap> exactMap(const Options& o, const EnvImage& env, const EnvL
 
 // "x,y,z": three finite numbers, not all zero, as a unit vector.
 std::optional<glm::dvec3> parseDirection(const std::string& text) {
-    std::istringstream in(text);
-    in.imbue(std::locale::classic());
-    glm::dvec3 d;
-    char comma1 = 0, comma2 = 0, tail = 0;
-    if (!(in >> d.x >> comma1 >> d.y >> comma2 >> d.z) || comma1 != ',' || comma2 != ',' || (in >> tail)) return {};
+    const std::optional<std::vector<double>> v = parseNumbers(text, ',', 3);
+    if (!v) return {};
+    const glm::dvec3 d((*v)[0], (*v)[1], (*v)[2]);
     const double len = glm::length(d);
     if (!std::isfinite(len) || !(len > 0.0)) return {};
     return d / len;
@@ -432,10 +434,7 @@ int printDirections(const Options& o, AtomicFileSet& set, const Reporter& rep) {
         const EnvLayout one{Layout::LatLong, LatLongConvention::Gltf, 2, 1};
         Result<EnvImage> env = readEnv(o.inputs[0], o, rep, &one);
         if (!env) return rep.error(env.error());
-        ExactOptions xo;
-        xo.prefilter = o.prefilter;
-        xo.nonfinite = o.nonfinite == "zero" ? NonfinitePolicy::Zero : NonfinitePolicy::Error;
-        Result<CosineSamples> samples = cosineSamples(env->layout, env->rgb.data(), xo);
+        Result<CosineSamples> samples = cosineSamples(env->layout, env->rgb.data(), exactOptions(o));
         if (!samples) return rep.error(makeError(samples.error().code, samples.error().message, o.inputs[0]));
         ExecOptions ex;
         ex.threads = o.threads;

@@ -3,7 +3,6 @@
 // scene, calls probe::bakeShadows, writes every output through one AtomicFileSet (maps, then
 // the depfile, then the JSON sidecar), and exits with the exit codes of
 // docs/conventions.md#input-errors-exit-codes-and-limits.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -46,24 +45,6 @@ struct Options {
     double intensity = -1.0;  ///< --intensity; negative: not given
     bool quiet = false, print_outputs = false;
 };
-
-// Comma/colon-separated doubles, locale-independent.
-std::optional<std::vector<double>> parseNumbers(const std::string& s, char sep, std::size_t count) {
-    std::vector<double> out;
-    const char* p = s.data();
-    const char* end = s.data() + s.size();
-    while (p <= end) {
-        const char* q = std::find(p, end, sep);
-        double v;
-        auto r = std::from_chars(p, q, v);
-        if (r.ec != std::errc() || r.ptr != q || !std::isfinite(v)) return std::nullopt;
-        out.push_back(v);
-        if (q == end) break;
-        p = q + 1;
-    }
-    if (out.size() != count) return std::nullopt;
-    return out;
-}
 
 // --compression: the codecs that keep depth bit for bit (docs/shadowbake.md#compression). The
 // description "{none,rle,...}" is what --help and the completion list (completion.h).
