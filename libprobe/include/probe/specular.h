@@ -82,8 +82,8 @@ double levelRoughness(int k, int n);
 
 /// The prefiltered mip chain of an environment (layout + RGB of all its images concatenated, as
 /// readEnvironmentFile() gives it). Level k has face size size >> k.
-/// Deterministic for any exec.threads. Peak memory: the result plus about 40 bytes per texel
-/// of the internal base cube (docs/specular.md#memory).
+/// Deterministic for any exec.threads. Peak memory: the result plus about 100 bytes per texel
+/// of the internal base cube (docs/specular.md#quadrature).
 /// Errors: InvalidArgument (layout, size or levels invalid), NonFinite (NaN/Inf texel under the
 /// Error policy; the message gives the count and the first texel).
 Result<std::vector<CubeLevel>> prefilterSpecular(const EnvLayout& layout, const float* rgb, const SpecularOptions& opt);

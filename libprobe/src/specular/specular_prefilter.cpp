@@ -13,22 +13,26 @@
 //      colour: its energy sum L Omega (RGB), its solid angle Omega, the brightness-weighted
 //      direction sum sum w Omega d (w = max(0, R + G + B)) and the geometric sum sum Omega d. A source
 //      finer than the base cube is splatted (each source texel adds its L Omega at its centre:
-//      energy is conserved exactly, a one-texel sun stays one sun); a coarser one is gathered
-//      (each base texel is cut into s x s parts of exact solid angle, each reading the source
-//      texel it falls in).
+//      energy is conserved exactly, a one-texel sun stays one sun). A coarser gltf lat-long
+//      source is splatted in k x k sub-texels of exact (closed-form) solid angle; other coarser
+//      layouts are gathered (each base texel is cut into s x s parts of exact solid angle, each
+//      reading the source texel it falls in).
 //   2. Pyramid: each coarser level sums 2 x 2 children, so every node holds exact sums.
 //   3. Level 0 = base pyramid level log2(M/size): E / Omega, the box filter.
-//   4. Level k >= 1: for each output texel w, a quadtree walk from the six whole faces down:
-//      a node of angular radius rho at angle theta from w is used whole when it is finer than
-//      `accuracy` times the lobe width, or when rho <= accuracy (theta - rho); nodes wholly
-//      below the horizon of w are skipped. A used node adds E K(w.a) to the numerator and
-//      Omega K(w.g) to the denominator, a = the node's brightness centroid, g = its geometric
-//      centroid: a node holding one bright texel is evaluated exactly where that texel is, and
-//      a constant map gives exactly 1 (white furnace) because numerator and denominator then
-//      coincide.
+//   4. Level k >= 1, by tiles of 8 x 8 output texels: one quadtree walk per tile from the six
+//      whole faces down, with every test made for the worst texel of the tile (angles from the
+//      tile's centre widened by the tile's radius): a node of angular radius rho at angle theta
+//      is used whole when it is finer than `accuracy` times the lobe width, or when
+//      rho <= accuracy (theta - rho); nodes wholly below every texel's horizon are skipped. The
+//      nodes used are then evaluated for all texels of the tile at once (vectorised): each adds
+//      E K(w.a) to a texel's numerator and Omega K(w.g) to its denominator, a = the node's
+//      brightness centroid, g = its geometric centroid: a node holding one bright texel is
+//      evaluated exactly where that texel is, and a constant map gives 1 (white furnace)
+//      because numerator and denominator then coincide.
 #include <probe/specular.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -127,44 +131,55 @@ void gatherTexel(const Source& src, int n, int face, int i, int j, int s, const 
     });
 }
 
-// Splats the source rows [r0, r1) (rows of all images concatenated) into `acc`.
-void splatRows(const Source& src, const TexelGeometryTable& geo, int n, long long r0, long long r1, float* acc) {
+// Splats the source rows [r0, r1) (rows of all images concatenated) into `acc`. A gltf lat-long
+// source is cut into k x k sub-texels of exact solid angle (closed form), each splatted at its
+// centre; other layouts splat whole texels (k = 1).
+void splatRows(const Source& src, const TexelGeometryTable& geo, int n, int k, long long r0, long long r1, float* acc) {
     const EnvLayout& L = src.layout;
     const int w = L.width, h = L.height;
     const bool latlong = L.layout == Layout::LatLong && L.convention == LatLongConvention::Gltf;
     std::vector<double> cos_phi, sin_phi;
     if (latlong) {
-        cos_phi.resize(w), sin_phi.resize(w);
-        for (int i = 0; i < w; ++i) {
-            const double phi = 2.0 * kPi * ((i + 0.5) / w - 0.5);
-            cos_phi[i] = std::cos(phi), sin_phi[i] = std::sin(phi);
+        cos_phi.resize(size_t(w) * k), sin_phi.resize(size_t(w) * k);
+        for (size_t c = 0; c < cos_phi.size(); ++c) {
+            const double phi = 2.0 * kPi * ((double(c) + 0.5) / (double(w) * k) - 0.5);
+            cos_phi[c] = std::cos(phi), sin_phi[c] = std::sin(phi);
         }
+    } else {
+        k = 1;
     }
     for (long long r = r0; r < r1; ++r) {
         const int image = int(r / h), j = int(r % h);
-        double st = 0, ct = 0, row_omega = 0;
-        if (latlong) {
-            const TexelGeometry g0 = texelGeometry(L, 0, 0, j);  // the row's solid angle
-            const double theta = kPi * (j + 0.5) / h;
-            st = std::sin(theta), ct = std::cos(theta), row_omega = g0.solid_angle;
-        }
-        for (int i = 0; i < w; ++i) {
-            glm::dvec3 d;
-            double omega;
+        for (int b = 0; b < k; ++b) {
+            double st = 0, ct = 0, omega = 0;
             if (latlong) {
-                d = glm::dvec3(st * cos_phi[i], ct, st * sin_phi[i]);
-                omega = row_omega;
-            } else {
-                const TexelGeometry g = geo(image, i, j);
-                if (!(g.solid_angle > 0)) continue;
-                d = g.dir, omega = g.solid_angle;
+                // Sub-row [t0, t1]: cos t0 - cos t1 = 2 sin((t0 + t1)/2) sin((t1 - t0)/2).
+                const double t0 = kPi * (j + double(b) / k) / h, t1 = kPi * (j + double(b + 1) / k) / h;
+                const double theta = 0.5 * (t0 + t1);
+                st = std::sin(theta), ct = std::cos(theta);
+                omega = (2.0 * kPi / (double(w) * k)) * 2.0 * st * std::sin(0.5 * (t1 - t0));
             }
-            d = src.transform * d;
-            int face;
-            double s, t;
-            cubeFaceCoords(d, face, s, t);
-            const int fi = std::min(n - 1, int(s * n)), fj = std::min(n - 1, int(t * n));
-            addSample(acc + baseIndex(n, face, fi, fj), src.value((size_t(image) * h + j) * w + i), omega, d);
+            for (int i = 0; i < w; ++i) {
+                const glm::vec3 value = src.value((size_t(image) * h + j) * w + i);
+                for (int a = 0; a < k; ++a) {
+                    glm::dvec3 d;
+                    double om = omega;
+                    if (latlong) {
+                        const size_t c = size_t(i) * k + a;
+                        d = glm::dvec3(st * cos_phi[c], ct, st * sin_phi[c]);
+                    } else {
+                        const TexelGeometry g = geo(image, i, j);
+                        if (!(g.solid_angle > 0)) continue;
+                        d = g.dir, om = g.solid_angle;
+                    }
+                    d = src.transform * d;
+                    int face;
+                    double s, t;
+                    cubeFaceCoords(d, face, s, t);
+                    const int fi = std::min(n - 1, int(s * n)), fj = std::min(n - 1, int(t * n));
+                    addSample(acc + baseIndex(n, face, fi, fj), value, om, d);
+                }
+            }
         }
     }
 }
@@ -175,7 +190,13 @@ std::vector<float> baseCube(const Source& src, int n, const ExecOptions& exec) {
     const size_t texels = size_t(6) * n * n;
     const long long src_texels = (long long)imageCount(L) * L.width * L.height;
     std::vector<float> base(texels * kStride, 0.0f);
-    if (src_texels >= 4 * (long long)texels) {
+    // A source with fewer than four texels per base texel is splatted in k x k sub-texels when
+    // their geometry has a closed form (gltf lat-long), with about as many parts per base texel
+    // as the gather below makes; other layouts are gathered.
+    int sub = 1;
+    if (src_texels < 4 * (long long)texels && L.layout == Layout::LatLong && L.convention == LatLongConvention::Gltf)
+        sub = int(std::ceil(6.0 * std::sqrt(double(texels) / double(src_texels))));
+    if (src_texels >= 4 * (long long)texels || sub > 1) {
         // Splat in a fixed number of row blocks, each into its own accumulator, summed in block
         // order: the same bits for any thread count.
         const size_t block_bytes = texels * kStride * sizeof(float);
@@ -186,7 +207,7 @@ std::vector<float> baseCube(const Source& src, int n, const ExecOptions& exec) {
         parallelFor(exec, blocks, [&](long long b) {
             float* dst =
                 b == 0 ? base.data() : (acc[size_t(b - 1)].assign(texels * kStride, 0.0f), acc[size_t(b - 1)].data());
-            splatRows(src, geo, n, rows * b / blocks, rows * (b + 1) / blocks, dst);
+            splatRows(src, geo, n, sub, rows * b / blocks, rows * (b + 1) / blocks, dst);
         });
         for (const auto& a : acc)
             for (size_t k = 0; k < a.size(); ++k) base[k] += a[k];
@@ -233,11 +254,30 @@ struct Node {
     float g[3];   // geometric centroid (unit)
 };
 
-std::vector<Node> toNodes(const std::vector<double>& m, size_t count) {
-    std::vector<Node> out(count);
-    for (size_t k = 0; k < count; ++k) {
-        const double* p = &m[k * kStride];
-        Node& nd = out[k];
+// Interleaves the low 16 bits of x with zeros (bit k -> bit 2k).
+uint32_t spreadBits(uint32_t x) {
+    x &= 0xffffu;
+    x = (x | (x << 8)) & 0x00ff00ffu;
+    x = (x | (x << 4)) & 0x0f0f0f0fu;
+    x = (x | (x << 2)) & 0x33333333u;
+    x = (x | (x << 1)) & 0x55555555u;
+    return x;
+}
+
+// Position of texel (i, j) of a face in a pyramid level: Morton order, so that the four
+// children of a node are adjacent (the walk reads them together).
+inline uint32_t morton(int i, int j) { return spreadBits(uint32_t(i)) | (spreadBits(uint32_t(j)) << 1); }
+
+// Nodes of one pyramid level of face size `size` from its moments (row order), in Morton order
+// per face.
+template <class T>
+std::vector<Node> toNodes(const T* m, int size) {
+    const size_t per_face = size_t(size) * size;
+    std::vector<Node> out(6 * per_face);
+    for (size_t k = 0; k < out.size(); ++k) {
+        const T* p = &m[k * kStride];
+        const size_t f = k / per_face, t = k % per_face;
+        Node& nd = out[f * per_face + morton(int(t % size), int(t / size))];
         for (int c = 0; c < 3; ++c) nd.e[c] = float(p[c]);
         nd.omega = float(p[3]);
         glm::dvec3 g(p[7], p[8], p[9]), a(p[4], p[5], p[6]);
@@ -245,32 +285,42 @@ std::vector<Node> toNodes(const std::vector<double>& m, size_t count) {
         g = gl > 0 ? g / gl : glm::dvec3(0, 0, 1);
         const double al = glm::length(a);
         // No positive brightness, or its centroid lost to cancellation: the geometric centroid.
-        a = al > 1e-6 * std::max(0.0, p[0] + p[1] + p[2]) && al > 0 ? a / al : g;
+        a = al > 1e-6 * std::max(0.0, double(p[0]) + p[1] + p[2]) && al > 0 ? a / al : g;
         for (int c = 0; c < 3; ++c) nd.a[c] = float(a[c]), nd.g[c] = float(g[c]);
     }
     return out;
 }
 
-// Step 2: mips[m] has face size n >> m, down to 1.
-std::vector<std::vector<Node>> pyramid(const std::vector<float>& base, int n) {
+// The moments of the next coarser level (face size / 2), each the sum of 2 x 2 children.
+template <class T>
+std::vector<double> sumChildren(const T* cur, int size) {
+    const int h = size / 2;
+    std::vector<double> next(size_t(6) * h * h * kStride, 0.0);
+    for (int f = 0; f < 6; ++f)
+        for (int j = 0; j < h; ++j)
+            for (int i = 0; i < h; ++i) {
+                double* dst = &next[((size_t(f) * h + j) * h + i) * kStride];
+                for (int b = 0; b < 2; ++b)
+                    for (int a = 0; a < 2; ++a) {
+                        const T* c = &cur[baseIndex(size, f, 2 * i + a, 2 * j + b)];
+                        for (size_t q = 0; q < kStride; ++q) dst[q] += c[q];
+                    }
+            }
+    return next;
+}
+
+// Step 2: mips[m] has face size n >> m, down to 1. The base moments are released once the
+// first coarser level is summed.
+std::vector<std::vector<Node>> pyramid(std::vector<float> base, int n) {
     std::vector<std::vector<Node>> mips;
-    std::vector<double> cur(base.begin(), base.end());
-    for (int size = n;; size /= 2) {
-        mips.push_back(toNodes(cur, size_t(6) * size * size));
+    mips.push_back(toNodes(base.data(), n));
+    if (n == 1) return mips;
+    std::vector<double> cur = sumChildren(base.data(), n);
+    base = {};
+    for (int size = n / 2;; size /= 2) {
+        mips.push_back(toNodes(cur.data(), size));
         if (size == 1) break;
-        const int h = size / 2;
-        std::vector<double> next(size_t(6) * h * h * kStride, 0.0);
-        for (int f = 0; f < 6; ++f)
-            for (int j = 0; j < h; ++j)
-                for (int i = 0; i < h; ++i) {
-                    double* dst = &next[((size_t(f) * h + j) * h + i) * kStride];
-                    for (int b = 0; b < 2; ++b)
-                        for (int a = 0; a < 2; ++a) {
-                            const double* c = &cur[baseIndex(size, f, 2 * i + a, 2 * j + b)];
-                            for (size_t q = 0; q < kStride; ++q) dst[q] += c[q];
-                        }
-                }
-        cur.swap(next);
+        cur = sumChildren(cur.data(), size);
     }
     return mips;
 }
@@ -283,14 +333,13 @@ inline double kernel(double c, double a2) {
     return c / (q * q);
 }
 
-// Per-level thresholds of the quadtree walk (method step 4), by pyramid level.
+// Per-level constants of the quadtree walk (method step 4), by pyramid level.
 struct WalkPlan {
     double a2 = 0;
-    std::vector<char> whole;         // finer than accuracy x lobe width: always used whole
-    std::vector<double> cos_accept;  // used whole when w.g <= this
-    std::vector<double> cos_cull;    // skipped when w.g < this (wholly below the horizon)
-    std::vector<double> sin_rho;     // w.g < this: the node may straddle the horizon
-    std::vector<char> straddle_ok;   // such a node's kernel mass is negligible: used whole
+    std::vector<double> rho;        // a node's angular radius
+    std::vector<double> accept;     // used whole at angles >= this from the texel
+    std::vector<char> whole;        // finer than accuracy x lobe width: always used whole
+    std::vector<char> straddle_ok;  // a node across the horizon has negligible kernel mass
 };
 
 WalkPlan walkPlan(double alpha, int base_n, int mip_count, double accuracy) {
@@ -299,16 +348,14 @@ WalkPlan walkPlan(double alpha, int base_n, int mip_count, double accuracy) {
     const double width = lobeWidth(alpha);
     for (int m = 0; m < mip_count; ++m) {
         const double rho = texelRadius(base_n >> m);
+        p.rho.push_back(rho);
         p.whole.push_back(rho <= accuracy * width);
-        const double accept = rho * (1.0 + 1.0 / accuracy);
-        p.cos_accept.push_back(accept >= kPi ? -2.0 : std::cos(accept));
-        p.cos_cull.push_back(0.5 * kPi + rho >= kPi ? -2.0 : std::cos(0.5 * kPi + rho));
+        p.accept.push_back(rho * (1.0 + 1.0 / accuracy));
         // The kernel has a kink at the horizon (w.l = 0), which a node's centroid does not see:
         // nodes across it are refined until they are smaller than 0.3 accuracy radians (the
         // error of the ring of such nodes is of order rho^2 times the kernel's slope there),
         // unless their largest kernel mass is below 1e-7 of the peak's (the kernel is
         // 1/alpha^4 at c = 1 before its constant factor): sharp lobes are not refined.
-        p.sin_rho.push_back(std::sin(std::min(0.5 * kPi, rho)));
         const double mass = kernel(std::sin(std::min(0.5 * kPi, 2.0 * rho)), p.a2) * kPi * rho * rho;
         const double peak = kPi * width * width / (p.a2 * p.a2);
         p.straddle_ok.push_back(mass <= 1e-7 * peak || rho <= 0.3 * accuracy);
@@ -316,38 +363,178 @@ WalkPlan walkPlan(double alpha, int base_n, int mip_count, double accuracy) {
     return p;
 }
 
-glm::vec3 prefiltered(const std::vector<std::vector<Node>>& mips, int base_n, const WalkPlan& plan,
-                      const glm::dvec3& w) {
+// The walk's angle tests as cosines of the node's geometric centroid against a tile's centre
+// direction, for a tile whose texel centres lie within `radius` of it: a test passes for the
+// tile only if it passes for every texel of the tile (angles from a texel differ from angles
+// from the centre by at most `radius`).
+struct TileTests {
+    std::array<double, 16> cos_accept;  // used whole when c.g <= this
+    std::array<double, 16> cos_cull;    // skipped when c.g < this (below every texel's horizon)
+    std::array<double, 16> sin_rho;     // c.g < this: the node may straddle a texel's horizon
+};
+
+double cosOrFloor(double angle) { return angle >= kPi ? -2.0 : std::cos(angle); }
+
+TileTests tileTests(const WalkPlan& plan, double radius) {
+    TileTests t{};
+    for (size_t m = 0; m < plan.rho.size(); ++m) {
+        const double rho = plan.rho[m];
+        t.cos_accept[m] = cosOrFloor(plan.accept[m] + radius);
+        t.cos_cull[m] = cosOrFloor(0.5 * kPi + rho + radius);
+        t.sin_rho[m] = rho + radius >= 0.5 * kPi ? 2.0 : std::sin(rho + radius);
+    }
+    return t;
+}
+
+// The nodes one tile uses, as arrays (the evaluation reads them in order, vectorised).
+struct NodeList {
+    std::vector<float> ax, ay, az, gx, gy, gz, er, eg, eb, om;
+    void clear() {
+        for (auto* v : {&ax, &ay, &az, &gx, &gy, &gz, &er, &eg, &eb, &om}) v->clear();
+    }
+    void push(const Node& n) {
+        ax.push_back(n.a[0]), ay.push_back(n.a[1]), az.push_back(n.a[2]);
+        gx.push_back(n.g[0]), gy.push_back(n.g[1]), gz.push_back(n.g[2]);
+        er.push_back(n.e[0]), eg.push_back(n.e[1]), eb.push_back(n.e[2]), om.push_back(n.omega);
+    }
+    size_t size() const { return om.size(); }
+};
+
+// Step 4's walk for one tile: every node the tile's texels use, in a fixed order.
+void collectNodes(const std::vector<std::vector<Node>>& mips, const WalkPlan& plan, const TileTests& t,
+                  const glm::dvec3& c, NodeList& list) {
     struct Item {
-        int m, f, i, j;
+        int m;
+        uint32_t index;  // in mips[m]: face * size^2 + Morton code
     };
     Item stack[256];
     int top = 0;
     const int root = int(mips.size()) - 1;
-    for (int f = 5; f >= 0; --f) stack[top++] = {root, f, 0, 0};
-    double num[3] = {0, 0, 0}, den = 0;
-    const double wx = w.x, wy = w.y, wz = w.z;
+    for (int f = 5; f >= 0; --f) stack[top++] = {root, uint32_t(f)};
+    list.clear();
     while (top > 0) {
         const Item it = stack[--top];
-        const int size = base_n >> it.m;
-        const Node& nd = mips[size_t(it.m)][(size_t(it.f) * size + it.j) * size + it.i];
+        const Node& nd = mips[size_t(it.m)][it.index];
         if (!(nd.omega > 0)) continue;
-        const double cg = wx * nd.g[0] + wy * nd.g[1] + wz * nd.g[2];
-        if (cg < plan.cos_cull[size_t(it.m)]) continue;
         const size_t m = size_t(it.m);
-        const bool straddles = cg < plan.sin_rho[m] && !plan.straddle_ok[m];
-        if (it.m == 0 || (!straddles && (plan.whole[m] || cg <= plan.cos_accept[m]))) {
-            const double ca = wx * nd.a[0] + wy * nd.a[1] + wz * nd.a[2];
-            const double ka = kernel(ca, plan.a2);
-            num[0] += nd.e[0] * ka, num[1] += nd.e[1] * ka, num[2] += nd.e[2] * ka;
-            den += nd.omega * kernel(cg, plan.a2);
+        const double cg = c.x * nd.g[0] + c.y * nd.g[1] + c.z * nd.g[2];
+        if (cg < t.cos_cull[m]) continue;
+        const bool straddles = cg < t.sin_rho[m] && !plan.straddle_ok[m];
+        if (it.m == 0 || (!straddles && (plan.whole[m] || cg <= t.cos_accept[m]))) {
+            list.push(nd);
             continue;
         }
-        for (int b = 1; b >= 0; --b)
-            for (int a = 1; a >= 0; --a) stack[top++] = {it.m - 1, it.f, 2 * it.i + a, 2 * it.j + b};
+        // Children: the face's index scales by 4 (face * size^2 and the Morton code alike).
+        for (uint32_t q = 4; q-- > 0;) stack[top++] = {it.m - 1, 4 * it.index + q};
     }
-    if (!(den > 0)) return glm::vec3(0.0f);
-    return glm::vec3(float(num[0] / den), float(num[1] / den), float(num[2] / den));
+}
+
+constexpr int kLanes = 8;       // texels per evaluation block (one AVX register of float)
+constexpr size_t kChunk = 128;  // nodes per float partial sum
+
+// The kernel max(0, c) / q^2 with q = p + s c (the constants of lobeConstants), written with
+// the same IEEE operations per lane in both clones (no FMA: ISO C++ keeps -ffp-contract=off).
+template <class T>
+__attribute__((always_inline)) inline void evaluateLanes(const T* wx, const T* wy, const T* wz, const NodeList& list,
+                                                         T p, T s, double* out /* 4 * kLanes */) {
+    double sum[4][kLanes] = {};
+    T lx[kLanes], ly[kLanes], lz[kLanes];
+    for (int k = 0; k < kLanes; ++k) lx[k] = wx[k], ly[k] = wy[k], lz[k] = wz[k];
+    const size_t count = list.size();
+    for (size_t c0 = 0; c0 < count; c0 += kChunk) {
+        const size_t c1 = std::min(count, c0 + kChunk);
+        T acc_r[kLanes] = {}, acc_g[kLanes] = {}, acc_b[kLanes] = {}, acc_w[kLanes] = {};
+        for (size_t i = c0; i < c1; ++i) {
+            const T ax = list.ax[i], ay = list.ay[i], az = list.az[i], gx = list.gx[i], gy = list.gy[i],
+                    gz = list.gz[i], er = list.er[i], eg = list.eg[i], eb = list.eb[i], om = list.om[i];
+            for (int k = 0; k < kLanes; ++k) {
+                const T ca = lx[k] * ax + ly[k] * ay + lz[k] * az;
+                const T cg = lx[k] * gx + ly[k] * gy + lz[k] * gz;
+                const T qa = p + s * ca, qg = p + s * cg;
+                const T ka = (ca > T(0) ? ca : T(0)) / (qa * qa);
+                const T kg = (cg > T(0) ? cg : T(0)) / (qg * qg);
+                acc_r[k] += er * ka;
+                acc_g[k] += eg * ka;
+                acc_b[k] += eb * ka;
+                acc_w[k] += om * kg;
+            }
+        }
+        for (int k = 0; k < kLanes; ++k)
+            sum[0][k] += acc_r[k], sum[1][k] += acc_g[k], sum[2][k] += acc_b[k], sum[3][k] += acc_w[k];
+    }
+    for (int q = 0; q < 4; ++q)
+        for (int k = 0; k < kLanes; ++k) out[q * kLanes + k] = sum[q][k];
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && !defined(PROBE_NO_TARGET_CLONES)
+#define PROBE_SPECULAR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define PROBE_SPECULAR_CLONES
+#endif
+
+PROBE_SPECULAR_CLONES
+void evaluateFloat(const float* wx, const float* wy, const float* wz, const NodeList& list, float p, float s,
+                   double* out) {
+    evaluateLanes<float>(wx, wy, wz, list, p, s, out);
+}
+
+PROBE_SPECULAR_CLONES
+void evaluateDouble(const double* wx, const double* wy, const double* wz, const NodeList& list, double p, double s,
+                    double* out) {
+    evaluateLanes<double>(wx, wy, wz, list, p, s, out);
+}
+
+constexpr int kTile = 8;              // output texels per tile side
+constexpr double kFloatMinA2 = 1e-3;  // alpha^2 from which the evaluation runs in float
+
+// Angle between unit vectors, accurate near 0.
+double angleBetween(const glm::dvec3& a, const glm::dvec3& b) {
+    return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+// Step 4 for one level: tiles of kTile x kTile texels, each walked once and evaluated for all
+// of its texels (docs/specular.md#quadrature).
+void prefilterLevel(const std::vector<std::vector<Node>>& mips, const WalkPlan& plan, CubeLevel& lv,
+                    const ExecOptions& exec) {
+    const int n = lv.size, tile = std::min(n, kTile), side = n / tile;
+    const int texels = tile * tile, padded = (texels + kLanes - 1) / kLanes * kLanes;
+    // q = x (a^2 - 1) + 1 with x = (1 + c) / 2, divided by a^2 when a^2 > 1 (a common factor of
+    // numerator and denominator) so that it stays within [min(a^2, 1/2), 1].
+    double p = 0.5 * (1.0 + plan.a2), s = 0.5 * (plan.a2 - 1.0);
+    if (plan.a2 > 1.0) p /= plan.a2, s /= plan.a2;
+    const bool single = plan.a2 >= kFloatMinA2;
+    parallelFor(exec, 6LL * side * side, [&](long long t) {
+        const int f = int(t / (side * side)), ty = int(t / side % side), tx = int(t % side);
+        const glm::dvec3 c = glm::normalize(cubeFaceDirection(f, (tx + 0.5) / side, (ty + 0.5) / side));
+        std::vector<double> wx(size_t(padded), c.x), wy(size_t(padded), c.y), wz(size_t(padded), c.z);
+        double radius = 0;
+        for (int k = 0; k < texels; ++k) {
+            const int i = tx * tile + k % tile, j = ty * tile + k / tile;
+            const glm::dvec3 d = cubeFaceDirection(f, (i + 0.5) / n, (j + 0.5) / n);
+            wx[size_t(k)] = d.x, wy[size_t(k)] = d.y, wz[size_t(k)] = d.z;
+            radius = std::max(radius, angleBetween(c, d));
+        }
+        NodeList list;
+        collectNodes(mips, plan, tileTests(plan, radius * (1.0 + 1e-9) + 1e-12), c, list);
+        double out[4 * kLanes];
+        for (int k0 = 0; k0 < texels; k0 += kLanes) {
+            if (single) {
+                float fx[kLanes], fy[kLanes], fz[kLanes];
+                for (int k = 0; k < kLanes; ++k)
+                    fx[k] = float(wx[size_t(k0 + k)]), fy[k] = float(wy[size_t(k0 + k)]),
+                    fz[k] = float(wz[size_t(k0 + k)]);
+                evaluateFloat(fx, fy, fz, list, float(p), float(s), out);
+            } else {
+                evaluateDouble(&wx[size_t(k0)], &wy[size_t(k0)], &wz[size_t(k0)], list, p, s, out);
+            }
+            for (int k = 0; k < kLanes && k0 + k < texels; ++k) {
+                const int i = tx * tile + (k0 + k) % tile, j = ty * tile + (k0 + k) / tile;
+                float* dst = lv.face(f) + (size_t(j) * n + i) * 3;
+                const double den = out[3 * kLanes + k];
+                for (int q = 0; q < 3; ++q) dst[q] = den > 0 ? float(out[q * kLanes + k] / den) : 0.0f;
+            }
+        }
+    });
 }
 
 Status checkFinite(const EnvLayout& layout, const float* rgb, const SpecularOptions& opt) {
@@ -442,19 +629,14 @@ Result<std::vector<CubeLevel>> prefilterSpecular(const EnvLayout& layout, const 
         const int n = lv.size;
         if (lv.alpha == 0.0) {
             const std::vector<Node>& m0 = mips[size_t(log2i(base_n / n))];
-            for (size_t t = 0; t < size_t(6) * n * n; ++t)
-                for (int c = 0; c < 3; ++c) lv.rgb[3 * t + c] = m0[t].omega > 0 ? m0[t].e[c] / m0[t].omega : 0.0f;
+            const size_t per_face = size_t(n) * n;
+            for (size_t t = 0; t < 6 * per_face; ++t) {
+                const Node& nd = m0[t / per_face * per_face + morton(int(t % n), int(t % per_face / n))];
+                for (int c = 0; c < 3; ++c) lv.rgb[3 * t + c] = nd.omega > 0 ? nd.e[c] / nd.omega : 0.0f;
+            }
         } else {
             const WalkPlan plan = walkPlan(lv.alpha, base_n, int(mips.size()), opt.accuracy);
-            parallelFor(exec, 6LL * n, [&](long long fj) {
-                const int f = int(fj / n), j = int(fj % n);
-                for (int i = 0; i < n; ++i) {
-                    const glm::vec3 p =
-                        prefiltered(mips, base_n, plan, cubeFaceDirection(f, (i + 0.5) / n, (j + 0.5) / n));
-                    float* dst = lv.face(f) + (size_t(j) * n + i) * 3;
-                    dst[0] = p.x, dst[1] = p.y, dst[2] = p.z;
-                }
-            });
+            prefilterLevel(mips, plan, lv, exec);
         }
         done += 6LL * n * n;
         if (opt.exec.progress) opt.exec.progress(done, total);

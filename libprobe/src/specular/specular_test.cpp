@@ -93,16 +93,43 @@ glm::dvec3 oracle(const EnvLayout& env, const std::vector<float>& map, const glm
     return sum / z;
 }
 
-// Largest |ours - oracle| over a level as a fraction of the level's largest oracle value.
-double oracleError(const EnvLayout& env, const std::vector<float>& map, const CubeLevel& lv) {
+// The same brute force over the texels of a GL cube source (Layout::Faces, face size n): each
+// texel's kernel integral by midpoint sub-cells of exact solid angle, finer near the lobe peak.
+glm::dvec3 oracleFaces(int n, const std::vector<float>& map, const glm::dvec3& w, double alpha, double z) {
+    const double width = 2 * std::atan(alpha), tau = 2.0 / n;  // tau: a texel's largest extent
+    glm::dvec3 sum(0.0);
+    for (int f = 0; f < 6; ++f)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const glm::dvec3 c = cubeFaceDirection(f, (i + 0.5) / n, (j + 0.5) / n);
+                const double ang = std::acos(std::clamp(glm::dot(c, w), -1.0, 1.0));
+                if (ang - 2 * tau > 0.5 * kPi) continue;
+                const int s = std::clamp(int(std::ceil(12 * tau / std::max(width, ang - 2 * tau))), 2, 96);
+                double integral = 0;
+                for (int b = 0; b < s; ++b)
+                    for (int a = 0; a < s; ++a) {
+                        const double s0 = (i + double(a) / s) / n, s1 = (i + double(a + 1) / s) / n;
+                        const double t0 = (j + double(b) / s) / n, t1 = (j + double(b + 1) / s) / n;
+                        const double omega = cubeRectSolidAngle(2 * s0 - 1, 2 * s1 - 1, 2 * t0 - 1, 2 * t1 - 1);
+                        integral += omega * ggxKernel(w, cubeFaceDirection(f, 0.5 * (s0 + s1), 0.5 * (t0 + t1)), alpha);
+                    }
+                const float* L = &map[((size_t(f) * n + j) * n + i) * 3];
+                sum += integral * glm::dvec3(L[0], L[1], L[2]);
+            }
+    return sum / z;
+}
+
+// Largest |ours - reference| over a level as a fraction of the level's largest reference value;
+// reference(w, z) is an oracle for direction w with kernel integral z.
+template <class Reference>
+double levelError(const CubeLevel& lv, Reference&& reference) {
     const double z = kernelIntegral(lv.alpha);
     double worst = 0, peak = 0;
     const int n = lv.size;
     for (int f = 0; f < 6; ++f)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
-                const glm::dvec3 ref =
-                    oracle(env, map, cubeFaceDirection(f, (i + 0.5) / n, (j + 0.5) / n), lv.alpha, z);
+                const glm::dvec3 ref = reference(cubeFaceDirection(f, (i + 0.5) / n, (j + 0.5) / n), z);
                 const float* p = lv.face(f) + (size_t(j) * n + i) * 3;
                 for (int c = 0; c < 3; ++c) {
                     worst = std::max(worst, std::abs(p[c] - ref[c]));
@@ -110,6 +137,11 @@ double oracleError(const EnvLayout& env, const std::vector<float>& map, const Cu
                 }
             }
     return worst / peak;
+}
+
+// levelError against the lat-long oracle.
+double oracleError(const EnvLayout& env, const std::vector<float>& map, const CubeLevel& lv) {
+    return levelError(lv, [&](const glm::dvec3& w, double z) { return oracle(env, map, w, lv.alpha, z); });
 }
 
 std::vector<CubeLevel> run(const EnvLayout& env, const std::vector<float>& map, int size, int levels,
@@ -163,11 +195,26 @@ TEST(Specular, WhiteFurnaceEveryLayoutAndPath) {
 }
 
 TEST(Specular, OracleCoarseSourceRoughnessQuarterAndUp) {
-    // 64 x 32 source, 16^2 x 5 levels (r = 0, .25, .5, .75, 1): the gather path.
+    // 64 x 32 source, 16^2 x 5 levels (r = 0, .25, .5, .75, 1): a base cube of 128^2 faces, 48
+    // times the source's texel count: the lat-long sub-texel splat.
     const EnvLayout env = latlong(64, 32);
     const auto map = randomMap(env, 7);
     const auto lv = run(env, map, 16, 5);
     for (int k = 1; k < 5; ++k) EXPECT_LT(oracleError(env, map, lv[size_t(k)]), kOracleBound) << "level " << k;
+}
+
+TEST(Specular, OracleCoarseCubeSourceGathered) {
+    // Six 8^2 faces into 16^2 x 5 levels: the gather path, against the cube-source oracle.
+    const int n = 8;
+    const EnvLayout env{Layout::Faces, {}, n, n};
+    const auto map = randomMap(env, 13);
+    const auto lv = run(env, map, 16, 5);
+    for (int k = 1; k < 5; ++k) {
+        const double alpha = lv[size_t(k)].alpha;
+        const double err =
+            levelError(lv[size_t(k)], [&](const glm::dvec3& w, double z) { return oracleFaces(n, map, w, alpha, z); });
+        EXPECT_LT(err, kOracleBound) << "level " << k;
+    }
 }
 
 // Explicit per-level alphas (the Babylon .env chain): the default alphas give the same bits, and
