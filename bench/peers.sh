@@ -16,7 +16,9 @@
 # (height field and random small triangles, 62k / 1M / 4M triangles, written once into
 # BENCH_DIR/dense), at S = 2048 and 4096; ratio = probeview median / shadowbake median, and the
 # median CPU times (user + system, all threads) beside, the figure to compare on a loaded machine.
-# PEERS=env or PEERS=shadow runs only the cmgen or only the llvmpipe rows.
+# PEERS=env or PEERS=shadow runs only the cmgen or only the llvmpipe rows; ENV_ROWS="sh irr-sh
+# irr-exact specular" (the default) chooses cmgen rows. cmgen rows print the median CPU time
+# (user + system, all threads) of both beside the wall times.
 # SHADOW_SCENES="heightfield:62000 random:1000000 ..." and SHADOW_SIZES="2048 4096" choose rows.
 #   bench/peers.sh [BUILD_DIR (build/release)] [BENCH_DIR (/tmp/bench)] [RUNS (5)] [THREADS (0 = default)]
 set -euo pipefail
@@ -33,11 +35,12 @@ topt=()
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg), runs $runs"
 if [[ ${PEERS:-all} != shadow ]]; then
 [[ -f "$dir/bench_sky_sun_2048x1024.hdr" ]] || "$build/bin/probe_make_samples" --bench "$dir" -q
-printf "%-26s %-17s %20s %20s %9s %9s %8s\n" input row "probe min/med ms" "cmgen min/med ms" "probe MB" "cmgen MB" ratio
+printf "%-26s %-17s %20s %20s %9s %9s %8s %11s %11s %9s\n" input row "probe min/med ms" "cmgen min/med ms" "probe MB" \
+  "cmgen MB" ratio "probe CPU" "cmgen CPU" "CPU ratio"
 for size in 1024x512 2048x1024; do
   f="$dir/bench_sky_sun_$size.hdr"
   [[ -f "$f" ]] || continue
-  for row in sh irr-sh irr-exact specular; do
+  for row in ${ENV_ROWS:-sh irr-sh irr-exact specular}; do
     case $row in
       sh)
         probe=("$build/bin/shproject" "$f" -o "$out/sh.json" "${topt[@]}")
@@ -54,17 +57,18 @@ for size in 1024x512 2048x1024; do
     esac
     mkdir -p "$out/cm"
     if [[ -n $cmgen ]]; then
-      mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" -- "${probe[@]}" --- "${peer[@]}")
-      read -r pmin pmed prss <<<"${lines[0]}"
-      read -r cmin cmed crss <<<"${lines[1]}"
+      mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" --cpu -- "${probe[@]}" --- "${peer[@]}")
+      read -r pmin pmed prss pcpu <<<"${lines[0]}"
+      read -r cmin cmed crss ccpu <<<"${lines[1]}"
       ratio="$(awk -v a="$cmed" -v b="$pmed" 'BEGIN{printf "%.2fx", a/b}')"
+      cratio="$(awk -v a="$ccpu" -v b="$pcpu" 'BEGIN{printf "%.2fx", a/b}')"
     else
-      mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" -- "${probe[@]}")
-      read -r pmin pmed prss <<<"${lines[0]}"
-      cmin=- cmed=- crss=- ratio=-
+      mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" --cpu -- "${probe[@]}")
+      read -r pmin pmed prss pcpu <<<"${lines[0]}"
+      cmin=- cmed=- crss=- ratio=- ccpu=- cratio=-
     fi
-    printf "%-26s %-17s %9s/%-10s %9s/%-10s %9s %9s %8s\n" "$(basename "$f")" "$row" "$pmin" "$pmed" "$cmin" "$cmed" \
-      "$prss" "$crss" "$ratio"
+    printf "%-26s %-17s %9s/%-10s %9s/%-10s %9s %9s %8s %11s %11s %9s\n" "$(basename "$f")" "$row" "$pmin" "$pmed" \
+      "$cmin" "$cmed" "$prss" "$crss" "$ratio" "$pcpu" "$ccpu" "$cratio"
   done
 done
 
