@@ -375,7 +375,7 @@ TEST(Specular, SameBitsForAnyThreadCount) {
     const EnvLayout env = latlong(512, 256);
     const auto map = randomMap(env, 9);
     SpecularOptions o;
-    o.size = 8;
+    o.size = 32;  // level 1 (16^2) has 4 tiles of 8 x 8 per face
     o.levels = 3;
     o.exec.threads = 1;
     auto a = prefilterSpecular(env, map.data(), o);
