@@ -432,9 +432,27 @@ void collectNodes(const std::vector<std::vector<Node>>& mips, const WalkPlan& pl
 constexpr int kLanes = 8;       // texels per evaluation block (one AVX register of float)
 constexpr size_t kChunk = 128;  // nodes per float partial sum
 
-// The kernel max(0, c) / q^2 with q = p + s c (the constants of lobeConstants), written with
-// the same IEEE operations per lane in both clones (no FMA: ISO C++ keeps -ffp-contract=off).
-template <class T>
+// The kernel max(0, c) / q^2 of node direction u (brightness or geometric centroid) for texel
+// direction w, in one of two forms (docs/specular.md#quadrature):
+//   dot:   c = w.u, q = p + s c;
+//   chord: with e = |w - u|^2 (= 2 (1 - c) to within the rounding of |w| and |u| as a factor),
+//          c = 1 - e/2, q = p + s e: 1 - c keeps its relative precision near the peak, where
+//          the dot form loses it to cancellation (q ~ alpha^2 there).
+// Written with the same IEEE operations per lane in both clones (no FMA: ISO C++ keeps
+// -ffp-contract=off).
+template <class T, bool kChord>
+__attribute__((always_inline)) inline void kernelPair(T wx, T wy, T wz, T ux, T uy, T uz, T p, T s, T& k) {
+    T c, q;
+    if constexpr (kChord) {
+        const T dx = wx - ux, dy = wy - uy, dz = wz - uz, e = dx * dx + dy * dy + dz * dz;
+        c = T(1) - T(0.5) * e, q = p + s * e;
+    } else {
+        c = wx * ux + wy * uy + wz * uz, q = p + s * c;
+    }
+    k = (c > T(0) ? c : T(0)) / (q * q);
+}
+
+template <class T, bool kChord>
 __attribute__((always_inline)) inline void evaluateLanes(const T* wx, const T* wy, const T* wz, const NodeList& list,
                                                          T p, T s, double* out /* 4 * kLanes */) {
     double sum[4][kLanes] = {};
@@ -448,11 +466,9 @@ __attribute__((always_inline)) inline void evaluateLanes(const T* wx, const T* w
             const T ax = list.ax[i], ay = list.ay[i], az = list.az[i], gx = list.gx[i], gy = list.gy[i],
                     gz = list.gz[i], er = list.er[i], eg = list.eg[i], eb = list.eb[i], om = list.om[i];
             for (int k = 0; k < kLanes; ++k) {
-                const T ca = lx[k] * ax + ly[k] * ay + lz[k] * az;
-                const T cg = lx[k] * gx + ly[k] * gy + lz[k] * gz;
-                const T qa = p + s * ca, qg = p + s * cg;
-                const T ka = (ca > T(0) ? ca : T(0)) / (qa * qa);
-                const T kg = (cg > T(0) ? cg : T(0)) / (qg * qg);
+                T ka, kg;
+                kernelPair<T, kChord>(lx[k], ly[k], lz[k], ax, ay, az, p, s, ka);
+                kernelPair<T, kChord>(lx[k], ly[k], lz[k], gx, gy, gz, p, s, kg);
                 acc_r[k] += er * ka;
                 acc_g[k] += eg * ka;
                 acc_b[k] += eb * ka;
@@ -473,19 +489,29 @@ __attribute__((always_inline)) inline void evaluateLanes(const T* wx, const T* w
 #endif
 
 PROBE_SPECULAR_CLONES
-void evaluateFloat(const float* wx, const float* wy, const float* wz, const NodeList& list, float p, float s,
-                   double* out) {
-    evaluateLanes<float>(wx, wy, wz, list, p, s, out);
+void evaluateDot(const float* wx, const float* wy, const float* wz, const NodeList& list, float p, float s,
+                 double* out) {
+    evaluateLanes<float, false>(wx, wy, wz, list, p, s, out);
 }
 
 PROBE_SPECULAR_CLONES
-void evaluateDouble(const double* wx, const double* wy, const double* wz, const NodeList& list, double p, double s,
-                    double* out) {
-    evaluateLanes<double>(wx, wy, wz, list, p, s, out);
+void evaluateChord(const float* wx, const float* wy, const float* wz, const NodeList& list, float p, float s,
+                   double* out) {
+    evaluateLanes<float, true>(wx, wy, wz, list, p, s, out);
 }
 
-constexpr int kTile = 8;              // output texels per tile side
-constexpr double kFloatMinA2 = 1e-3;  // alpha^2 from which the evaluation runs in float
+PROBE_SPECULAR_CLONES
+void evaluateChordDouble(const double* wx, const double* wy, const double* wz, const NodeList& list, double p, double s,
+                         double* out) {
+    evaluateLanes<double, true>(wx, wy, wz, list, p, s, out);
+}
+
+constexpr int kTile = 8;  // output texels per tile side
+// Forms of the kernel by alpha^2 (kernelPair): the float dot form from kDotMinA2 (its rounding
+// near the peak, 6e-8 / alpha^2 relative, is then below 1e-4), the float chord form down to
+// kFloatMinA2 (q^2 >= alpha^4 stays a normal float), double below.
+constexpr double kDotMinA2 = 1e-3;
+constexpr double kFloatMinA2 = 1e-12;
 
 // Angle between unit vectors, accurate near 0.
 double angleBetween(const glm::dvec3& a, const glm::dvec3& b) {
@@ -498,11 +524,11 @@ void prefilterLevel(const std::vector<std::vector<Node>>& mips, const WalkPlan& 
                     const ExecOptions& exec) {
     const int n = lv.size, tile = std::min(n, kTile), side = n / tile;
     const int texels = tile * tile, padded = (texels + kLanes - 1) / kLanes * kLanes;
-    // q = x (a^2 - 1) + 1 with x = (1 + c) / 2, divided by a^2 when a^2 > 1 (a common factor of
-    // numerator and denominator) so that it stays within [min(a^2, 1/2), 1].
-    double p = 0.5 * (1.0 + plan.a2), s = 0.5 * (plan.a2 - 1.0);
+    // q = x (a^2 - 1) + 1 with x = (1 + c) / 2 = 1 - e/4, divided by a^2 when a^2 > 1 (a common
+    // factor of numerator and denominator) so that it stays within [min(a^2, 1/2), 1].
+    const bool dot = plan.a2 >= kDotMinA2, single = plan.a2 >= kFloatMinA2;
+    double p = dot ? 0.5 * (1.0 + plan.a2) : plan.a2, s = dot ? 0.5 * (plan.a2 - 1.0) : 0.25 * (1.0 - plan.a2);
     if (plan.a2 > 1.0) p /= plan.a2, s /= plan.a2;
-    const bool single = plan.a2 >= kFloatMinA2;
     parallelFor(exec, 6LL * side * side, [&](long long t) {
         const int f = int(t / (side * side)), ty = int(t / side % side), tx = int(t % side);
         const glm::dvec3 c = glm::normalize(cubeFaceDirection(f, (tx + 0.5) / side, (ty + 0.5) / side));
@@ -523,9 +549,9 @@ void prefilterLevel(const std::vector<std::vector<Node>>& mips, const WalkPlan& 
                 for (int k = 0; k < kLanes; ++k)
                     fx[k] = float(wx[size_t(k0 + k)]), fy[k] = float(wy[size_t(k0 + k)]),
                     fz[k] = float(wz[size_t(k0 + k)]);
-                evaluateFloat(fx, fy, fz, list, float(p), float(s), out);
+                (dot ? evaluateDot : evaluateChord)(fx, fy, fz, list, float(p), float(s), out);
             } else {
-                evaluateDouble(&wx[size_t(k0)], &wy[size_t(k0)], &wz[size_t(k0)], list, p, s, out);
+                evaluateChordDouble(&wx[size_t(k0)], &wy[size_t(k0)], &wz[size_t(k0)], list, p, s, out);
             }
             for (int k = 0; k < kLanes && k0 + k < texels; ++k) {
                 const int i = tx * tile + (k0 + k) % tile, j = ty * tile + (k0 + k) / tile;

@@ -261,6 +261,35 @@ TEST(Specular, OracleFineSourceWithSun) {
     for (int k = 1; k < 3; ++k) EXPECT_LT(oracleError(env, map, lv[size_t(k)]), kOracleBound) << "level " << k;
 }
 
+TEST(Specular, OracleSharpLobeAroundASun) {
+    // alpha = 1/64 (r = 1/8), the chord form of the kernel (docs/specular.md#quadrature), on the
+    // 7 x 7 texels around a 1000x sun of a 128 x 64 source: the lobe's peak is where the dot
+    // form's rounding would be largest.
+    const EnvLayout env = latlong(128, 64);
+    auto map = randomMap(env, 11);
+    for (int c = 0; c < 3; ++c) map[(size_t(20) * 128 + 37) * 3 + c] = 1000.0f;
+    SpecularOptions o;
+    o.size = 64;
+    o.level_alpha = {0.0, 1.0 / 64};
+    auto r = prefilterSpecular(env, map.data(), o);
+    ASSERT_TRUE(r.ok());
+    const CubeLevel& lv = (*r)[1];
+    const double z = kernelIntegral(lv.alpha);
+    int face = 0;
+    double s = 0, t = 0;
+    cubeFaceCoords(texelGeometry(env, 0, 37, 20).dir, face, s, t);
+    const int n = lv.size, ci = int(s * n), cj = int(t * n);
+    double worst = 0, peak = 0;
+    for (int j = std::max(0, cj - 3); j <= std::min(n - 1, cj + 3); ++j)
+        for (int i = std::max(0, ci - 3); i <= std::min(n - 1, ci + 3); ++i) {
+            const glm::dvec3 ref = oracle(env, map, cubeFaceDirection(face, (i + 0.5) / n, (j + 0.5) / n), lv.alpha, z);
+            const float* p = lv.face(face) + (size_t(j) * n + i) * 3;
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(p[c] - ref[c])), peak = std::max(peak, ref[c]);
+        }
+    EXPECT_GT(peak, 100.0);  // the sun is in the window
+    EXPECT_LT(worst / peak, kOracleBound);
+}
+
 // Slow (a 256^2 x 9 chain): registered as its own ctest with the label `slow`
 // (tests/CMakeLists.txt), hence DISABLED_ in the unit run.
 TEST(SpecularSlow, DISABLED_OracleSmallRoughnessBound) {
