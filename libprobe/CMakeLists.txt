@@ -15,6 +15,7 @@ set(PROBE_LIB_SOURCES
   src/sh/sh_profiles.cpp
   src/sh/sh_document.cpp
   src/sh/irradiance.cpp
+  src/sh/irradiance_rows.cpp
   src/sh/sun_irradiance.cpp
   # scene: the Scene types, glTF 2.0 loading into Scene
   src/scene/scene.cpp
@@ -120,6 +121,7 @@ set(PROBE_UNIT_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_projection_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_profiles_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/irradiance_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/irradiance_rows_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sh/sh_document_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/gltf_scene_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/gltf_hostile_test.cpp

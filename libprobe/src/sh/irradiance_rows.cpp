@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: Apache-2.0
+// The exact method by rows of a gltf lat-long input (docs/irradiance.md#lat-long-rows).
+//
+// Every sample of row r has the direction a = (R_r cos(phi_j), Y_r, R_r sin(phi_j)) (its texel's
+// mean direction) in the layout frame, so for a normal whose layout-frame image is m,
+// m . a = A + B cos(phi_j - psi) with A = m_y Y_r, B = R_r |m_xz|, psi = atan2(m_z, m_x): the
+// texels above the horizon are the whole row (A >= B), none of it (A <= -B), or the cyclic run
+// of columns around psi where that is positive. The run's ends move little from one row to the
+// next, so each row starts from the previous row's ends and steps until the sign changes; its
+// sum is E = Omega_r (A S0 + R_r (m_x SC + m_z SS)) with S0, SC, SS the sums of L, L cos(phi),
+// L sin(phi) over the run, from per-row prefix sums (double). The cost per normal is one pass
+// over the rows plus the total movement of the run's ends, instead of the samples near the
+// horizon one by one.
+#include "sh/irradiance_rows.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace probe::detail {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr size_t kPrefixBudget = size_t(256) << 20;  // prefix sums at every texel up to this size
+
+bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+
+// x - sin(x) without cancellation for small x (series to x^11).
+double xMinusSin(double x) {
+    if (std::abs(x) > 0.1) return x - std::sin(x);
+    double x2 = x * x;
+    return x * x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040 - x2 * (1.0 / 362880 - x2 / 39916800.0))));
+}
+
+long long floorDiv(long long a, long long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+}  // namespace
+
+LatLongMoments latLongMoments(int w, int h) {
+    LatLongMoments m;
+    m.dphi = 2.0 * kPi / w;
+    m.row_s2.resize(h);
+    m.row_y.resize(h);
+    m.row_omega.resize(h);
+    for (int j = 0; j < h; ++j) {
+        double t0 = kPi * j / h, t1 = kPi * (j + 1) / h, tc = 0.5 * (t0 + t1);
+        double st = std::sin(tc);
+        // S2 = dt/2 - cos(t0+t1) sin(dt)/2 = (dt - sin dt)/2 + sin(dt) sin^2(tc)
+        m.row_s2[j] = 0.5 * xMinusSin(t1 - t0) + std::sin(t1 - t0) * st * st;
+        m.row_y[j] = 0.5 * std::sin(t0 + t1) * std::sin(t1 - t0);
+        m.row_omega[j] = 2.0 * st * std::sin(0.5 * (t1 - t0));
+    }
+    m.col_x.resize(w);
+    m.col_z.resize(w);
+    const double half = std::sin(0.5 * m.dphi);
+    for (int i = 0; i < w; ++i) {
+        double pc = 2.0 * kPi * ((i + 0.5) / w - 0.5);
+        m.col_x[i] = 2.0 * std::cos(pc) * half;
+        m.col_z[i] = 2.0 * std::sin(pc) * half;
+    }
+    return m;
+}
+
+bool LatLongRows::applies(const EnvLayout& in, const ExactOptions& opt) {
+    if (in.layout != Layout::LatLong || in.convention != LatLongConvention::Gltf || opt.prefilter != 1) return false;
+    const glm::dmat3 g = glm::transpose(opt.transform) * opt.transform;
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r)
+            if (std::abs(g[c][r] - (c == r ? 1.0 : 0.0)) > 1e-12) return false;
+    return true;
+}
+
+LatLongRows::LatLongRows(const EnvLayout& in, const float* rgb, const ExactOptions& opt)
+    : m_w(in.width), m_h(in.height), m_rgb(rgb), m_inverse(glm::transpose(opt.transform)) {
+    const LatLongMoments mo = latLongMoments(m_w, m_h);
+    m_cos.resize(size_t(m_w));
+    m_sin.resize(size_t(m_w));
+    for (int i = 0; i < m_w; ++i) {
+        const double pc = 2.0 * kPi * ((i + 0.5) / m_w - 0.5);
+        m_cos[size_t(i)] = std::cos(pc), m_sin[size_t(i)] = std::sin(pc);
+    }
+    // a = moment / Omega: (S2 * 2 sin(dphi/2) cos(phi), row_y dphi, S2 * 2 sin(dphi/2) sin(phi)) / Omega.
+    const double half = std::sin(0.5 * mo.dphi);
+    for (int r = 0; r < m_h; ++r) {
+        const double omega = mo.row_omega[size_t(r)] * mo.dphi;
+        m_omega.push_back(omega);
+        m_radius.push_back(mo.row_s2[size_t(r)] * 2.0 * half / omega);
+        m_y.push_back(mo.row_y[size_t(r)] * mo.dphi / omega);
+    }
+    while (sizeof(Sums) * (size_t(m_w) / size_t(m_block) + 1) * size_t(m_h) > kPrefixBudget && m_block < m_w)
+        m_block *= 2;
+    m_blocks = (m_w + m_block - 1) / m_block;
+    m_prefix.resize(size_t(m_blocks + 1) * size_t(m_h));
+    for (int r = 0; r < m_h; ++r) {
+        Sums acc{};
+        Sums* row = &m_prefix[size_t(r) * size_t(m_blocks + 1)];
+        for (int j = 0; j < m_w; ++j) {
+            if (j % m_block == 0) row[j / m_block] = acc;
+            const float* p = m_rgb + (size_t(r) * m_w + j) * 3;
+            if (!finite3(p)) continue;
+            for (int c = 0; c < 3; ++c) {
+                acc.v[3 * c] += p[c];
+                acc.v[3 * c + 1] += p[c] * m_cos[size_t(j)];
+                acc.v[3 * c + 2] += p[c] * m_sin[size_t(j)];
+            }
+        }
+        row[m_blocks] = acc;
+    }
+}
+
+size_t LatLongRows::bytes() const {
+    return m_prefix.size() * sizeof(Sums) + (m_cos.size() + m_sin.size() + 3 * m_omega.size()) * sizeof(double);
+}
+
+LatLongRows::Sums LatLongRows::prefix(int row, long long k) const {
+    const long long b = k / m_block;
+    Sums s = m_prefix[size_t(row) * size_t(m_blocks + 1) + size_t(b)];
+    if (k == m_w) return m_prefix[size_t(row) * size_t(m_blocks + 1) + size_t(m_blocks)];
+    for (long long j = b * m_block; j < k; ++j) {
+        const float* p = m_rgb + (size_t(row) * m_w + size_t(j)) * 3;
+        if (!finite3(p)) continue;
+        for (int c = 0; c < 3; ++c) {
+            s.v[3 * c] += p[c];
+            s.v[3 * c + 1] += p[c] * m_cos[size_t(j)];
+            s.v[3 * c + 2] += p[c] * m_sin[size_t(j)];
+        }
+    }
+    return s;
+}
+
+LatLongRows::Sums LatLongRows::run(int row, long long j0, long long j1) const {
+    // Unwrapped prefix: F(k + W) = F(k) + total.
+    const Sums& total = m_prefix[size_t(row) * size_t(m_blocks + 1) + size_t(m_blocks)];
+    auto unwrapped = [&](long long k) {
+        const long long q = floorDiv(k, m_w);
+        Sums s = prefix(row, k - q * m_w);
+        for (int t = 0; t < 9; ++t) s.v[t] += double(q) * total.v[t];
+        return s;
+    };
+    const Sums a = unwrapped(j1 + 1), b = unwrapped(j0);
+    Sums d;
+    for (int t = 0; t < 9; ++t) d.v[t] = a.v[t] - b.v[t];
+    return d;
+}
+
+glm::dvec3 LatLongRows::irradiance(const glm::dvec3& n) const {
+    const glm::dvec3 m = m_inverse * n;
+    const double rho = std::hypot(m.x, m.z), psi = std::atan2(m.z, m.x);
+    // The column nearest psi, where m . a is largest in every row.
+    const long long jc = std::clamp<long long>(std::llround((psi / (2.0 * kPi) + 0.5) * m_w - 0.5), 0, m_w) % m_w;
+    const long long half = m_w / 2;
+    glm::dvec3 e(0.0);
+    long long lo = 0, hi = -1;  // the previous row's run [lo, hi] (unwrapped); hi < lo: none yet
+    for (int r = 0; r < m_h; ++r) {
+        const double A = m.y * m_y[size_t(r)], B = rho * m_radius[size_t(r)], R = m_radius[size_t(r)];
+        auto f = [&](long long j) {
+            const size_t c = size_t(((j % m_w) + m_w) % m_w);
+            return A + R * (m.x * m_cos[c] + m.z * m_sin[c]);
+        };
+        Sums s;
+        if (A >= B) {
+            s = m_prefix[size_t(r) * size_t(m_blocks + 1) + size_t(m_blocks)];
+        } else if (A <= -B || !(f(jc) > 0)) {
+            lo = 0, hi = -1;
+            continue;
+        } else {
+            // Ends of the run around jc: the largest hi and smallest lo with f > 0, within half a
+            // turn of jc; started from the previous row's ends, or from the closed form.
+            if (hi < lo) {
+                const double beta = std::acos(std::clamp(-A / B, -1.0, 1.0)) * m_w / (2.0 * kPi);
+                hi = jc + (long long)beta, lo = jc - (long long)beta;
+            }
+            hi = std::clamp(hi, jc, jc + half), lo = std::clamp(lo, jc - half, jc);
+            while (hi > jc && !(f(hi) > 0)) --hi;
+            while (hi < jc + half && f(hi + 1) > 0) ++hi;
+            while (lo < jc && !(f(lo) > 0)) ++lo;
+            while (lo > jc - half && f(lo - 1) > 0) --lo;
+            s = run(r, lo, std::min(hi, lo + m_w - 1));
+        }
+        const double w = m_omega[size_t(r)];
+        for (int c = 0; c < 3; ++c) e[c] += w * (A * s.v[3 * c] + R * (m.x * s.v[3 * c + 1] + m.z * s.v[3 * c + 2]));
+        if (A >= B) lo = 0, hi = -1;
+    }
+    return e;
+}
+
+}  // namespace probe::detail
