@@ -104,8 +104,9 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
 /// E(n_k) = sum_i w_i max(0, n_k . a_i) for every normal (unit length), in double, over a
 /// hierarchy of sample blocks (docs/irradiance.md#exact-method): blocks entirely above n_k's
 /// horizon add n_k . sum(w a), blocks entirely below add nothing, only blocks the horizon crosses
-/// are summed sample by sample. Equal to the full sum up to the order of double additions; the
-/// result is bit-identical for any thread count. Parallel over normals; reports progress
+/// are summed sample by sample; neighbouring normals are walked in groups, one SIMD lane each.
+/// Equal to the full sum up to the order of double additions; a normal's result is bit-identical
+/// for any thread count and whatever the other normals. Parallel over groups; reports progress
 /// (done/total normals) through exec.progress from the calling thread.
 std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
                                         const ExecOptions& exec = {});

@@ -31,6 +31,10 @@ TEST(IrradianceRealMaps, TreeEqualsFullSumWithin1e9) {
     for (int k = 0; k < 120; ++k) normals.push_back(glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))));
     normals.push_back({0.0, 1.0, 0.0});
     normals.push_back({0.0, -1.0, 0.0});
+    std::vector<glm::dvec3> faces;  // neighbours walked as groups, across the face seams
+    std::vector<double> unused;
+    layoutDirections(EnvLayout{Layout::Faces, LatLongConvention::Gltf, 6, 6}, faces, unused);
+    normals.insert(normals.end(), faces.begin(), faces.end());
     int tested = 0;
     for (const char* m : maps) {
         if (!fs::exists(root + m)) continue;

@@ -6,9 +6,10 @@
 // a hierarchy of sample blocks (docs/irradiance.md#exact-method): per block, the vector sum
 // S = sum w_i a_i (per channel) and a cone that contains every sample direction; a block whose cone
 // lies entirely above n's horizon contributes n.S, one entirely below contributes nothing, and only
-// blocks the horizon crosses are opened, down to their samples. Everything runs in double; each
-// normal is reduced by one thread in an order fixed by the tree, so the result does not depend on
-// the thread count.
+// blocks the horizon crosses are opened, down to their samples. Groups of four neighbouring
+// normals are walked together, one SIMD lane each; a lane's terms and their order are those of a
+// walk for its normal alone. Everything runs in double; each group is reduced by one thread, so the
+// result does not depend on the thread count.
 //
 // exactIrradianceFullSum() is the dense reference: every (normal, sample) pair, vectorised across
 // 16 normals (no reassociation needed, so no -ffast-math), float partial sums over chunks of kChunk
@@ -19,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <numbers>
 #include <string>
@@ -176,33 +178,26 @@ constexpr uint32_t kLeafSamples = 64;  // a block of at most this many samples i
 // covers the rounding of every angle and dot product the test involves (~1e-15) many times over.
 constexpr double kConeMargin = 1e-9;
 
-// A cone containing the directions a_i / |a_i| of every sample of a block: unit axis c, and
-// s = sin(a), k = cos(a) for a = alpha + margin, alpha the largest angle between c and a sample
-// direction. Every direction u of the cone has angle(n, u) <= angle(n, c) + alpha, so for a unit
-// normal n, n.c >= s puts the whole block strictly above n's horizon (n.a_i > 0 for all i) and
-// n.c <= -s strictly below; neither is tried when a >= pi/2 (k = 0). A block without directions
-// has c = 0 and S = 0, so whatever the test says it adds nothing.
-struct Cone {
-    double cx = 0.0, cy = 0.0, cz = 0.0, s = 0.0, k = 1.0;
-};
-
-// sum_i w_i a_i of a block, per channel: r (x, y, z), g (x, y, z), b (x, y, z).
-struct BlockSum {
-    std::array<double, 9> v{};
-};
-
-// A block: a cell of the quadtree over the six faces of directionKey (an aligned range of keys).
-struct Node {
-    Cone cone;
-    uint32_t first = 0;  // first child (internal) or first sample (leaf)
-    uint32_t count = 0;  // children (internal, consecutive) or samples (leaf)
+// A block: a cell of the quadtree over the six faces of directionKey (an aligned range of keys),
+// with its cone and its sum, together in two cache lines (the walk reads both).
+//
+// The cone contains the directions a_i / |a_i| of every sample of the block: unit axis c and
+// s = sin(a) for a = alpha + margin, alpha the largest angle between c and a sample direction.
+// Every direction u of the cone has angle(n, u) <= angle(n, c) + alpha, so for a unit normal n,
+// n.c >= s puts the whole block strictly above n's horizon (n.a_i > 0 for all i) and n.c <= -s
+// strictly below; when a >= pi/2, s = 2 and neither test can pass. A block without directions has
+// c = 0, s = 0 and S = 0: the test says "above", and it adds nothing.
+struct alignas(64) Node {
+    double cx = 0.0, cy = 0.0, cz = 0.0, s = 0.0;
+    std::array<double, 9> sum{};  // S = sum_i w_i a_i: r (x, y, z), g (x, y, z), b (x, y, z)
+    uint32_t first = 0;           // first child (internal) or first sample (leaf)
+    uint32_t count = 0;           // children (internal, consecutive) or samples (leaf)
     bool leaf = true;
 };
 
 struct HorizonTree {
     std::vector<float> ax, ay, az, wr, wg, wb;  // the samples in key order
     std::vector<Node> nodes;                    // nodes[0] is the root; children follow their parents
-    std::vector<BlockSum> sums;                 // per node
 };
 
 // Interleaves the low 12 bits of x with zeros (bit k -> bit 2k).
@@ -234,16 +229,41 @@ uint32_t directionKey(double x, double y, double z) {
     return face * kFaceKeys + (spreadBits12(q(u)) | spreadBits12(q(v)) << 1);
 }
 
-// key << 32 | index of every sample, sorted (stable: ties keep the sample order).
-std::vector<uint64_t> spatialOrder(const CosineSamples& s) {
+// Runs f(c, lo, hi) over kSortChunks fixed ranges of [0, n) in parallel (the ranges do not
+// depend on the thread count).
+constexpr int kSortChunks = 64;
+void forChunks(const ExecOptions& exec, size_t n, const std::function<void(int, size_t, size_t)>& f) {
+    parallelFor(exec, kSortChunks,
+                [&](long long c) { f(int(c), n * size_t(c) / kSortChunks, n * size_t(c + 1) / kSortChunks); });
+}
+
+// key << 32 | index of every sample, sorted: a parallel LSD radix sort on the 27 key bits, stable
+// within and across the fixed chunks (the entries are distinct, so the order is unique anyway).
+std::vector<uint64_t> spatialOrder(const CosineSamples& s, const ExecOptions& exec) {
     const size_t n = s.size();
     std::vector<uint64_t> a(n), b(n);
-    for (size_t k = 0; k < n; ++k) a[k] = uint64_t(directionKey(s.ax[k], s.ay[k], s.az[k])) << 32 | k;
-    for (int shift = 32; shift < 59; shift += 9) {  // LSD radix sort on the 27 key bits
-        std::vector<size_t> count(513, 0);
-        for (uint64_t e : a) ++count[((e >> shift) & 511u) + 1];
-        for (int d = 0; d < 512; ++d) count[d + 1] += count[d];
-        for (uint64_t e : a) b[count[(e >> shift) & 511u]++] = e;
+    forChunks(exec, n, [&](int, size_t lo, size_t hi) {
+        for (size_t k = lo; k < hi; ++k) a[k] = uint64_t(directionKey(s.ax[k], s.ay[k], s.az[k])) << 32 | k;
+    });
+    constexpr int kDigits = 512;
+    std::vector<size_t> count(size_t(kSortChunks) * kDigits);
+    for (int shift = 32; shift < 59; shift += 9) {
+        std::fill(count.begin(), count.end(), 0);
+        forChunks(exec, n, [&](int c, size_t lo, size_t hi) {
+            size_t* h = &count[size_t(c) * kDigits];
+            for (size_t k = lo; k < hi; ++k) ++h[(a[k] >> shift) & (kDigits - 1)];
+        });
+        size_t at = 0;  // start of each (digit, chunk) run: digits in order, chunks in order within one
+        for (int d = 0; d < kDigits; ++d)
+            for (int c = 0; c < kSortChunks; ++c) {
+                const size_t m = count[size_t(c) * kDigits + d];
+                count[size_t(c) * kDigits + d] = at;
+                at += m;
+            }
+        forChunks(exec, n, [&](int c, size_t lo, size_t hi) {
+            size_t* h = &count[size_t(c) * kDigits];
+            for (size_t k = lo; k < hi; ++k) b[h[(a[k] >> shift) & (kDigits - 1)]++] = a[k];
+        });
         a.swap(b);
     }
     return a;
@@ -261,14 +281,11 @@ struct Extent {
     double alpha = -1.0;  // < 0: no sample direction in the block
 };
 
-Cone makeCone(const Extent& x) {
-    Cone c;
-    if (x.alpha < 0.0) return c;
-    c.cx = x.axis.x, c.cy = x.axis.y, c.cz = x.axis.z;
+void setCone(Node& nd, const Extent& x) {
+    if (x.alpha < 0.0) return;
+    nd.cx = x.axis.x, nd.cy = x.axis.y, nd.cz = x.axis.z;
     const double a = x.alpha + kConeMargin;
-    c.s = a < 0.5 * kPi ? std::sin(a) : 1.0;
-    c.k = a < 0.5 * kPi ? std::cos(a) : 0.0;
-    return c;
+    nd.s = a < 0.5 * kPi ? std::sin(a) : 2.0;
 }
 
 glm::dvec3 axisOf(const glm::dvec3& sum) {
@@ -277,12 +294,12 @@ glm::dvec3 axisOf(const glm::dvec3& sum) {
 }
 
 // A leaf: exact extent over its samples, and the sums of w a in double.
-void buildLeaf(const HorizonTree& t, const Node& nd, Extent& x, BlockSum& sum) {
+void buildLeaf(const HorizonTree& t, Node& nd, Extent& x) {
     for (uint32_t i = nd.first; i < nd.first + nd.count; ++i) {
         const glm::dvec3 a(t.ax[i], t.ay[i], t.az[i]);
         const double w[3] = {t.wr[i], t.wg[i], t.wb[i]};
         for (int c = 0; c < 3; ++c)
-            for (int d = 0; d < 3; ++d) sum.v[3 * c + d] += w[c] * a[d];
+            for (int d = 0; d < 3; ++d) nd.sum[3 * c + d] += w[c] * a[d];
         if (glm::length(a) > 0.0) x.dir_sum += glm::normalize(a);
     }
     x.axis = axisOf(x.dir_sum);
@@ -294,11 +311,12 @@ void buildLeaf(const HorizonTree& t, const Node& nd, Extent& x, BlockSum& sum) {
 
 // An internal block from its children: the union of their sums, an axis from their direction
 // sums, and the radius bound max(angle(axis, child axis) + child radius) (triangle inequality).
-void buildInternal(const Node& nd, std::vector<Extent>& ext, std::vector<BlockSum>& sums, size_t k) {
+void buildInternal(std::vector<Node>& nodes, std::vector<Extent>& ext, size_t k) {
+    Node& nd = nodes[k];
     Extent& x = ext[k];
     for (uint32_t c = nd.first; c < nd.first + nd.count; ++c) {
         x.dir_sum += ext[c].dir_sum;
-        for (int d = 0; d < 9; ++d) sums[k].v[d] += sums[c].v[d];
+        for (int d = 0; d < 9; ++d) nd.sum[d] += nodes[c].sum[d];
     }
     x.axis = axisOf(x.dir_sum);
     for (uint32_t c = nd.first; c < nd.first + nd.count; ++c)
@@ -313,7 +331,8 @@ void buildShape(HorizonTree& t, const std::vector<uint32_t>& keys) {
         uint64_t lo, size;
     };
     std::vector<Range> ranges{{0, 6ull * kFaceKeys}};
-    t.nodes.assign(1, Node{Cone{}, 0, uint32_t(keys.size()), true});
+    t.nodes.assign(1, Node{});
+    t.nodes[0].count = uint32_t(keys.size());
     for (size_t k = 0; k < t.nodes.size(); ++k) {
         const Range r = ranges[k];
         const uint32_t i0 = t.nodes[k].first, i1 = i0 + t.nodes[k].count;
@@ -326,7 +345,9 @@ void buildShape(HorizonTree& t, const std::vector<uint32_t>& keys) {
             const uint64_t hi = r.lo + part * (q + 1);
             const uint32_t e = uint32_t(std::lower_bound(keys.begin() + b, keys.begin() + i1, hi) - keys.begin());
             if (e > b) {
-                t.nodes.push_back(Node{Cone{}, b, e - b, true});
+                t.nodes.emplace_back();
+                t.nodes.back().first = b;
+                t.nodes.back().count = e - b;
                 ranges.push_back({r.lo + part * q, part});
             }
             b = e;
@@ -337,96 +358,127 @@ void buildShape(HorizonTree& t, const std::vector<uint32_t>& keys) {
     }
 }
 
-HorizonTree buildHorizonTree(CosineSamples s, const ExecOptions& exec) {
+// The tree of a sample set. The samples are gathered into key order from `s`; when `owned`
+// (then &s == owned) each source array is released as soon as it is gathered.
+HorizonTree buildHorizonTree(const CosineSamples& s, CosineSamples* owned, const ExecOptions& exec) {
     HorizonTree t;
     std::vector<uint32_t> keys(s.size());
     {
-        const std::vector<uint64_t> order = spatialOrder(s);
-        for (size_t k = 0; k < order.size(); ++k) keys[k] = uint32_t(order[k] >> 32);
-        for (std::vector<float>* v : {&s.ax, &s.ay, &s.az, &s.wr, &s.wg, &s.wb}) {
-            std::vector<float> p(v->size());
-            for (size_t k = 0; k < order.size(); ++k) p[k] = (*v)[uint32_t(order[k])];
-            v->swap(p);
+        const std::vector<uint64_t> order = spatialOrder(s, exec);
+        forChunks(exec, order.size(), [&](int, size_t lo, size_t hi) {
+            for (size_t k = lo; k < hi; ++k) keys[k] = uint32_t(order[k] >> 32);
+        });
+        std::vector<float> CosineSamples::*const src[6] = {&CosineSamples::ax, &CosineSamples::ay, &CosineSamples::az,
+                                                           &CosineSamples::wr, &CosineSamples::wg, &CosineSamples::wb};
+        std::vector<float>* dst[6] = {&t.ax, &t.ay, &t.az, &t.wr, &t.wg, &t.wb};
+        for (int a = 0; a < 6; ++a) {
+            const std::vector<float>& from = s.*src[a];
+            std::vector<float>& to = *dst[a];
+            to.resize(from.size());
+            forChunks(exec, order.size(), [&](int, size_t lo, size_t hi) {
+                for (size_t k = lo; k < hi; ++k) to[k] = from[uint32_t(order[k])];
+            });
+            if (owned) std::vector<float>().swap(owned->*src[a]);
         }
     }
-    t.ax = std::move(s.ax), t.ay = std::move(s.ay), t.az = std::move(s.az);
-    t.wr = std::move(s.wr), t.wg = std::move(s.wg), t.wb = std::move(s.wb);
     buildShape(t, keys);
     std::vector<uint32_t>().swap(keys);
     std::vector<Extent> ext(t.nodes.size());
-    t.sums.assign(t.nodes.size(), BlockSum{});
     std::vector<uint32_t> leaves;
     for (size_t k = 0; k < t.nodes.size(); ++k)
         if (t.nodes[k].leaf) leaves.push_back(uint32_t(k));
     parallelFor(exec, (long long)leaves.size(), [&](long long q) {
         const uint32_t k = leaves[q];
-        buildLeaf(t, t.nodes[k], ext[k], t.sums[k]);
+        buildLeaf(t, t.nodes[k], ext[k]);
     });
     for (size_t k = t.nodes.size(); k-- > 0;)
-        if (!t.nodes[k].leaf) buildInternal(t.nodes[k], ext, t.sums, k);
-    for (size_t k = 0; k < t.nodes.size(); ++k) t.nodes[k].cone = makeCone(ext[k]);
+        if (!t.nodes[k].leaf) buildInternal(t.nodes, ext, k);
+    for (size_t k = 0; k < t.nodes.size(); ++k) setCone(t.nodes[k], ext[k]);
     return t;
 }
 
-// Sum over one leaf's samples of w max(0, n.a), in four interleaved partial sums (the compiler
-// vectorises across them; the order is fixed).
+// The walk of a group of kGroup normals (docs/irradiance.md#exact-method), lane g for normal g,
+// in double vectors of kGroup lanes (GCC/Clang vector extensions: the AVX2 clone runs them as
+// 256-bit operations, the baseline one as 128-bit; the same IEEE operations per lane, no FMA).
+constexpr int kGroup = 4;
+typedef double GroupD __attribute__((vector_size(8 * kGroup)));
+typedef long long GroupL __attribute__((vector_size(8 * kGroup)));
+
+struct NormalGroup {
+    double nx[kGroup], ny[kGroup], nz[kGroup];  // the normals (the sums use them as given)
+    double ux[kGroup], uy[kGroup], uz[kGroup];  // unit normals (the block tests)
+    long long live[kGroup];                     // -1: a normal of non-zero length, 0: no normal
+};
+
+// E of the group's normals by one depth-first walk from the root. Every lane carries its own
+// state: a block is decided per lane (above: the lane adds n.S; below: nothing) and opened for
+// the lanes it decides for neither; a leaf is summed densely (every sample against every lane,
+// two interleaved partial sums in sample order) and added to the lanes still open. A lane thus
+// receives exactly the terms, in exactly the order, of a walk for its normal alone: its result
+// does not depend on the other normals of the group.
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && !defined(PROBE_NO_TARGET_CLONES)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void leafSum(const HorizonTree& t, uint32_t first, uint32_t count, const glm::dvec3& n, double* e) {
-    double ar[4] = {}, ag[4] = {}, ab[4] = {};
-    uint32_t i = 0;
-    for (; i + 4 <= count; i += 4)
-        for (int q = 0; q < 4; ++q) {
-            const size_t k = first + i + q;
-            double d = n.x * double(t.ax[k]) + n.y * double(t.ay[k]) + n.z * double(t.az[k]);
-            d = d > 0.0 ? d : 0.0;
-            ar[q] += d * double(t.wr[k]);
-            ag[q] += d * double(t.wg[k]);
-            ab[q] += d * double(t.wb[k]);
-        }
-    for (; i < count; ++i) {
-        const size_t k = first + i;
-        double d = n.x * double(t.ax[k]) + n.y * double(t.ay[k]) + n.z * double(t.az[k]);
-        d = d > 0.0 ? d : 0.0;
-        ar[0] += d * double(t.wr[k]);
-        ag[0] += d * double(t.wg[k]);
-        ab[0] += d * double(t.wb[k]);
-    }
-    e[0] += (ar[0] + ar[1]) + (ar[2] + ar[3]);
-    e[1] += (ag[0] + ag[1]) + (ag[2] + ag[3]);
-    e[2] += (ab[0] + ab[1]) + (ab[2] + ab[3]);
-}
-
-// E(n) by a depth-first walk from the root: blocks above the horizon add n.S, blocks below are
-// skipped, the others are opened (leaves: their samples).
-glm::dvec3 treeIrradiance(const HorizonTree& t, const glm::dvec3& n) {
-    const double len = glm::length(n);
-    if (!(len > 0.0)) return glm::dvec3(0.0);
-    const glm::dvec3 u = n / len;
-    double e[3] = {0.0, 0.0, 0.0};
-    uint32_t stack[128];  // depth <= 14 levels, at most 6 entries pushed per level
+void groupIrradiance(const HorizonTree& t, const NormalGroup& g, double* __restrict out /* 3 * kGroup */) {
+    GroupD nx, ny, nz, ux, uy, uz;
+    GroupL live;
+    std::memcpy(&nx, g.nx, sizeof nx), std::memcpy(&ny, g.ny, sizeof ny), std::memcpy(&nz, g.nz, sizeof nz);
+    std::memcpy(&ux, g.ux, sizeof ux), std::memcpy(&uy, g.uy, sizeof uy), std::memcpy(&uz, g.uz, sizeof uz);
+    std::memcpy(&live, g.live, sizeof live);
+    GroupD er = {}, eg = {}, eb = {};
+    struct Entry {
+        uint32_t next, end;  // children still to visit
+        GroupL open;         // lanes that visit them
+    };
+    Entry stack[16];  // one entry per level (depth <= 14)
     int sp = 0;
-    stack[sp++] = 0;
+    stack[sp++] = Entry{0, 1, live};
     while (sp > 0) {
-        const uint32_t k = stack[--sp];
-        const Node& nd = t.nodes[k];
-        const Cone& c = nd.cone;
-        const double d = u.x * c.cx + u.y * c.cy + u.z * c.cz;
-        if (c.k > 0.0 && d >= c.s) {
-            const std::array<double, 9>& v = t.sums[k].v;
-            e[0] += n.x * v[0] + n.y * v[1] + n.z * v[2];
-            e[1] += n.x * v[3] + n.y * v[4] + n.z * v[5];
-            e[2] += n.x * v[6] + n.y * v[7] + n.z * v[8];
-        } else if (c.k <= 0.0 || d > -c.s) {
-            if (nd.leaf) {
-                leafSum(t, nd.first, nd.count, n, e);
-            } else {
-                for (uint32_t ch = nd.first + nd.count; ch-- > nd.first;) stack[sp++] = ch;
-            }
+        Entry& top = stack[sp - 1];
+        if (top.next == top.end) {
+            --sp;
+            continue;
         }
+        const GroupL lanes = top.open;
+        const Node& nd = t.nodes[top.next++];
+        const GroupD d = ux * nd.cx + uy * nd.cy + uz * nd.cz;
+        const GroupL above = (d >= nd.s) & lanes;
+        const GroupL open = lanes & ~above & ~(d <= -nd.s);
+        long long any_above = 0, any_open = 0;
+        for (int q = 0; q < kGroup; ++q) any_above |= above[q], any_open |= open[q];
+        if (any_above) {
+            const std::array<double, 9>& v = nd.sum;
+            er += (GroupD)((GroupL)(nx * v[0] + ny * v[1] + nz * v[2]) & above);
+            eg += (GroupD)((GroupL)(nx * v[3] + ny * v[4] + nz * v[5]) & above);
+            eb += (GroupD)((GroupL)(nx * v[6] + ny * v[7] + nz * v[8]) & above);
+        }
+        if (!any_open) continue;
+        if (!nd.leaf) {
+            stack[sp++] = Entry{nd.first, nd.first + nd.count, open};
+            continue;
+        }
+        GroupD r0 = {}, g0 = {}, b0 = {}, r1 = {}, g1 = {}, b1 = {};
+        const uint32_t end = nd.first + nd.count;
+        uint32_t i = nd.first;
+        for (; i + 2 <= end; i += 2) {
+            GroupD d0 = nx * double(t.ax[i]) + ny * double(t.ay[i]) + nz * double(t.az[i]);
+            GroupD d1 = nx * double(t.ax[i + 1]) + ny * double(t.ay[i + 1]) + nz * double(t.az[i + 1]);
+            d0 = (GroupD)((GroupL)d0 & (d0 > 0.0));
+            d1 = (GroupD)((GroupL)d1 & (d1 > 0.0));
+            r0 += d0 * double(t.wr[i]), g0 += d0 * double(t.wg[i]), b0 += d0 * double(t.wb[i]);
+            r1 += d1 * double(t.wr[i + 1]), g1 += d1 * double(t.wg[i + 1]), b1 += d1 * double(t.wb[i + 1]);
+        }
+        if (i < end) {
+            GroupD d0 = nx * double(t.ax[i]) + ny * double(t.ay[i]) + nz * double(t.az[i]);
+            d0 = (GroupD)((GroupL)d0 & (d0 > 0.0));
+            r0 += d0 * double(t.wr[i]), g0 += d0 * double(t.wg[i]), b0 += d0 * double(t.wb[i]);
+        }
+        er += (GroupD)((GroupL)(r0 + r1) & open);
+        eg += (GroupD)((GroupL)(g0 + g1) & open);
+        eb += (GroupD)((GroupL)(b0 + b1) & open);
     }
-    return glm::dvec3(e[0], e[1], e[2]);
+    std::memcpy(out, &er, sizeof er), std::memcpy(out + kGroup, &eg, sizeof eg);
+    std::memcpy(out + 2 * kGroup, &eb, sizeof eb);
 }
 
 // Runs f(k) for k in [0, items) in batches of at most per_batch items per thread, small enough
@@ -452,17 +504,32 @@ void forEachInBatches(const ExecOptions& exec, long long items, long long per_ba
     }
 }
 
+// E for every normal: the normals in spatial order (directionKey), cut into groups of kGroup
+// consecutive ones (neighbours: their walks open mostly the same blocks), one group a task.
 std::vector<glm::dvec3> treeIrradianceAll(const HorizonTree& t, const std::vector<glm::dvec3>& normals,
                                           const ExecOptions& exec) {
-    // normals in spatial order, so that consecutive walks visit mostly the same blocks
     std::vector<uint64_t> order(normals.size());
     for (size_t k = 0; k < normals.size(); ++k)
         order[k] = uint64_t(directionKey(normals[k].x, normals[k].y, normals[k].z)) << 32 | k;
     std::sort(order.begin(), order.end());
     std::vector<glm::dvec3> result(normals.size());
-    forEachInBatches(exec, (long long)normals.size(), kNormalsPerProgressStep, normals.size(), 1, [&](long long q) {
-        const uint32_t k = uint32_t(order[q]);
-        result[k] = treeIrradiance(t, normals[k]);
+    const long long groups = (long long)((normals.size() + kGroup - 1) / kGroup);
+    forEachInBatches(exec, groups, kNormalsPerProgressStep / kGroup, normals.size(), kGroup, [&](long long q) {
+        NormalGroup g{};
+        const size_t base = size_t(q) * kGroup;
+        const int lanes = int(std::min<size_t>(kGroup, normals.size() - base));
+        for (int l = 0; l < lanes; ++l) {
+            const glm::dvec3& n = normals[uint32_t(order[base + l])];
+            const double len = glm::length(n);
+            if (!(len > 0.0)) continue;
+            g.nx[l] = n.x, g.ny[l] = n.y, g.nz[l] = n.z;
+            g.ux[l] = n.x / len, g.uy[l] = n.y / len, g.uz[l] = n.z / len;
+            g.live[l] = -1;
+        }
+        double e[3 * kGroup];
+        groupIrradiance(t, g, e);
+        for (int l = 0; l < lanes; ++l)
+            result[uint32_t(order[base + l])] = glm::dvec3(e[l], e[kGroup + l], e[2 * kGroup + l]);
     });
     return result;
 }
@@ -654,7 +721,7 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
 
 std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
                                         const ExecOptions& exec) {
-    return treeIrradianceAll(buildHorizonTree(samples, exec), normals, exec);
+    return treeIrradianceAll(buildHorizonTree(samples, nullptr, exec), normals, exec);
 }
 
 std::vector<glm::dvec3> exactIrradianceFullSum(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
@@ -699,7 +766,7 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
             normals.push_back(dirs[k]);
             where.push_back(k);
         }
-    const HorizonTree tree = buildHorizonTree(std::move(*samples), exec);
+    const HorizonTree tree = buildHorizonTree(*samples, &*samples, exec);
     std::vector<glm::dvec3> e = treeIrradianceAll(tree, normals, exec);
     const double scale = norm == IrradianceNormalization::EOverPi ? 1.0 / kPi : 1.0;
     IrradianceMap map;

@@ -589,6 +589,49 @@ INSTANTIATE_TEST_SUITE_P(Layouts, IrradianceTree,
                                            TreeCase{EnvLayout{Layout::MirrorBall, LatLongConvention::Gltf, 96, 96}, 1},
                                            TreeCase{latlong(256, 128), 4}));
 
+// The normals of real outputs, walked in groups of neighbours: every texel of a faces output (its
+// face seams split groups) and of a lat-long output (its pole rows: many normals in a few key
+// cells), on a lat-long and a cube input.
+TEST(IrradianceTreeSamples, OutputTexelsOfFacesAndLatLongOutputs) {
+    std::vector<glm::dvec3> normals, more;
+    std::vector<double> unused;
+    layoutDirections(EnvLayout{Layout::Faces, LatLongConvention::Gltf, 12, 12}, normals, unused);
+    layoutDirections(latlong(48, 24), more, unused);
+    normals.insert(normals.end(), more.begin(), more.end());
+    for (const EnvLayout& in : {latlong(256, 128), EnvLayout{Layout::Faces, LatLongConvention::Gltf, 40, 40}}) {
+        const std::vector<float> rgb = testMap(in, 3);
+        Result<CosineSamples> s = cosineSamples(in, rgb.data());
+        ASSERT_TRUE(s);
+        EXPECT_LT(worstTreeError(*s, normals), 1e-9) << layoutName(in.layout);
+    }
+}
+
+// A normal's result is the same bits whatever the other normals (its group's neighbours, their
+// number, zero-length normals among them) and whatever the thread count.
+TEST(IrradianceTreeSamples, ANormalsResultDependsOnNothingElse) {
+    const EnvLayout in = latlong(128, 64);
+    const std::vector<float> rgb = testMap(in, 6);
+    Result<CosineSamples> s = cosineSamples(in, rgb.data());
+    ASSERT_TRUE(s);
+    std::vector<glm::dvec3> normals = testNormals(61, 12);
+    normals[17] = glm::dvec3(0.0);
+    ExecOptions one, two, three;
+    one.threads = 1, two.threads = 2, three.threads = 3;
+    const std::vector<glm::dvec3> all = exactIrradiance(*s, normals, one);
+    EXPECT_EQ(exactIrradiance(*s, normals, two), all);
+    EXPECT_EQ(exactIrradiance(*s, normals, three), all);
+    EXPECT_EQ(all[17], glm::dvec3(0.0));
+    for (size_t k = 0; k < normals.size(); k += 5) EXPECT_EQ(exactIrradiance(*s, {normals[k]}, one)[0], all[k]) << k;
+    std::vector<glm::dvec3> reversed(normals.rbegin(), normals.rend());
+    const std::vector<glm::dvec3> back = exactIrradiance(*s, reversed, two);
+    for (size_t k = 0; k < normals.size(); ++k) EXPECT_EQ(back[normals.size() - 1 - k], all[k]) << k;
+    for (size_t count = 1; count <= 9; ++count) {
+        const std::vector<glm::dvec3> head(normals.begin() + 20, normals.begin() + 20 + count);
+        const std::vector<glm::dvec3> e = exactIrradiance(*s, head, one);
+        for (size_t k = 0; k < count; ++k) EXPECT_EQ(e[k], all[20 + k]) << count << " " << k;
+    }
+}
+
 // Samples that are not texels: random directions (some exactly opposite, some zero vectors) with
 // weights of both signs, and a set smaller than one leaf.
 TEST(IrradianceTreeSamples, ArbitrarySamplesAndTinySets) {
