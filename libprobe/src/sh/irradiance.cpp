@@ -504,13 +504,20 @@ void forEachInBatches(const ExecOptions& exec, long long items, long long per_ba
     }
 }
 
-// E for every normal: the normals in spatial order (directionKey), cut into groups of kGroup
-// consecutive ones (neighbours: their walks open mostly the same blocks), one group a task.
+// E for every normal, in groups of kGroup normals whose horizons lie close together, so that
+// their walks open mostly the same blocks: n and -n share their horizon, so the normals are
+// ordered by the spatial key (directionKey) of whichever of n, -n has a positive major axis, then
+// by that sign, and cut into groups of consecutive ones (two neighbours and their antipodes, where
+// the output has antipodal texels). One group a task.
 std::vector<glm::dvec3> treeIrradianceAll(const HorizonTree& t, const std::vector<glm::dvec3>& normals,
                                           const ExecOptions& exec) {
     std::vector<uint64_t> order(normals.size());
-    for (size_t k = 0; k < normals.size(); ++k)
-        order[k] = uint64_t(directionKey(normals[k].x, normals[k].y, normals[k].z)) << 32 | k;
+    for (size_t k = 0; k < normals.size(); ++k) {
+        const glm::dvec3& n = normals[k];
+        const uint32_t key = directionKey(n.x, n.y, n.z), face = key / kFaceKeys, flip = face % 2;
+        const uint32_t canon = flip ? directionKey(-n.x, -n.y, -n.z) : key;
+        order[k] = uint64_t(canon << 1 | flip) << 32 | k;
+    }
     std::sort(order.begin(), order.end());
     std::vector<glm::dvec3> result(normals.size());
     const long long groups = (long long)((normals.size() + kGroup - 1) / kGroup);
