@@ -157,6 +157,7 @@ BENCHMARK(BM_ExactTree)
     ->Args({2048, 2})
     ->Args({8192, 2})
     ->Args({2048, 1})
+    ->Args({8192, 1})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
