@@ -444,14 +444,13 @@ void groupIrradiance(const HorizonTree& t, const NormalGroup& g, double* __restr
         const GroupD d = ux * nd.cx + uy * nd.cy + uz * nd.cz;
         const GroupL above = (d >= nd.s) & lanes;
         const GroupL open = lanes & ~above & ~(d <= -nd.s);
-        long long any_above = 0, any_open = 0;
-        for (int q = 0; q < kGroup; ++q) any_above |= above[q], any_open |= open[q];
-        if (any_above) {
-            const std::array<double, 9>& v = nd.sum;
-            er += (GroupD)((GroupL)(nx * v[0] + ny * v[1] + nz * v[2]) & above);
-            eg += (GroupD)((GroupL)(nx * v[3] + ny * v[4] + nz * v[5]) & above);
-            eb += (GroupD)((GroupL)(nx * v[6] + ny * v[7] + nz * v[8]) & above);
-        }
+        long long any_open = 0;
+        for (int q = 0; q < kGroup; ++q) any_open |= open[q];
+        // n.S for the lanes above, +0 for the others (no branch: it would be unpredictable)
+        const std::array<double, 9>& v = nd.sum;
+        er += (GroupD)((GroupL)(nx * v[0] + ny * v[1] + nz * v[2]) & above);
+        eg += (GroupD)((GroupL)(nx * v[3] + ny * v[4] + nz * v[5]) & above);
+        eb += (GroupD)((GroupL)(nx * v[6] + ny * v[7] + nz * v[8]) & above);
         if (!any_open) continue;
         if (!nd.leaf) {
             stack[sp++] = Entry{nd.first, nd.first + nd.count, open};
