@@ -25,6 +25,8 @@
 #include <numbers>
 #include <string>
 
+#include "sh/irradiance_rows.h"
+
 namespace probe {
 
 namespace {
@@ -34,53 +36,11 @@ constexpr int kLanes = 16;                    // normals per kernel block (two A
 constexpr int kChunk = 128;                   // samples per float partial sum
 constexpr int kBlocksPerProgressStep = 32;    // full sum: blocks of kLanes normals per thread and step
 constexpr int kNormalsPerProgressStep = 256;  // tree: normals per thread and step
+constexpr int kRowsBatch = 4096;               // lat-long rows: normals that share a pass over the rows
 
 double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
 bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
-
-// x - sin(x) without cancellation for small x (series to x^11).
-double xMinusSin(double x) {
-    if (std::abs(x) > 0.1) return x - std::sin(x);
-    double x2 = x * x;
-    return x * x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040 - x2 * (1.0 / 362880 - x2 / 39916800.0))));
-}
-
-// Closed-form texel moments of the gltf lat-long layout: for the cell theta in [t0, t1] (from +Y),
-// phi in [p0, p1], with d = (sin t cos p, cos t, sin t sin p) and dOmega = sin t dt dp:
-//   int x = S2 (sin p1 - sin p0),  int y = (sin^2 t1 - sin^2 t0)/2 dphi,  int z = S2 (cos p0 - cos p1),
-//   Omega = (cos t0 - cos t1) dphi, where S2 = int sin^2 t dt. Differences are written as products
-// (sin a - sin b = 2 cos((a+b)/2) sin((a-b)/2), ...) to avoid cancellation.
-struct LatLongMoments {
-    std::vector<double> row_s2, row_y, row_omega;  // per row: S2, (sin^2 t1 - sin^2 t0)/2, cos t0 - cos t1
-    std::vector<double> col_x, col_z;              // per column: sin p1 - sin p0, cos p0 - cos p1
-    double dphi = 0.0;
-};
-
-LatLongMoments latLongMoments(int w, int h) {
-    LatLongMoments m;
-    m.dphi = 2.0 * kPi / w;
-    m.row_s2.resize(h);
-    m.row_y.resize(h);
-    m.row_omega.resize(h);
-    for (int j = 0; j < h; ++j) {
-        double t0 = kPi * j / h, t1 = kPi * (j + 1) / h, tc = 0.5 * (t0 + t1);
-        double st = std::sin(tc);
-        // S2 = dt/2 - cos(t0+t1) sin(dt)/2 = (dt - sin dt)/2 + sin(dt) sin^2(tc)
-        m.row_s2[j] = 0.5 * xMinusSin(t1 - t0) + std::sin(t1 - t0) * st * st;
-        m.row_y[j] = 0.5 * std::sin(t0 + t1) * std::sin(t1 - t0);
-        m.row_omega[j] = 2.0 * st * std::sin(0.5 * (t1 - t0));
-    }
-    m.col_x.resize(w);
-    m.col_z.resize(w);
-    const double half = std::sin(0.5 * m.dphi);
-    for (int i = 0; i < w; ++i) {
-        double pc = 2.0 * kPi * ((i + 0.5) / w - 0.5);
-        m.col_x[i] = 2.0 * std::cos(pc) * half;
-        m.col_z[i] = 2.0 * std::sin(pc) * half;
-    }
-    return m;
-}
 
 // Geometry of every texel of a layout: the mean direction (unnormalised moment / Omega) for gltf
 // lat-long, else the centre direction, and the solid angle.
@@ -96,7 +56,7 @@ TexelSet inputTexels(const EnvLayout& env, const glm::dmat3& transform) {
     t.dir.resize(per * images);
     t.omega.resize(per * images);
     if (env.layout == Layout::LatLong && env.convention == LatLongConvention::Gltf) {
-        LatLongMoments m = latLongMoments(env.width, env.height);
+        const detail::LatLongMoments m = detail::latLongMoments(env.width, env.height);
         for (int j = 0; j < env.height; ++j)
             for (int i = 0; i < env.width; ++i) {
                 size_t k = size_t(j) * env.width + i;
@@ -618,7 +578,11 @@ Result<IrradianceMap> shIrradianceMap(const ShCoeffs& radiance, const EnvLayout&
 // ---------------------------------------------------------------------------------------------
 // Exact method
 
-Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
+namespace {
+
+// The exact method's input checks: layout, prefilter factor, non-finite texels (counted, the
+// first position reported: docs/conventions.md#input-errors-exit-codes-and-limits).
+Status checkExactInput(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
     if (Status st = validateLayout(in); !st)
         return makeError(ErrorCode::InvalidArgument, "input layout: " + st.error().message);
     if (opt.prefilter < 1)
@@ -626,8 +590,6 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
     const int images = imageCount(in);
     const size_t per = size_t(in.width) * size_t(in.height);
     const size_t total = per * images;
-
-    // non-finite texels: counted, first position reported (docs/conventions.md#input-errors-exit-codes-and-limits)
     long long nonfinite = 0;
     size_t first_bad = 0;
     for (size_t k = 0; k < total; ++k)
@@ -646,6 +608,16 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
                          std::to_string(nonfinite) + " non-finite (NaN/Inf) pixels, first at " + where, {},
                          ErrorHint::NonfiniteZero);
     }
+    return {};
+}
+
+}  // namespace
+
+Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
+    if (Status st = checkExactInput(in, rgb, opt); !st) return st.error();
+    const int images = imageCount(in);
+    const size_t per = size_t(in.width) * size_t(in.height);
+    const size_t total = per * images;
     auto texel = [&](size_t k) -> glm::dvec3 {
         const float* p = rgb + 3 * k;
         if (!finite3(p)) return glm::dvec3(0.0);
@@ -758,8 +730,7 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
                                          const ExecOptions& exec) {
     if (Status st = validateLayout(out); !st)
         return makeError(ErrorCode::InvalidArgument, "output layout: " + st.error().message);
-    Result<CosineSamples> samples = cosineSamples(in, rgb, opt);
-    if (!samples) return samples.error();
+    if (Status st = checkExactInput(in, rgb, opt); !st) return st.error();
     std::vector<glm::dvec3> dirs;
     std::vector<double> omega;
     layoutDirections(out, dirs, omega);
@@ -772,8 +743,22 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
             normals.push_back(dirs[k]);
             where.push_back(k);
         }
-    const HorizonTree tree = buildHorizonTree(*samples, &*samples, exec);
-    std::vector<glm::dvec3> e = treeIrradianceAll(tree, normals, exec);
+    std::vector<glm::dvec3> e;
+    if (detail::LatLongRows::applies(in, opt)) {
+        // A gltf lat-long input at full resolution: by rows (docs/irradiance.md#lat-long-rows).
+        const detail::LatLongRows rows(in, rgb, opt);
+        e.resize(normals.size());
+        const long long batches = ((long long)normals.size() + kRowsBatch - 1) / kRowsBatch;
+        forEachInBatches(exec, batches, 1, normals.size(), kRowsBatch, [&](long long b) {
+            const size_t k0 = size_t(b) * kRowsBatch, k1 = std::min(normals.size(), k0 + kRowsBatch);
+            rows.irradiance(&normals[k0], k1 - k0, &e[k0]);
+        });
+    } else {
+        Result<CosineSamples> samples = cosineSamples(in, rgb, opt);
+        if (!samples) return samples.error();
+        const HorizonTree tree = buildHorizonTree(*samples, &*samples, exec);
+        e = treeIrradianceAll(tree, normals, exec);
+    }
     const double scale = norm == IrradianceNormalization::EOverPi ? 1.0 / kPi : 1.0;
     IrradianceMap map;
     map.layout = out;

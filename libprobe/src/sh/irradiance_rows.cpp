@@ -21,7 +21,7 @@ namespace probe::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr size_t kPrefixBudget = size_t(256) << 20;  // prefix sums at every texel up to this size
+constexpr size_t kPrefixBudget = size_t(64) << 20;  // prefix sums at every texel up to this size
 
 bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
@@ -31,8 +31,6 @@ double xMinusSin(double x) {
     double x2 = x * x;
     return x * x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040 - x2 * (1.0 / 362880 - x2 / 39916800.0))));
 }
-
-long long floorDiv(long long a, long long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 }  // namespace
 
@@ -73,11 +71,14 @@ bool LatLongRows::applies(const EnvLayout& in, const ExactOptions& opt) {
 LatLongRows::LatLongRows(const EnvLayout& in, const float* rgb, const ExactOptions& opt)
     : m_w(in.width), m_h(in.height), m_rgb(rgb), m_inverse(glm::transpose(opt.transform)) {
     const LatLongMoments mo = latLongMoments(m_w, m_h);
-    m_cos.resize(size_t(m_w));
-    m_sin.resize(size_t(m_w));
+    // Three turns of columns, [-W, 2W) at index j + W, so that runs around any column need no
+    // wrapping of their index.
+    m_cos.resize(3 * size_t(m_w));
+    m_sin.resize(3 * size_t(m_w));
     for (int i = 0; i < m_w; ++i) {
         const double pc = 2.0 * kPi * ((i + 0.5) / m_w - 0.5);
-        m_cos[size_t(i)] = std::cos(pc), m_sin[size_t(i)] = std::sin(pc);
+        for (int t = 0; t < 3; ++t)
+            m_cos[size_t(t) * m_w + i] = std::cos(pc), m_sin[size_t(t) * m_w + i] = std::sin(pc);
     }
     // a = moment / Omega: (S2 * 2 sin(dphi/2) cos(phi), row_y dphi, S2 * 2 sin(dphi/2) sin(phi)) / Omega.
     const double half = std::sin(0.5 * mo.dphi);
@@ -100,8 +101,8 @@ LatLongRows::LatLongRows(const EnvLayout& in, const float* rgb, const ExactOptio
             if (!finite3(p)) continue;
             for (int c = 0; c < 3; ++c) {
                 acc.v[3 * c] += p[c];
-                acc.v[3 * c + 1] += p[c] * m_cos[size_t(j)];
-                acc.v[3 * c + 2] += p[c] * m_sin[size_t(j)];
+                acc.v[3 * c + 1] += p[c] * m_cos[size_t(j + m_w)];
+                acc.v[3 * c + 2] += p[c] * m_sin[size_t(j + m_w)];
             }
         }
         row[m_blocks] = acc;
@@ -121,8 +122,8 @@ LatLongRows::Sums LatLongRows::prefix(int row, long long k) const {
         if (!finite3(p)) continue;
         for (int c = 0; c < 3; ++c) {
             s.v[3 * c] += p[c];
-            s.v[3 * c + 1] += p[c] * m_cos[size_t(j)];
-            s.v[3 * c + 2] += p[c] * m_sin[size_t(j)];
+            s.v[3 * c + 1] += p[c] * m_cos[size_t(j + m_w)];
+            s.v[3 * c + 2] += p[c] * m_sin[size_t(j + m_w)];
         }
     }
     return s;
@@ -131,10 +132,11 @@ LatLongRows::Sums LatLongRows::prefix(int row, long long k) const {
 LatLongRows::Sums LatLongRows::run(int row, long long j0, long long j1) const {
     // Unwrapped prefix: F(k + W) = F(k) + total.
     const Sums& total = m_prefix[size_t(row) * size_t(m_blocks + 1) + size_t(m_blocks)];
-    auto unwrapped = [&](long long k) {
-        const long long q = floorDiv(k, m_w);
+    auto unwrapped = [&](long long k) {  // k in [-W, 2W]
+        const int q = k < 0 ? -1 : k > m_w ? 1 : 0;
         Sums s = prefix(row, k - q * m_w);
-        for (int t = 0; t < 9; ++t) s.v[t] += double(q) * total.v[t];
+        if (q != 0)
+            for (int t = 0; t < 9; ++t) s.v[t] += q * total.v[t];
         return s;
     };
     const Sums a = unwrapped(j1 + 1), b = unwrapped(j0);
@@ -144,44 +146,66 @@ LatLongRows::Sums LatLongRows::run(int row, long long j0, long long j1) const {
 }
 
 glm::dvec3 LatLongRows::irradiance(const glm::dvec3& n) const {
-    const glm::dvec3 m = m_inverse * n;
-    const double rho = std::hypot(m.x, m.z), psi = std::atan2(m.z, m.x);
-    // The column nearest psi, where m . a is largest in every row.
-    const long long jc = std::clamp<long long>(std::llround((psi / (2.0 * kPi) + 0.5) * m_w - 0.5), 0, m_w) % m_w;
-    const long long half = m_w / 2;
-    glm::dvec3 e(0.0);
-    long long lo = 0, hi = -1;  // the previous row's run [lo, hi] (unwrapped); hi < lo: none yet
-    for (int r = 0; r < m_h; ++r) {
-        const double A = m.y * m_y[size_t(r)], B = rho * m_radius[size_t(r)], R = m_radius[size_t(r)];
-        auto f = [&](long long j) {
-            const size_t c = size_t(((j % m_w) + m_w) % m_w);
-            return A + R * (m.x * m_cos[c] + m.z * m_sin[c]);
-        };
-        Sums s;
-        if (A >= B) {
-            s = m_prefix[size_t(r) * size_t(m_blocks + 1) + size_t(m_blocks)];
-        } else if (A <= -B || !(f(jc) > 0)) {
-            lo = 0, hi = -1;
-            continue;
-        } else {
-            // Ends of the run around jc: the largest hi and smallest lo with f > 0, within half a
-            // turn of jc; started from the previous row's ends, or from the closed form.
-            if (hi < lo) {
-                const double beta = std::acos(std::clamp(-A / B, -1.0, 1.0)) * m_w / (2.0 * kPi);
-                hi = jc + (long long)beta, lo = jc - (long long)beta;
-            }
-            hi = std::clamp(hi, jc, jc + half), lo = std::clamp(lo, jc - half, jc);
-            while (hi > jc && !(f(hi) > 0)) --hi;
-            while (hi < jc + half && f(hi + 1) > 0) ++hi;
-            while (lo < jc && !(f(lo) > 0)) ++lo;
-            while (lo > jc - half && f(lo - 1) > 0) --lo;
-            s = run(r, lo, std::min(hi, lo + m_w - 1));
-        }
-        const double w = m_omega[size_t(r)];
-        for (int c = 0; c < 3; ++c) e[c] += w * (A * s.v[3 * c] + R * (m.x * s.v[3 * c + 1] + m.z * s.v[3 * c + 2]));
-        if (A >= B) lo = 0, hi = -1;
-    }
+    glm::dvec3 e;
+    irradiance(&n, 1, &e);
     return e;
+}
+
+void LatLongRows::irradiance(const glm::dvec3* normals, size_t count, glm::dvec3* out) const {
+    // Rows outside, normals inside: a row's prefix sums stay in cache while every normal of the
+    // batch takes its run from them; each normal still adds its rows in order.
+    struct State {
+        glm::dvec3 m;
+        double rho;
+        long long jc, lo, hi;  // the previous row's run [lo, hi] (unwrapped); hi < lo: none
+    };
+    std::vector<State> st(count);
+    for (size_t k = 0; k < count; ++k) {
+        const glm::dvec3 m = m_inverse * normals[k];
+        const double psi = std::atan2(m.z, m.x);
+        // The column nearest psi, where m . a is largest in every row.
+        const long long jc = std::clamp<long long>(std::llround((psi / (2.0 * kPi) + 0.5) * m_w - 0.5), 0, m_w) % m_w;
+        st[k] = {m, std::hypot(m.x, m.z), jc, 0, -1};
+        out[k] = glm::dvec3(0.0);
+    }
+    const long long half = m_w / 2;
+    for (int r = 0; r < m_h; ++r) {
+        const double R = m_radius[size_t(r)], Y = m_y[size_t(r)], w = m_omega[size_t(r)];
+        const Sums& total = m_prefix[size_t(r) * size_t(m_blocks + 1) + size_t(m_blocks)];
+        for (size_t k = 0; k < count; ++k) {
+            State& q = st[k];
+            const glm::dvec3& m = q.m;
+            const double A = m.y * Y, B = q.rho * R;
+            // Columns j in [-W, 2W) (runs stay within half a turn of jc in [0, W)).
+            auto f = [&](long long j) { return A + R * (m.x * m_cos[size_t(j + m_w)] + m.z * m_sin[size_t(j + m_w)]); };
+            Sums s;
+            if (A >= B) {
+                s = total;
+                q.lo = 0, q.hi = -1;
+            } else if (A <= -B || !(f(q.jc) > 0)) {
+                q.lo = 0, q.hi = -1;
+                continue;
+            } else {
+                // Ends of the run around jc: the largest hi and smallest lo with f > 0, within
+                // half a turn of jc; started from the previous row's ends, or from the closed form.
+                const long long jc = q.jc;
+                long long lo = q.lo, hi = q.hi;
+                if (hi < lo) {
+                    const double beta = std::acos(std::clamp(-A / B, -1.0, 1.0)) * m_w / (2.0 * kPi);
+                    hi = jc + (long long)beta, lo = jc - (long long)beta;
+                }
+                hi = std::clamp(hi, jc, jc + half), lo = std::clamp(lo, jc - half, jc);
+                while (hi > jc && !(f(hi) > 0)) --hi;
+                while (hi < jc + half && f(hi + 1) > 0) ++hi;
+                while (lo < jc && !(f(lo) > 0)) ++lo;
+                while (lo > jc - half && f(lo - 1) > 0) --lo;
+                q.lo = lo, q.hi = hi;
+                s = run(r, lo, std::min(hi, lo + m_w - 1));
+            }
+            for (int c = 0; c < 3; ++c)
+                out[k][c] += w * (A * s.v[3 * c] + R * (m.x * s.v[3 * c + 1] + m.z * s.v[3 * c + 2]));
+        }
+    }
 }
 
 }  // namespace probe::detail

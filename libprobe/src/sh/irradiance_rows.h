@@ -39,6 +39,10 @@ public:
     /// E(n) for a unit normal n (world frame), per channel.
     glm::dvec3 irradiance(const glm::dvec3& n) const;
 
+    /// E of `count` normals into out[0..count): the same values as one at a time (each normal adds
+    /// its rows in order), faster for neighbouring normals (a row's sums are read once for all).
+    void irradiance(const glm::dvec3* normals, size_t count, glm::dvec3* out) const;
+
     /// Bytes held (prefix sums and per-row and per-column tables).
     size_t bytes() const;
 
