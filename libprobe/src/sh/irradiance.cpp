@@ -36,7 +36,10 @@ constexpr int kLanes = 16;                    // normals per kernel block (two A
 constexpr int kChunk = 128;                   // samples per float partial sum
 constexpr int kBlocksPerProgressStep = 32;    // full sum: blocks of kLanes normals per thread and step
 constexpr int kNormalsPerProgressStep = 256;  // tree: normals per thread and step
-constexpr int kRowsBatch = 4096;               // lat-long rows: normals that share a pass over the rows
+constexpr int kRowsBatch = 4096;              // lat-long rows: normals that share a pass over the rows
+// Outputs of at most this many normals take the rows, denser ones the tree, whose groups then
+// share most of their blocks (the measured crossover: docs/irradiance.md#lat-long-rows).
+constexpr int kRowsMaxNormals = 32768;
 
 double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
@@ -744,8 +747,9 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
             where.push_back(k);
         }
     std::vector<glm::dvec3> e;
-    if (detail::LatLongRows::applies(in, opt)) {
-        // A gltf lat-long input at full resolution: by rows (docs/irradiance.md#lat-long-rows).
+    if (normals.size() <= size_t(kRowsMaxNormals) && detail::LatLongRows::applies(in, opt)) {
+        // A gltf lat-long input at full resolution into a sparse output: by rows
+        // (docs/irradiance.md#lat-long-rows).
         const detail::LatLongRows rows(in, rgb, opt);
         e.resize(normals.size());
         const long long batches = ((long long)normals.size() + kRowsBatch - 1) / kRowsBatch;
