@@ -25,6 +25,7 @@
 #include <numbers>
 #include <string>
 
+#include "core/morton.h"
 #include "sh/irradiance_rows.h"
 
 namespace probe {
@@ -163,16 +164,6 @@ struct HorizonTree {
     std::vector<Node> nodes;                    // nodes[0] is the root; children follow their parents
 };
 
-// Interleaves the low 12 bits of x with zeros (bit k -> bit 2k).
-uint32_t spreadBits12(uint32_t x) {
-    x &= 0xfffu;
-    x = (x | (x << 8)) & 0x00ff00ffu;
-    x = (x | (x << 4)) & 0x0f0f0f0fu;
-    x = (x | (x << 2)) & 0x33333333u;
-    x = (x | (x << 1)) & 0x55555555u;
-    return x;
-}
-
 // A spatial key of a direction: its cube face (major axis) and the Morton code of its 12-bit face
 // coordinates. An aligned range of 4^m keys is a square cell of a face.
 constexpr uint32_t kFaceKeys = 1u << 24;
@@ -189,7 +180,7 @@ uint32_t directionKey(double x, double y, double z) {
     }
     if (!(m > 0.0)) return 0;
     auto q = [m](double t) { return uint32_t(std::clamp(int((t / m + 1.0) * 2048.0), 0, 4095)); };
-    return face * kFaceKeys + (spreadBits12(q(u)) | spreadBits12(q(v)) << 1);
+    return face * kFaceKeys + detail::morton(q(u), q(v));  // q(.) < 2^12
 }
 
 // Runs f(c, lo, hi) over kSortChunks fixed ranges of [0, n) in parallel (the ranges do not

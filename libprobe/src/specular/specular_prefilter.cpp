@@ -36,6 +36,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/morton.h"
 #include "sh/sh_row_kernel.h"
 
 namespace probe {
@@ -254,19 +255,9 @@ struct Node {
     float g[3];   // geometric centroid (unit)
 };
 
-// Interleaves the low 16 bits of x with zeros (bit k -> bit 2k).
-uint32_t spreadBits(uint32_t x) {
-    x &= 0xffffu;
-    x = (x | (x << 8)) & 0x00ff00ffu;
-    x = (x | (x << 4)) & 0x0f0f0f0fu;
-    x = (x | (x << 2)) & 0x33333333u;
-    x = (x | (x << 1)) & 0x55555555u;
-    return x;
-}
-
 // Position of texel (i, j) of a face in a pyramid level: Morton order, so that the four
 // children of a node are adjacent (the walk reads them together).
-inline uint32_t morton(int i, int j) { return spreadBits(uint32_t(i)) | (spreadBits(uint32_t(j)) << 1); }
+inline uint32_t morton(int i, int j) { return detail::morton(uint32_t(i), uint32_t(j)); }
 
 // Nodes of one pyramid level of face size `size` from its moments (row order), in Morton order
 // per face.
