@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// shadow_bench: wall time, triangles/second and peak RSS of one directional depth pass.
+// shadow_bench: wall and process CPU time, triangles/second and peak RSS of one directional depth pass.
 //   shadow_bench SCENE.gltf|gen1m SIZE THREADS [REPEATS]
 // "gen1m" is a generated 1,000,000-triangle height field (1000 × 500 quads, two triangles
 // each) over 10 m × 10 m. One process per configuration, so that ru_maxrss is that of the
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <probe/gltf_scene.h>
 #include <probe/shadow_bake.h>
@@ -65,25 +66,33 @@ int main(int argc, char** argv) {
     if (!plans) return 2;
     probe::ExecOptions exec;
     exec.threads = threads;
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
     long long drawn = 0;
+    auto process_cpu_ms = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+        return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+    };
     for (int k = 0; k < repeats; ++k) {
         probe::RasterStats st;
+        const double c0 = process_cpu_ms();
         auto t0 = std::chrono::steady_clock::now();
         auto z = probe::rasterizeDepth(scene, (*plans)[0].raster, exec, &st);
         auto t1 = std::chrono::steady_clock::now();
+        cpu.push_back(process_cpu_ms() - c0);
         if (!z) return 2;
         drawn = st.triangles_drawn;
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
     std::sort(ms.begin(), ms.end());
+    std::sort(cpu.begin(), cpu.end());
     double med = ms[ms.size() / 2];
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     std::printf(
         "{\"scene\": \"%s\", \"triangles\": %zu, \"drawn\": %lld, \"size\": %d, \"threads\": %d, \"median_ms\": %.2f, "
-        "\"min_ms\": %.2f, \"mtris_per_s\": %.2f, \"peak_rss_mb\": %.1f}\n",
+        "\"min_ms\": %.2f, \"median_cpu_ms\": %.2f, \"min_cpu_ms\": %.2f, \"mtris_per_s\": %.2f, \"peak_rss_mb\": %.1f}\n",
         src == "gen1m" ? "gen1m" : src.substr(src.find_last_of('/') + 1).c_str(), scene.triangles.size(), drawn, size,
-        threads, med, ms.front(), scene.triangles.size() / med / 1000.0, ru.ru_maxrss / 1024.0);
+        threads, med, ms.front(), cpu[cpu.size() / 2], cpu.front(), scene.triangles.size() / med / 1000.0, ru.ru_maxrss / 1024.0);
     return 0;
 }

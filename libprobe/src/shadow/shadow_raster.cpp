@@ -1,20 +1,26 @@
 // SPDX-License-Identifier: Apache-2.0
 // Deterministic multithreaded CPU depth rasteriser (see shadow_raster.h for the conventions).
 //
-// Pipeline: (1) triangle setup in parallel chunks: clip-space transform in double, clipping
-// against the near plane (Sutherland–Hodgman on the polygon, clip-space linear), facing and
-// culling, projection to EXR image space; (2) binning into bands of kBandRows rows (counting
-// sort, serial, fixed order); (3) one task per band: for each row the covered span is solved
-// from the three edge equations, then every texel centre in it is tested exactly with
-// canonically ordered edge functions and the top-left rule (Pineda 1988; the D3D10 fill
+// Pipeline (docs/shadowbake.md#rasterisation): (1) triangle setup in parallel chunks:
+// clip-space transform in double, clipping against the near plane (Sutherland–Hodgman on the
+// polygon, clip-space linear), facing and culling, projection to EXR image space; triangles
+// whose bounding box holds few texel centres are tested exactly there and dropped when they
+// cover none (else their box shrinks to the covered centres); each chunk stores its triangles
+// grouped by band of kBandRows rows (counting sort in triangle order); (2) one task per band:
+// the band's triangles are gathered from the chunks in chunk order, for each row the covered
+// span is solved from the three edge equations, then every texel centre in it is tested exactly
+// with canonically ordered edge functions and the top-left rule (Pineda 1988; the D3D10 fill
 // convention), and depth is the plane value at the centre.
 #include <probe/shadow_raster.h>
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
+#include <utility>
 
 namespace probe {
 namespace {
@@ -29,6 +35,7 @@ struct SetupTri {
     std::int32_t bary = -1;  // index into the chunk's barycentric table (alpha-masked only)
     int y0, y1, x0, x1;      // inclusive texel bounding box (clamped)
     float zmin;              // float(lower bound of the stored depth): coarse rejection key
+    std::uint32_t mask = 0;  // small triangles: the covered centres of the box (coverSmall())
 };
 
 struct ClipVert {
@@ -78,9 +85,31 @@ inline bool topLeft(const glm::dvec2& a, const glm::dvec2& b) {
 
 inline bool inside(double e, bool tl) { return e > 0.0 || (e == 0.0 && tl); }
 
+// The exact coverage test of an oriented triangle (a, b, c): the same operations in setup and
+// in the band, so both decide every centre alike.
+struct Coverage {
+    bool tl0, tl1, tl2;
+    CanonEdge c0, c1, c2;
+
+    Coverage(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c)
+        : tl0(topLeft(b, c)), tl1(topLeft(c, a)), tl2(topLeft(a, b)), c0(b, c), c1(c, a), c2(a, b) {}
+
+    // Edge values at the centre (px, py) of a row whose terms are r0..r2; true when covered.
+    bool covers(double r0, double r1, double r2, double px, double& e0, double& e1, double& e2) const {
+        e0 = c0.at(r0, px);
+        e1 = c1.at(r1, px);
+        e2 = c2.at(r2, px);
+        return inside(e0, tl0) && inside(e1, tl1) && inside(e2, tl2);
+    }
+};
+
+// Set-up triangles of one chunk, grouped by band: band b's are tris[band_start[b], band_start[b+1])
+// (a triangle over several bands is stored in each), in triangle order within a band.
 struct Chunk {
     std::vector<SetupTri> tris;
+    std::vector<std::uint32_t> band_start;
     std::vector<std::array<glm::dvec3, 3>> bary;
+    long long drawn = 0;  // triangles set up (each counted once)
 };
 
 }  // namespace
@@ -166,6 +195,45 @@ int clipNear(const RasterContext& ctx, const SceneTriangle& st, ClipVert (&poly)
     return np;
 }
 
+// Step 1b′: the centres a small triangle covers, found in setup with the band's exact test. A
+// triangle whose unclamped box holds at most kMaskTexels centres is dropped when it covers none,
+// else its box shrinks to the covered centres and `mask` gets bit (j − y0)·w + (i − x0) for each,
+// so that the band evaluates only those. Most triangles of dense meshes are a few texels wide,
+// and many cover no centre.
+constexpr int kMaskTexels = 32;
+
+bool coverSmall(SetupTri& s) {
+    const Coverage cov(s.v[0], s.v[1], s.v[2]);
+    const int w0 = s.x1 - s.x0 + 1;
+    std::uint32_t hit = 0;  // over the clamped box
+    int x0 = s.x1 + 1, x1 = s.x0 - 1, y0 = s.y1 + 1, y1 = s.y0 - 1;
+    for (int j = s.y0; j <= s.y1; ++j) {
+        const double py = j + 0.5;
+        const double r0 = cov.c0.rowTerm(py), r1 = cov.c1.rowTerm(py), r2 = cov.c2.rowTerm(py);
+        for (int i = s.x0; i <= s.x1; ++i) {
+            double e0, e1, e2;
+            if (!cov.covers(r0, r1, r2, i + 0.5, e0, e1, e2)) continue;
+            hit |= 1u << ((j - s.y0) * w0 + (i - s.x0));
+            x0 = std::min(x0, i);
+            x1 = std::max(x1, i);
+            y0 = std::min(y0, j);
+            y1 = std::max(y1, j);
+        }
+    }
+    if (hit == 0) return false;
+    const int w = x1 - x0 + 1;
+    s.mask = 0;
+    for (std::uint32_t m = hit; m != 0; m &= m - 1) {
+        const int bit = std::countr_zero(m), j = s.y0 + bit / w0, i = s.x0 + bit % w0;
+        s.mask |= 1u << ((j - y0) * w + (i - x0));
+    }
+    s.x0 = x0;
+    s.x1 = x1;
+    s.y0 = y0;
+    s.y1 = y1;
+    return true;
+}
+
 // Step 1b: one triangle of the clipped polygon in image space: projection, facing and culling,
 // orientation, clamped bounding box and depth bound. False when it draws nothing.
 bool setupTriangle(const RasterContext& ctx, const SceneTriangle& st, bool double_sided, bool unclipped,
@@ -217,12 +285,15 @@ bool setupTriangle(const RasterContext& ctx, const SceneTriangle& st, bool doubl
     // every stored value is float(z) with z >= this bound (radial >= view depth)
     s.zmin = float(ctx.perspective ? 1.0 / std::max({s.attr[0], s.attr[1], s.attr[2]})
                                    : std::min({s.attr[0], s.attr[1], s.attr[2]}));
-    return true;
+    // the band draws nothing unless the oriented area is positive (as computed there)
+    if (!(edgeFn(s.v[0], s.v[1], s.v[2].x, s.v[2].y) > 0.0)) return false;
+    return (fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) > kMaskTexels || coverSmall(s);
 }
 
-// Step 1: triangles [begin, end) set up into one chunk.
+// Step 1: triangles [begin, end) set up into one chunk, grouped by band (counting sort).
 void setupChunk(const RasterContext& ctx, std::size_t begin, std::size_t end, Chunk& ch) {
-    ch.tris.reserve(end - begin);
+    thread_local std::vector<SetupTri> local;
+    local.clear();
     for (std::size_t t = begin; t < end; ++t) {
         const SceneTriangle& st = ctx.scene.triangles[t];
         const SceneMaterial& mat = ctx.scene.materials[st.material];
@@ -240,38 +311,20 @@ void setupChunk(const RasterContext& ctx, std::size_t begin, std::size_t end, Ch
                 s.bary = std::int32_t(ch.bary.size());
                 ch.bary.push_back({b[0], b[1], b[2]});
             }
-            ch.tris.push_back(s);
+            local.push_back(s);
         }
     }
-}
-
-// Step 2: the triangles of each band of kBandRows rows (counting sort in a fixed order:
-// chunk, then triangle).
-struct Bins {
-    std::vector<std::uint32_t> band_start;                      // nbands + 1
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> refs;  // (chunk, index in chunk)
-    long long drawn = 0;
-};
-
-Bins binTriangles(const std::vector<Chunk>& chunks, int H) {
-    const int nbands = (H + kBandRows - 1) / kBandRows;
-    Bins bins;
-    bins.band_start.assign(std::size_t(nbands) + 1, 0);
-    for (const Chunk& ch : chunks)
-        for (const SetupTri& s : ch.tris) {
-            for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) bins.band_start[std::size_t(b) + 1]++;
-            ++bins.drawn;
-        }
-    for (int b = 0; b < nbands; ++b) bins.band_start[std::size_t(b) + 1] += bins.band_start[std::size_t(b)];
-    bins.refs.resize(bins.band_start[std::size_t(nbands)]);
-    std::vector<std::uint32_t> fill(bins.band_start.begin(), bins.band_start.end() - 1);
-    for (std::size_t c = 0; c < chunks.size(); ++c)
-        for (std::size_t k = 0; k < chunks[c].tris.size(); ++k) {
-            const SetupTri& s = chunks[c].tris[k];
-            for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b)
-                bins.refs[fill[std::size_t(b)]++] = {std::uint32_t(c), std::uint32_t(k)};
-        }
-    return bins;
+    const int nbands = (ctx.H + kBandRows - 1) / kBandRows;
+    ch.drawn = (long long)local.size();
+    ch.band_start.assign(std::size_t(nbands) + 1, 0);
+    for (const SetupTri& s : local)
+        for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) ch.band_start[std::size_t(b) + 1]++;
+    for (int b = 0; b < nbands; ++b) ch.band_start[std::size_t(b) + 1] += ch.band_start[std::size_t(b)];
+    ch.tris.resize(ch.band_start[std::size_t(nbands)]);
+    thread_local std::vector<std::uint32_t> fill;
+    fill.assign(ch.band_start.begin(), ch.band_start.end() - 1);
+    for (const SetupTri& s : local)
+        for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) ch.tris[fill[std::size_t(b)]++] = s;
 }
 
 // Step 3a: coarse depth rejection (exact). The band is cut into kTile-wide tiles whose maximum
@@ -349,20 +402,12 @@ bool rowSpan(const SpanEdge (&span)[3], double py, int cx0, int cx1, int& i0, in
 
 // One set-up triangle's edges.
 struct TriangleEdges {
-    bool tl0, tl1, tl2;
-    CanonEdge c0, c1, c2;
+    Coverage cov;
     SpanEdge span[3];
     double inv_area;
 
     TriangleEdges(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, double area)
-        : tl0(topLeft(b, c)),
-          tl1(topLeft(c, a)),
-          tl2(topLeft(a, b)),
-          c0(b, c),
-          c1(c, a),
-          c2(a, b),
-          span{SpanEdge(b, c), SpanEdge(c, a), SpanEdge(a, b)},
-          inv_area(1.0 / area) {}
+        : cov(a, b, c), span{SpanEdge(b, c), SpanEdge(c, a), SpanEdge(a, b)}, inv_area(1.0 / area) {}
 };
 
 // Step 3c: the depth at texel centre (px, py) from the barycentric weights l0..l2 (with the
@@ -390,72 +435,114 @@ bool texelDepth(const RasterContext& ctx, const SetupTri& s, double px, double p
     return true;
 }
 
-// Step 3d: one triangle into rows [ya, yb] of the band.
+// Step 3d: texel (i, j) of `row`, covered by s with edge values e0..e2: depth, depth test and
+// alpha test.
+inline void drawTexel(const RasterContext& ctx, const Chunk& ch, const SetupTri& s, int i, int j, double e0, double e1,
+                      double e2, double inv_area, float* row, TileCuller& culler) {
+    double z, m[3];
+    if (!texelDepth(ctx, s, i + 0.5, j + 0.5, e0 * inv_area, e1 * inv_area, e2 * inv_area, z, m)) return;
+    const float zf = float(z);
+    if (!(zf < row[i])) return;
+    if (s.bary >= 0) {
+        const auto& bb = ch.bary[std::size_t(s.bary)];
+        const glm::dvec3 o = m[0] * bb[0] + m[1] * bb[1] + m[2] * bb[2];
+        if (!alphaCovers(ctx.scene, s.tri, o.x, o.y, o.z)) return;
+    }
+    row[i] = zf;
+    culler.wrote(i);
+}
+
+// Step 3d′: one triangle into rows [ya, yb] and columns [cx0, cx1] of the band.
 void rasterTriangle(const RasterContext& ctx, const Chunk& ch, const SetupTri& s, int cx0, int cx1, int ya, int yb,
                     std::vector<float>& depth, TileCuller& culler) {
     const glm::dvec2 &a = s.v[0], &b = s.v[1], &c = s.v[2];
     const double area = edgeFn(a, b, c.x, c.y);
     if (!(area > 0.0)) return;
+    if (s.mask != 0) {  // the covered centres are known: only their edge values are needed
+        const Coverage cov(a, b, c);
+        const double inv_area = 1.0 / area;
+        const int w = s.x1 - s.x0 + 1;
+        for (std::uint32_t m = s.mask; m != 0; m &= m - 1) {
+            const int bit = std::countr_zero(m), j = s.y0 + bit / w, i = s.x0 + bit % w;
+            if (j < ya || j > yb || i < cx0 || i > cx1) continue;
+            const double py = j + 0.5, px = i + 0.5;
+            const double e0 = cov.c0.at(cov.c0.rowTerm(py), px), e1 = cov.c1.at(cov.c1.rowTerm(py), px),
+                         e2 = cov.c2.at(cov.c2.rowTerm(py), px);
+            drawTexel(ctx, ch, s, i, j, e0, e1, e2, inv_area, depth.data() + std::size_t(j) * ctx.W, culler);
+        }
+        return;
+    }
     const TriangleEdges e(a, b, c, area);
     for (int j = ya; j <= yb; ++j) {
         const double py = j + 0.5;
         int i0 = 0, i1 = -1;
         if (!rowSpan(e.span, py, cx0, cx1, i0, i1)) continue;
         float* row = depth.data() + std::size_t(j) * ctx.W;
-        const double r0 = e.c0.rowTerm(py), r1 = e.c1.rowTerm(py), r2 = e.c2.rowTerm(py);
+        const double r0 = e.cov.c0.rowTerm(py), r1 = e.cov.c1.rowTerm(py), r2 = e.cov.c2.rowTerm(py);
         for (int i = i0; i <= i1; ++i) {
-            const double px = i + 0.5;
-            const double e0 = e.c0.at(r0, px), e1 = e.c1.at(r1, px), e2 = e.c2.at(r2, px);
-            if (!inside(e0, e.tl0) || !inside(e1, e.tl1) || !inside(e2, e.tl2)) continue;
-            double z, m[3];
-            if (!texelDepth(ctx, s, px, py, e0 * e.inv_area, e1 * e.inv_area, e2 * e.inv_area, z, m)) continue;
-            const float zf = float(z);
-            if (!(zf < row[i])) continue;
-            if (s.bary >= 0) {
-                const auto& bb = ch.bary[std::size_t(s.bary)];
-                const glm::dvec3 o = m[0] * bb[0] + m[1] * bb[1] + m[2] * bb[2];
-                if (!alphaCovers(ctx.scene, s.tri, o.x, o.y, o.z)) continue;
-            }
-            row[i] = zf;
-            culler.wrote(i);
+            double e0, e1, e2;
+            if (e.cov.covers(r0, r1, r2, i + 0.5, e0, e1, e2))
+                drawTexel(ctx, ch, s, i, j, e0, e1, e2, e.inv_area, row, culler);
         }
     }
 }
 
-// Step 3: one band. Triangles are visited front to back (by zmin) where they overlap, so that
-// near surfaces fill the tiles first; sorting pays only above 2× overdraw of bounding boxes. The
-// band's triangles are first copied in bin order into one contiguous array (a sequential read of
-// the chunks), and the sort orders 8-byte (zmin, position) keys: visiting the chunks' triangles
-// in depth order directly was mostly cache misses. Ties keep bin order, as the output does not
-// depend on the order at all (the minimum is order-free).
-struct BandTri {
-    SetupTri s;
-    std::uint32_t chunk;
-};
+// Step 3e: keys (zmin, position) sorted by zmin, ties in position order: an LSD radix sort on
+// the order-preserving unsigned image of the float (stable, so positions stay ascending).
+void sortByDepth(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& tmp) {
+    std::uint32_t count[4][256] = {};
+    for (std::uint64_t& k : keys) {
+        const auto u = std::uint32_t(k >> 32);
+        const std::uint32_t o = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+        k = (std::uint64_t(o) << 32) | (k & 0xffffffffu);
+        for (int d = 0; d < 4; ++d) ++count[d][(o >> (8 * d)) & 0xffu];
+    }
+    tmp.resize(keys.size());
+    for (int d = 0; d < 4; ++d) {
+        std::uint32_t* c = count[d];
+        if (std::find(c, c + 256, std::uint32_t(keys.size())) != c + 256) continue;  // one value: no reorder
+        std::uint32_t sum = 0;
+        for (int v = 0; v < 256; ++v) sum += std::exchange(c[v], sum);
+        for (const std::uint64_t k : keys) tmp[c[(k >> (32 + 8 * d)) & 0xffu]++] = k;
+        keys.swap(tmp);
+    }
+}
 
-void rasterBand(const RasterContext& ctx, const std::vector<Chunk>& chunks, const Bins& bins, long long band,
-                std::vector<float>& depth) {
+// Step 3: one band. Its triangles are copied from the chunks' band slices (sequential reads)
+// into one array. Triangles are visited front to back (by zmin) where they overlap, so that
+// near surfaces fill the tiles first; sorting pays only above 2× overdraw of bounding boxes.
+// The output does not depend on the order at all (the minimum is order-free).
+void rasterBand(const RasterContext& ctx, const std::vector<Chunk>& chunks, long long band, std::vector<float>& depth) {
     const int row0 = int(band) * kBandRows, row1 = std::min(ctx.H - 1, row0 + kBandRows - 1);
-    auto first = bins.refs.begin() + bins.band_start[std::size_t(band)],
-         last = bins.refs.begin() + bins.band_start[std::size_t(band) + 1];
-    thread_local std::vector<BandTri> tris;
-    thread_local std::vector<std::pair<float, std::uint32_t>> order;
+    thread_local std::vector<SetupTri> tris;
+    thread_local std::vector<std::uint64_t> order, tmp;
     tris.clear();
     order.clear();
     long long boxes = 0;
-    for (auto it = first; it != last; ++it) {
-        const SetupTri& t = chunks[it->first].tris[it->second];
-        boxes += (long long)(t.x1 - t.x0 + 1) * (std::min(t.y1, row1) - std::max(t.y0, row0) + 1);
-        order.emplace_back(t.zmin, std::uint32_t(tris.size()));
-        tris.push_back({t, it->first});
+    for (const Chunk& ch : chunks) {
+        const std::size_t k0 = ch.band_start[std::size_t(band)], k1 = ch.band_start[std::size_t(band) + 1];
+        for (std::size_t k = k0; k < k1; ++k) {
+            const SetupTri& t = ch.tris[k];
+            boxes += (long long)(t.x1 - t.x0 + 1) * (std::min(t.y1, row1) - std::max(t.y0, row0) + 1);
+            std::uint32_t zbits;
+            std::memcpy(&zbits, &t.zmin, sizeof zbits);
+            order.push_back((std::uint64_t(zbits) << 32) | std::uint32_t(tris.size()));
+            tris.push_back(t);
+        }
     }
-    if (boxes > 2LL * ctx.W * (row1 - row0 + 1)) std::sort(order.begin(), order.end());
+    if (boxes > 2LL * ctx.W * (row1 - row0 + 1)) sortByDepth(order, tmp);
     TileCuller culler(depth, ctx.W, row0, row1);
-    for (const auto& key : order) {
-        const BandTri& bt = tris[key.second];
+    constexpr std::size_t kAhead = 8;  // the sorted visit is a random walk through `tris`
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        if (k + kAhead < order.size()) {
+            const char* next = reinterpret_cast<const char*>(&tris[order[k + kAhead] & 0xffffffffu]);
+            __builtin_prefetch(next);
+            __builtin_prefetch(next + sizeof(SetupTri) - 1);
+        }
+        const SetupTri& t = tris[order[k] & 0xffffffffu];
         int cx0 = 0, cx1 = 0;
-        if (!culler.columns(bt.s, cx0, cx1)) continue;
-        rasterTriangle(ctx, chunks[bt.chunk], bt.s, cx0, cx1, std::max(bt.s.y0, row0), std::min(bt.s.y1, row1), depth,
+        if (!culler.columns(t, cx0, cx1)) continue;
+        rasterTriangle(ctx, chunks[t.tri / kSetupChunk], t, cx0, cx1, std::max(t.y0, row0), std::min(t.y1, row1), depth,
                        culler);
     }
 }
@@ -475,7 +562,6 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
         const std::size_t begin = std::size_t(ci) * kSetupChunk;
         setupChunk(ctx, begin, std::min(ntri, begin + kSetupChunk), chunks[std::size_t(ci)]);
     });
-    Bins bins = binTriangles(chunks, ctx.H);
     std::vector<float> depth(std::size_t(ctx.W) * ctx.H, std::numeric_limits<float>::infinity());
     const int nbands = (ctx.H + kBandRows - 1) / kBandRows;
     // Bands are independent (each writes its own rows): with a progress callback they run in
@@ -484,12 +570,13 @@ Result<std::vector<float>> rasterizeDepth(const Scene& scene, const RasterView& 
     const long long batch = exec.progress ? std::max<long long>(2LL * resolvedThreads(exec), nbands / 64) : nbands;
     for (long long b0 = 0; b0 < nbands; b0 += batch) {
         const long long nb = std::min<long long>(batch, nbands - b0);
-        parallelFor(exec, nb, [&](long long b) { rasterBand(ctx, chunks, bins, b0 + b, depth); });
+        parallelFor(exec, nb, [&](long long b) { rasterBand(ctx, chunks, b0 + b, depth); });
         if (exec.progress) exec.progress(b0 + nb, nbands);
     }
     if (stats) {
         stats->triangles_in = (long long)ntri;
-        stats->triangles_drawn = bins.drawn;
+        stats->triangles_drawn = 0;
+        for (const Chunk& ch : chunks) stats->triangles_drawn += ch.drawn;
     }
     return depth;
 }
