@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <utility>
 
 namespace probe {
@@ -32,10 +33,10 @@ struct SetupTri {
     glm::dvec2 v[3];  // image space (x right, y down), in texels
     double attr[3];   // ortho: −z_view; perspective: 1/w
     std::uint32_t tri;
-    std::int32_t bary = -1;  // index into the chunk's barycentric table (alpha-masked only)
-    int y0, y1, x0, x1;      // inclusive texel bounding box (clamped)
-    float zmin;              // float(lower bound of the stored depth): coarse rejection key
-    std::uint32_t mask = 0;  // small triangles: the covered centres of the box (coverSmall())
+    std::int32_t bary;   // index into the chunk's barycentric table (alpha-masked only), else −1
+    int y0, y1, x0, x1;  // inclusive texel bounding box (clamped)
+    float zmin;          // float(lower bound of the stored depth): coarse rejection key
+    std::uint32_t mask;  // small triangles: the covered centres of the box (coverSmall()), else 0
 };
 
 struct ClipVert {
@@ -105,9 +106,19 @@ struct Coverage {
 
 // Set-up triangles of one chunk, grouped by band: band b's are tris[band_start[b], band_start[b+1])
 // (a triangle over several bands is stored in each), in triangle order within a band.
+// One covered texel of a small triangle, its depth computed in setup: column i and row j − row0
+// of its band packed as i·16 + (j − row0).
+struct Fragment {
+    std::uint32_t at;
+    float z;
+};
+static_assert(kBandRows == 16, "Fragment packs the row in 4 bits");
+
 struct Chunk {
-    std::vector<SetupTri> tris;
+    std::unique_ptr<SetupTri[]> tris;  // not value-initialised: every element is written
     std::vector<std::uint32_t> band_start;
+    std::unique_ptr<Fragment[]> frags;  // grouped by band like tris
+    std::vector<std::uint32_t> frag_start;
     std::vector<std::array<glm::dvec3, 3>> bary;
     long long drawn = 0;  // triangles set up (each counted once)
 };
@@ -195,6 +206,31 @@ int clipNear(const RasterContext& ctx, const SceneTriangle& st, ClipVert (&poly)
     return np;
 }
 
+// Step 1c: the depth at texel centre (px, py) from the barycentric weights l0..l2 (with the
+// perspective-corrected weights in m0..m2 for the alpha test). False when behind the eye.
+bool texelDepth(const RasterContext& ctx, const SetupTri& s, double px, double py, double l0, double l1, double l2,
+                double& z, double (&m)[3]) {
+    m[0] = l0;
+    m[1] = l1;
+    m[2] = l2;
+    if (!ctx.perspective) {
+        z = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
+        return true;
+    }
+    const double inv_w = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
+    if (!(inv_w > 0.0)) return false;
+    z = 1.0 / inv_w;
+    m[0] = l0 * s.attr[0] * z;
+    m[1] = l1 * s.attr[1] * z;
+    m[2] = l2 * s.attr[2] * z;
+    if (ctx.radial) {
+        const double xn = 2.0 * px / ctx.W - 1.0, yn = ctx.sy * (1.0 - 2.0 * py / ctx.H);
+        const double vx = (xn + ctx.p20) / ctx.p00, vy = (yn + ctx.p21) / ctx.p11;
+        z *= std::sqrt(vx * vx + vy * vy + 1.0);
+    }
+    return true;
+}
+
 // Step 1b′: the centres a small triangle covers, found in setup with the band's exact test. A
 // triangle whose unclamped box holds at most kMaskTexels centres is dropped when it covers none,
 // else its box shrinks to the covered centres and `mask` gets bit (j − y0)·w + (i − x0) for each,
@@ -205,21 +241,26 @@ constexpr int kMaskTexels = 32;
 bool coverSmall(SetupTri& s) {
     const Coverage cov(s.v[0], s.v[1], s.v[2]);
     const int w0 = s.x1 - s.x0 + 1;
-    std::uint32_t hit = 0;  // over the clamped box
-    int x0 = s.x1 + 1, x1 = s.x0 - 1, y0 = s.y1 + 1, y1 = s.y0 - 1;
+    std::uint32_t hit = 0, cols = 0;  // over the clamped box; columns with a covered centre
+    int y0 = s.y1 + 1, y1 = s.y0 - 1;
     for (int j = s.y0; j <= s.y1; ++j) {
         const double py = j + 0.5;
         const double r0 = cov.c0.rowTerm(py), r1 = cov.c1.rowTerm(py), r2 = cov.c2.rowTerm(py);
-        for (int i = s.x0; i <= s.x1; ++i) {
-            double e0, e1, e2;
-            if (!cov.covers(r0, r1, r2, i + 0.5, e0, e1, e2)) continue;
-            hit |= 1u << ((j - s.y0) * w0 + (i - s.x0));
-            x0 = std::min(x0, i);
-            x1 = std::max(x1, i);
-            y0 = std::min(y0, j);
-            y1 = std::max(y1, j);
+        std::uint32_t row = 0;
+        for (int i = s.x0; i <= s.x1; ++i) {  // branch-free: the centres of a small box are unpredictable
+            const double px = i + 0.5;
+            const double e0 = cov.c0.at(r0, px), e1 = cov.c1.at(r1, px), e2 = cov.c2.at(r2, px);
+            const bool in = ((e0 > 0.0) | ((e0 == 0.0) & cov.tl0)) & ((e1 > 0.0) | ((e1 == 0.0) & cov.tl1)) &
+                            ((e2 > 0.0) | ((e2 == 0.0) & cov.tl2));
+            row |= std::uint32_t(in) << (i - s.x0);
         }
+        if (row == 0) continue;
+        hit |= row << ((j - s.y0) * w0);
+        cols |= row;
+        y0 = std::min(y0, j);
+        y1 = std::max(y1, j);
     }
+    const int x0 = s.x0 + std::countr_zero(cols), x1 = s.x0 + 31 - std::countl_zero(cols);
     if (hit == 0) return false;
     const int w = x1 - x0 + 1;
     s.mask = 0;
@@ -290,10 +331,58 @@ bool setupTriangle(const RasterContext& ctx, const SceneTriangle& st, bool doubl
     return (fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) > kMaskTexels || coverSmall(s);
 }
 
-// Step 1: triangles [begin, end) set up into one chunk, grouped by band (counting sort).
+// Step 1d: the covered texels of a small triangle without alpha test as fragments (j, i, z);
+// the same arithmetic as the band's (rasterTriangle()), so the same bytes.
+struct LocalFragment {
+    std::uint32_t j, i;
+    float z;
+};
+
+void emitFragments(const RasterContext& ctx, const SetupTri& s, std::vector<LocalFragment>& out) {
+    const glm::dvec2 &a = s.v[0], &b = s.v[1], &c = s.v[2];
+    const Coverage cov(a, b, c);
+    const double inv_area = 1.0 / edgeFn(a, b, c.x, c.y);
+    const int w = s.x1 - s.x0 + 1;
+    for (std::uint32_t m = s.mask; m != 0; m &= m - 1) {
+        const int bit = std::countr_zero(m), j = s.y0 + bit / w, i = s.x0 + bit % w;
+        const double py = j + 0.5, px = i + 0.5;
+        const double e0 = cov.c0.at(cov.c0.rowTerm(py), px), e1 = cov.c1.at(cov.c1.rowTerm(py), px),
+                     e2 = cov.c2.at(cov.c2.rowTerm(py), px);
+        double z, mw[3];
+        if (!texelDepth(ctx, s, px, py, e0 * inv_area, e1 * inv_area, e2 * inv_area, z, mw)) continue;
+        out.push_back({std::uint32_t(j), std::uint32_t(i), float(z)});
+    }
+}
+
+// Counting sort of `items` into `out` by band (an item over several bands goes into each), in
+// item order within a band; start gets nbands + 1 offsets.
+template <class Item, class Out, class Bands, class Convert>
+void groupByBand(const std::vector<Item>& items, int nbands, Bands bands, Convert convert, std::unique_ptr<Out[]>& out,
+                 std::vector<std::uint32_t>& start) {
+    start.assign(std::size_t(nbands) + 1, 0);
+    for (const Item& it : items) {
+        const auto [b0, b1] = bands(it);
+        for (int b = b0; b <= b1; ++b) start[std::size_t(b) + 1]++;
+    }
+    for (int b = 0; b < nbands; ++b) start[std::size_t(b) + 1] += start[std::size_t(b)];
+    out.reset(new Out[start[std::size_t(nbands)]]);
+    thread_local std::vector<std::uint32_t> fill;
+    fill.assign(start.begin(), start.end() - 1);
+    for (const Item& it : items) {
+        const auto [b0, b1] = bands(it);
+        for (int b = b0; b <= b1; ++b) out[fill[std::size_t(b)]++] = convert(it, b);
+    }
+}
+
+// Step 1: triangles [begin, end) set up into one chunk, grouped by band. Small triangles
+// without alpha test become fragments (a tenth of the bytes of a set-up triangle or less).
 void setupChunk(const RasterContext& ctx, std::size_t begin, std::size_t end, Chunk& ch) {
     thread_local std::vector<SetupTri> local;
+    thread_local std::vector<LocalFragment> frags;
     local.clear();
+    frags.clear();
+    ch.drawn = 0;
+    const bool fragments_fit = ctx.W <= (1 << 27);
     for (std::size_t t = begin; t < end; ++t) {
         const SceneTriangle& st = ctx.scene.triangles[t];
         const SceneMaterial& mat = ctx.scene.materials[st.material];
@@ -304,9 +393,16 @@ void setupChunk(const RasterContext& ctx, std::size_t begin, std::size_t end, Ch
         for (int f = 1; f + 1 < np; ++f) {
             const ClipVert* const cv[3] = {&poly[0], &poly[f], &poly[f + 1]};
             SetupTri s;
+            s.bary = -1;
+            s.mask = 0;
             glm::dvec3 b[3];
             if (!setupTriangle(ctx, st, mat.double_sided, unclipped, cv, s, b)) continue;
+            ++ch.drawn;
             s.tri = std::uint32_t(t);
+            if (s.mask != 0 && !needs_alpha && fragments_fit) {
+                emitFragments(ctx, s, frags);
+                continue;
+            }
             if (needs_alpha) {
                 s.bary = std::int32_t(ch.bary.size());
                 ch.bary.push_back({b[0], b[1], b[2]});
@@ -315,16 +411,15 @@ void setupChunk(const RasterContext& ctx, std::size_t begin, std::size_t end, Ch
         }
     }
     const int nbands = (ctx.H + kBandRows - 1) / kBandRows;
-    ch.drawn = (long long)local.size();
-    ch.band_start.assign(std::size_t(nbands) + 1, 0);
-    for (const SetupTri& s : local)
-        for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) ch.band_start[std::size_t(b) + 1]++;
-    for (int b = 0; b < nbands; ++b) ch.band_start[std::size_t(b) + 1] += ch.band_start[std::size_t(b)];
-    ch.tris.resize(ch.band_start[std::size_t(nbands)]);
-    thread_local std::vector<std::uint32_t> fill;
-    fill.assign(ch.band_start.begin(), ch.band_start.end() - 1);
-    for (const SetupTri& s : local)
-        for (int b = s.y0 / kBandRows; b <= s.y1 / kBandRows; ++b) ch.tris[fill[std::size_t(b)]++] = s;
+    groupByBand(
+        local, nbands, [](const SetupTri& s) { return std::pair(s.y0 / kBandRows, s.y1 / kBandRows); },
+        [](const SetupTri& s, int) { return s; }, ch.tris, ch.band_start);
+    groupByBand(
+        frags, nbands, [](const LocalFragment& f) { return std::pair(int(f.j) / kBandRows, int(f.j) / kBandRows); },
+        [](const LocalFragment& f, int) {
+            return Fragment{f.i * kBandRows + f.j % kBandRows, f.z};
+        },
+        ch.frags, ch.frag_start);
 }
 
 // Step 3a: coarse depth rejection (exact). The band is cut into kTile-wide tiles whose maximum
@@ -409,31 +504,6 @@ struct TriangleEdges {
     TriangleEdges(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, double area)
         : cov(a, b, c), span{SpanEdge(b, c), SpanEdge(c, a), SpanEdge(a, b)}, inv_area(1.0 / area) {}
 };
-
-// Step 3c: the depth at texel centre (px, py) from the barycentric weights l0..l2 (with the
-// perspective-corrected weights in m0..m2 for the alpha test). False when behind the eye.
-bool texelDepth(const RasterContext& ctx, const SetupTri& s, double px, double py, double l0, double l1, double l2,
-                double& z, double (&m)[3]) {
-    m[0] = l0;
-    m[1] = l1;
-    m[2] = l2;
-    if (!ctx.perspective) {
-        z = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
-        return true;
-    }
-    const double inv_w = l0 * s.attr[0] + l1 * s.attr[1] + l2 * s.attr[2];
-    if (!(inv_w > 0.0)) return false;
-    z = 1.0 / inv_w;
-    m[0] = l0 * s.attr[0] * z;
-    m[1] = l1 * s.attr[1] * z;
-    m[2] = l2 * s.attr[2] * z;
-    if (ctx.radial) {
-        const double xn = 2.0 * px / ctx.W - 1.0, yn = ctx.sy * (1.0 - 2.0 * py / ctx.H);
-        const double vx = (xn + ctx.p20) / ctx.p00, vy = (yn + ctx.p21) / ctx.p11;
-        z *= std::sqrt(vx * vx + vy * vy + 1.0);
-    }
-    return true;
-}
 
 // Step 3d: texel (i, j) of `row`, covered by s with edge values e0..e2: depth, depth test and
 // alpha test.
@@ -532,6 +602,16 @@ void rasterBand(const RasterContext& ctx, const std::vector<Chunk>& chunks, long
     }
     if (boxes > 2LL * ctx.W * (row1 - row0 + 1)) sortByDepth(order, tmp);
     TileCuller culler(depth, ctx.W, row0, row1);
+    for (const Chunk& ch : chunks)  // fragments first: they lower the tiles' bounds for the rest
+        for (std::size_t k = ch.frag_start[std::size_t(band)]; k < ch.frag_start[std::size_t(band) + 1]; ++k) {
+            const Fragment f = ch.frags[k];
+            const int i = int(f.at / kBandRows);
+            float& d = depth[std::size_t(row0 + int(f.at % kBandRows)) * ctx.W + std::size_t(i)];
+            if (f.z < d) {
+                d = f.z;
+                culler.wrote(i);
+            }
+        }
     constexpr std::size_t kAhead = 8;  // the sorted visit is a random walk through `tris`
     for (std::size_t k = 0; k < order.size(); ++k) {
         if (k + kAhead < order.size()) {
