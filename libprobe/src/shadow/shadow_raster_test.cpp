@@ -5,8 +5,11 @@
 #include <probe/shadow_raster.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <random>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
 #include <probe/gltf_scene.h>
@@ -331,6 +334,62 @@ TEST(ShadowRaster, DeterministicForAnyThreadCount) {
     ASSERT_TRUE(a.ok() && c.ok() && d.ok());
     EXPECT_EQ(0, std::memcmp(a->data(), c->data(), a->size() * 4));
     EXPECT_EQ(0, std::memcmp(a->data(), d->data(), a->size() * 4));
+}
+
+// Möller–Trumbore: t of the ray (o, d) through triangle t, or +inf.
+double rayTriangle(glm::dvec3 o, glm::dvec3 d, const SceneTriangle& t) {
+    const glm::dvec3 e1 = t.p[1] - t.p[0], e2 = t.p[2] - t.p[0], q = glm::cross(d, e2);
+    const double det = glm::dot(e1, q);
+    if (det == 0.0) return std::numeric_limits<double>::infinity();
+    const glm::dvec3 s = o - t.p[0], r = glm::cross(s, e1);
+    const double u = glm::dot(s, q) / det, v = glm::dot(d, r) / det, h = glm::dot(e2, r) / det;
+    if (u < 0 || v < 0 || u + v > 1 || h <= 0) return std::numeric_limits<double>::infinity();
+    return h;
+}
+
+// Thousands of triangles from a tenth of a texel to 5 texels wide (the sizes of dense meshes:
+// many cover no texel centre, most a few; the larger ones take the general path), against a ray
+// cast through every texel centre: the same texels covered, the same depth.
+TEST(ShadowRaster, SmallTrianglesMatchRayCast) {
+    const int N = 48;
+    RasterView ortho = orthoUnitView(N);
+    RasterView spot;  // looks down −Z from the origin, cube-face orientation
+    spot.projection = glm::perspective(1.0, 1.0, 0.5, 5.0);
+    spot.width = spot.height = N;
+    spot.row_zero_ndc_y = -1;
+    RasterView point = spot;
+    point.depth = DepthKind::Radial;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    Scene scene;
+    scene.materials.push_back({});
+    for (int k = 0; k < 3500; ++k) {
+        const double z = -1.5 - U(rng), x = (1.8 * U(rng) - 0.9) * -z * 0.5, y = (1.8 * U(rng) - 0.9) * -z * 0.5;
+        const double size = 0.003 + 0.2 * std::pow(U(rng), 3.0);  // a texel is 2/48 = 0.042 at z = −2
+        SceneTriangle t;
+        for (glm::dvec3& v : t.p) v = glm::dvec3(x, y, z) + size * glm::dvec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+        scene.triangles.push_back(t);
+    }
+    for (const RasterView* rv : {&ortho, &spot, &point}) {
+        auto z = rasterizeDepth(scene, *rv);
+        ASSERT_TRUE(z.ok());
+        int covered = 0;
+        for (int j = 0; j < N; ++j)
+            for (int i = 0; i < N; ++i) {
+                glm::dvec3 o, d;
+                texelRay(*rv, i, j, o, d);
+                double t = std::numeric_limits<double>::infinity();
+                for (const SceneTriangle& tri : scene.triangles) t = std::min(t, rayTriangle(o, d, tri));
+                const double got = (*z)[std::size_t(j) * N + i];
+                ASSERT_EQ(std::isfinite(got), std::isfinite(t)) << i << "," << j;
+                if (!std::isfinite(t)) continue;
+                ++covered;
+                const double expect = rv->depth == DepthKind::Radial ? t : -(rv->view * glm::dvec4(o + t * d, 1.0)).z;
+                ASSERT_NEAR(got, expect, kDepthRel * expect) << i << "," << j;
+            }
+        EXPECT_GT(covered, N * N / 4);
+        EXPECT_LT(covered, N * N * 9 / 10);  // gaps between the triangles are seen too
+    }
 }
 
 // A box floating over the ground, a slanted sun: ground points are in shadow by the map
