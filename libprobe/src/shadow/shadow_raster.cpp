@@ -208,8 +208,8 @@ int clipNear(const RasterContext& ctx, const SceneTriangle& st, ClipVert (&poly)
 
 // Step 1c: the depth at texel centre (px, py) from the barycentric weights l0..l2 (with the
 // perspective-corrected weights in m0..m2 for the alpha test). False when behind the eye.
-bool texelDepth(const RasterContext& ctx, const SetupTri& s, double px, double py, double l0, double l1, double l2,
-                double& z, double (&m)[3]) {
+[[gnu::always_inline]] inline bool texelDepth(const RasterContext& ctx, const SetupTri& s, double px, double py,
+                                              double l0, double l1, double l2, double& z, double (&m)[3]) {
     m[0] = l0;
     m[1] = l1;
     m[2] = l2;
@@ -507,8 +507,9 @@ struct TriangleEdges {
 
 // Step 3d: texel (i, j) of `row`, covered by s with edge values e0..e2: depth, depth test and
 // alpha test.
-inline void drawTexel(const RasterContext& ctx, const Chunk& ch, const SetupTri& s, int i, int j, double e0, double e1,
-                      double e2, double inv_area, float* row, TileCuller& culler) {
+[[gnu::always_inline]] inline void drawTexel(const RasterContext& ctx, const Chunk& ch, const SetupTri& s, int i, int j,
+                                             double e0, double e1, double e2, double inv_area, float* row,
+                                             TileCuller& culler) {
     double z, m[3];
     if (!texelDepth(ctx, s, i + 0.5, j + 0.5, e0 * inv_area, e1 * inv_area, e2 * inv_area, z, m)) return;
     const float zf = float(z);
