@@ -16,6 +16,8 @@
 # (height field and random small triangles, 62k / 1M / 4M triangles, written once into
 # BENCH_DIR/dense), at S = 2048 and 4096; ratio = probeview median / shadowbake median, and the
 # median CPU times (user + system, all threads) beside, the figure to compare on a loaded machine.
+# SHADOW_BEFORE=OTHER_BUILD_DIR adds an earlier shadowbake to the same turns (before/after columns:
+# its median, its CPU time and the speed-up) and checks with cmp that both write the same maps.
 # PEERS=env or PEERS=shadow runs only the cmgen or only the llvmpipe rows; ENV_ROWS="sh irr-sh
 # irr-exact specular" (the default) chooses cmgen rows. cmgen rows print the median CPU time
 # (user + system, all threads) of both beside the wall times.
@@ -85,18 +87,33 @@ for spec in ${SHADOW_SCENES:-heightfield:62000 random:62000 heightfield:1000000 
   [[ -f $g ]] || "$build/bench/dense_scene" "${spec%%:*}" "${spec##*:}" "$g" >/dev/null
   scenes+=("$g")
 done
-printf "\n%-26s %6s %20s %20s %9s %9s %8s %16s\n" scene size "shadowbake min/med ms" "llvmpipe min/med ms" \
+before="${SHADOW_BEFORE:-}"
+printf "\n%-26s %6s %20s %20s %9s %9s %8s %16s" scene size "shadowbake min/med ms" "llvmpipe min/med ms" \
   "probe MB" "GL MB" ratio "CPU ms probe/GL"
+[[ -n $before ]] && printf " %20s %8s" "before med/CPU ms" "speed-up"
+printf "\n"
 for g in "${scenes[@]}"; do
   for size in ${SHADOW_SIZES:-2048 4096}; do
     "$build/bin/shadowbake" "$g" --sun 0.3,-1,0.2 --size "$size" -o "$out/sb" -q "${topt[@]}"
     probe=("$build/bin/shadowbake" "$g" --sun 0.3,-1,0.2 --size "$size" -o "$out/sb" -q "${topt[@]}")
     peer=(env LP_NUM_THREADS="${threads/#0/$(nproc)}" "$build/bin/probeview" --light-depth "$out/sb.json" "$g" -o "$out/gl/" -q)
     mkdir -p "$out/gl"
-    mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" --cpu -- "${probe[@]}" --- "${peer[@]}")
+    cmds=("${probe[@]}" --- "${peer[@]}")
+    if [[ -n $before ]]; then
+      old=("$before/bin/shadowbake" "$g" --sun 0.3,-1,0.2 --size "$size" -o "$out/old" -q "${topt[@]}")
+      "${old[@]}"
+      for m in "$out"/sb_*.exr; do cmp "$m" "$out/old${m#"$out"/sb}" || { echo "maps differ: $g $size" >&2; exit 1; }; done
+      cmds+=(--- "${old[@]}")
+    fi
+    mapfile -t lines < <(python3 "$here/proc_time.py" -n "$runs" --cpu -- "${cmds[@]}")
     read -r pmin pmed prss pcpu <<<"${lines[0]}"
     read -r cmin cmed crss ccpu <<<"${lines[1]}"
-    printf "%-26s %6s %9s/%-10s %9s/%-10s %9s %9s %8s %16s\n" "$(basename "$g")" "$size" "$pmin" "$pmed" "$cmin" "$cmed" \
+    printf "%-26s %6s %9s/%-10s %9s/%-10s %9s %9s %8s %16s" "$(basename "$g")" "$size" "$pmin" "$pmed" "$cmin" "$cmed" \
       "$prss" "$crss" "$(awk -v a="$cmed" -v b="$pmed" 'BEGIN{printf "%.2fx", a/b}')" "$pcpu/$ccpu"
+    if [[ -n $before ]]; then
+      read -r omin omed orss ocpu <<<"${lines[2]}"
+      printf " %9s/%-10s %8s" "$omed" "$ocpu" "$(awk -v a="$ocpu" -v b="$pcpu" 'BEGIN{printf "%.2fx", a/b}')"
+    fi
+    printf "\n"
   done
 done
