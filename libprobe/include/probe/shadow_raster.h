@@ -56,8 +56,9 @@ struct RasterView {
 
 /// Statistics of one pass.
 struct RasterStats {
-    long long triangles_in = 0;     ///< triangles submitted
-    long long triangles_drawn = 0;  ///< after clipping/culling, with a non-empty bounding box
+    long long triangles_in = 0;  ///< triangles submitted
+    long long triangles_drawn =
+        0;  ///< after clipping/culling: a small one covers a texel centre, else its box holds one
 };
 
 /// Rasterises every triangle of `scene` into a width×height float32 depth image (row-major,

@@ -4,12 +4,13 @@
 // Pipeline (docs/shadowbake.md#rasterisation): (1) triangle setup in parallel chunks:
 // clip-space transform in double, clipping against the near plane (Sutherland–Hodgman on the
 // polygon, clip-space linear), facing and culling, projection to EXR image space; triangles
-// whose bounding box holds few texel centres are tested exactly there and dropped when they
-// cover none (else their box shrinks to the covered centres); each chunk stores its triangles
-// grouped by band of kBandRows rows (counting sort in triangle order); (2) one task per band:
-// the band's triangles are gathered from the chunks in chunk order, for each row the covered
-// span is solved from the three edge equations, then every texel centre in it is tested exactly
-// with canonically ordered edge functions and the top-left rule (Pineda 1988; the D3D10 fill
+// whose box holds few texel centres are tested exactly there and dropped when they cover none,
+// else become fragments (covered texels with their depth) or keep a mask of covered centres;
+// each chunk stores its triangles and fragments grouped by band of kBandRows rows (counting
+// sort in triangle order); (2) one task per band: the fragments are written, then the band's
+// triangles gathered from the chunks in chunk order; for each row the covered span is solved
+// from the three edge equations, then every texel centre in it is tested exactly with
+// canonically ordered edge functions and the top-left rule (Pineda 1988; the D3D10 fill
 // convention), and depth is the plane value at the centre.
 #include <probe/shadow_raster.h>
 
@@ -457,12 +458,24 @@ private:
         return s.zmin >= m_max[std::size_t(t)];
     }
 
+    // The maximum over kTile independent column maxima (stored depths are never NaN, so the
+    // order of the maxima does not matter), which the compiler keeps in vector registers.
     void refresh(int t) {
-        float m = -std::numeric_limits<float>::infinity();
         const int c0 = t * kTile, c1 = std::min(m_W, c0 + kTile);
-        for (int j = m_row0; j <= m_row1; ++j) {
-            const float* rw = m_depth.data() + std::size_t(j) * m_W;
-            for (int i = c0; i < c1; ++i) m = std::max(m, rw[i]);
+        float m = -std::numeric_limits<float>::infinity();
+        if (c1 - c0 == kTile) {
+            float col[kTile];
+            std::fill(col, col + kTile, m);
+            for (int j = m_row0; j <= m_row1; ++j) {
+                const float* rw = m_depth.data() + std::size_t(j) * m_W + c0;
+                for (int k = 0; k < kTile; ++k) col[k] = std::max(col[k], rw[k]);
+            }
+            for (float v : col) m = std::max(m, v);
+        } else {
+            for (int j = m_row0; j <= m_row1; ++j) {
+                const float* rw = m_depth.data() + std::size_t(j) * m_W;
+                for (int i = c0; i < c1; ++i) m = std::max(m, rw[i]);
+            }
         }
         m_max[std::size_t(t)] = m;
         m_writes[std::size_t(t)] = 0;
