@@ -91,8 +91,10 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &ru);
     std::printf(
         "{\"scene\": \"%s\", \"triangles\": %zu, \"drawn\": %lld, \"size\": %d, \"threads\": %d, \"median_ms\": %.2f, "
-        "\"min_ms\": %.2f, \"median_cpu_ms\": %.2f, \"min_cpu_ms\": %.2f, \"mtris_per_s\": %.2f, \"peak_rss_mb\": %.1f}\n",
+        "\"min_ms\": %.2f, \"median_cpu_ms\": %.2f, \"min_cpu_ms\": %.2f, \"mtris_per_s\": %.2f, \"peak_rss_mb\": "
+        "%.1f}\n",
         src == "gen1m" ? "gen1m" : src.substr(src.find_last_of('/') + 1).c_str(), scene.triangles.size(), drawn, size,
-        threads, med, ms.front(), cpu[cpu.size() / 2], cpu.front(), scene.triangles.size() / med / 1000.0, ru.ru_maxrss / 1024.0);
+        threads, med, ms.front(), cpu[cpu.size() / 2], cpu.front(), scene.triangles.size() / med / 1000.0,
+        ru.ru_maxrss / 1024.0);
     return 0;
 }
