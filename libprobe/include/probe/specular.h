@@ -106,7 +106,7 @@ struct BrdfLut {
 };
 
 /// One LUT value (two channels) at n.v and perceptual roughness r, by deterministic
-/// importance-sampled quadrature with `samples` points (docs/specular.md#lut).
+/// importance-sampled quadrature with `samples` points (docs/specular.md#lookup-tables---lut).
 glm::dvec2 brdfLutValue(BrdfLutKind kind, double n_dot_v, double roughness, int samples = 16384);
 
 /// The whole table. Errors: InvalidArgument (size outside 1..4096).

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Environment / irradiance map comparison (docs/probediff.md#exr): per-texel relative error
+// Environment / irradiance map comparison (docs/probediff.md#environment-and-irradiance-maps): per-texel relative error
 // weighted by the exact texel solid angles of envmap_layout.h, and the resampling of one layout
 // onto another for --resample.
 #include <probe/diff.h>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// BRDF lookup tables for split-sum image-based lighting (docs/specular.md#lut).
+// BRDF lookup tables for split-sum image-based lighting (docs/specular.md#lookup-tables---lut).
 //
 // This follows:
 //   - B. Karis, "Real Shading in Unreal Engine 4", SIGGRAPH 2013: (A, B) with F0 A + B, the
