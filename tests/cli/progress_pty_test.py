@@ -74,17 +74,18 @@ def main():
     maps = [os.path.join(SCRATCH, f"map{k}.exr") for k in range(6)]
     for m in maps[1:]:
         os.link(maps[0], m)
-    subprocess.run([tool("irradiance"), "--sh", "sky.json", "--window", "auto", "--size", "1024x512",
-                    "-o", "small.exr"], cwd=SCRATCH, check=True)
     check("shproject batch", [tool("shproject"), *maps, "--order", "8", "--out-dir", "sh"], b"shproject")
+    # The exact method on the 2048x1024 map on one thread and the sheet with 768-pixel panels:
+    # long enough (a second or two) for several redraws at most every 100 ms.
     check("irradiance --method exact",
-          [tool("irradiance"), "small.exr", "--method", "exact", "--size", "256x128", "-o", "exact.exr"],
+          [tool("irradiance"), "map0.exr", "--method", "exact", "--size", "256x128", "--threads", "1", "-o",
+           "exact.exr"],
           b"irradiance: exact")
     check("shadowbake", [tool("shadowbake"), os.path.join(DATA, "ground_box_sun.gltf"), "-o", "sb",
                          "--size", "4096", "--cascades", "4", "--camera", "0"], b"shadowbake")
     if os.path.exists(tool("probeview")):
-        check("probeview --sheet", [tool("probeview"), "--sheet", "small.exr", "--sh", "sky.json",
-                                    "-o", "sheet.png"], b"probeview: exact")
+        check("probeview --sheet", [tool("probeview"), "--sheet", "map0.exr", "--sh", "sky.json",
+                                    "--panel", "768", "-o", "sheet.png"], b"probeview: exact")
     for f in failures:
         print("FAIL", f)
     return 1 if failures else 0

@@ -37,7 +37,7 @@ constexpr int kLanes = 16;                    // normals per kernel block (two A
 constexpr int kChunk = 128;                   // samples per float partial sum
 constexpr int kBlocksPerProgressStep = 32;    // full sum: blocks of kLanes normals per thread and step
 constexpr int kNormalsPerProgressStep = 256;  // tree: normals per thread and step
-constexpr int kRowsBatch = 4096;              // lat-long rows: normals that share a pass over the rows
+constexpr int kRowsBatch = 1024;              // lat-long rows: normals that share a pass over the rows
 // Outputs of at most this many normals take the rows, denser ones the tree, whose groups then
 // share most of their blocks (the measured crossover: docs/irradiance.md#lat-long-rows).
 constexpr int kRowsMaxNormals = 32768;
