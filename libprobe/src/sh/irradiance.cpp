@@ -44,7 +44,7 @@ constexpr int kRowsMaxNormals = 32768;
 
 double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
-bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+using detail::finite3;
 
 // Geometry of every texel of a layout: the mean direction (unnormalised moment / Omega) for gltf
 // lat-long, else the centre direction, and the solid angle.
@@ -605,10 +605,8 @@ Status checkExactInput(const EnvLayout& in, const float* rgb, const ExactOptions
     return {};
 }
 
-}  // namespace
-
-Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
-    if (Status st = checkExactInput(in, rgb, opt); !st) return st.error();
+// cosineSamples() after checkExactInput().
+CosineSamples checkedCosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
     const int images = imageCount(in);
     const size_t per = size_t(in.width) * size_t(in.height);
     const size_t total = per * images;
@@ -691,6 +689,13 @@ Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const
     return s;
 }
 
+}  // namespace
+
+Result<CosineSamples> cosineSamples(const EnvLayout& in, const float* rgb, const ExactOptions& opt) {
+    if (Status st = checkExactInput(in, rgb, opt); !st) return st.error();
+    return checkedCosineSamples(in, rgb, opt);
+}
+
 std::vector<glm::dvec3> exactIrradiance(const CosineSamples& samples, const std::vector<glm::dvec3>& normals,
                                         const ExecOptions& exec) {
     return treeIrradianceAll(buildHorizonTree(samples, nullptr, exec), normals, exec);
@@ -749,9 +754,8 @@ Result<IrradianceMap> exactIrradianceMap(const EnvLayout& in, const float* rgb, 
             rows.irradiance(&normals[k0], k1 - k0, &e[k0]);
         });
     } else {
-        Result<CosineSamples> samples = cosineSamples(in, rgb, opt);
-        if (!samples) return samples.error();
-        const HorizonTree tree = buildHorizonTree(*samples, &*samples, exec);
+        CosineSamples samples = checkedCosineSamples(in, rgb, opt);
+        const HorizonTree tree = buildHorizonTree(samples, &samples, exec);
         e = treeIrradianceAll(tree, normals, exec);
     }
     const double scale = norm == IrradianceNormalization::EOverPi ? 1.0 / kPi : 1.0;

@@ -23,8 +23,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr size_t kPrefixBudget = size_t(64) << 20;  // prefix sums at every texel up to this size
 
-bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
-
 // x - sin(x) without cancellation for small x (series to x^11).
 double xMinusSin(double x) {
     if (std::abs(x) > 0.1) return x - std::sin(x);
@@ -97,35 +95,28 @@ LatLongRows::LatLongRows(const EnvLayout& in, const float* rgb, const ExactOptio
         Sums* row = &m_prefix[size_t(r) * size_t(m_blocks + 1)];
         for (int j = 0; j < m_w; ++j) {
             if (j % m_block == 0) row[j / m_block] = acc;
-            const float* p = m_rgb + (size_t(r) * m_w + j) * 3;
-            if (!finite3(p)) continue;
-            for (int c = 0; c < 3; ++c) {
-                acc.v[3 * c] += p[c];
-                acc.v[3 * c + 1] += p[c] * m_cos[size_t(j + m_w)];
-                acc.v[3 * c + 2] += p[c] * m_sin[size_t(j + m_w)];
-            }
+            addTexel(acc, r, j);
         }
         row[m_blocks] = acc;
     }
 }
 
-size_t LatLongRows::bytes() const {
-    return m_prefix.size() * sizeof(Sums) + (m_cos.size() + m_sin.size() + 3 * m_omega.size()) * sizeof(double);
+void LatLongRows::addTexel(Sums& s, int row, long long j) const {
+    const float* p = m_rgb + (size_t(row) * m_w + size_t(j)) * 3;
+    if (!finite3(p)) return;
+    for (int c = 0; c < 3; ++c) {
+        s.v[3 * c] += p[c];
+        s.v[3 * c + 1] += p[c] * m_cos[size_t(j + m_w)];
+        s.v[3 * c + 2] += p[c] * m_sin[size_t(j + m_w)];
+    }
 }
 
 LatLongRows::Sums LatLongRows::prefix(int row, long long k) const {
+    const Sums* sums = &m_prefix[size_t(row) * size_t(m_blocks + 1)];
+    if (k == m_w) return sums[m_blocks];
     const long long b = k / m_block;
-    Sums s = m_prefix[size_t(row) * size_t(m_blocks + 1) + size_t(b)];
-    if (k == m_w) return m_prefix[size_t(row) * size_t(m_blocks + 1) + size_t(m_blocks)];
-    for (long long j = b * m_block; j < k; ++j) {
-        const float* p = m_rgb + (size_t(row) * m_w + size_t(j)) * 3;
-        if (!finite3(p)) continue;
-        for (int c = 0; c < 3; ++c) {
-            s.v[3 * c] += p[c];
-            s.v[3 * c + 1] += p[c] * m_cos[size_t(j + m_w)];
-            s.v[3 * c + 2] += p[c] * m_sin[size_t(j + m_w)];
-        }
-    }
+    Sums s = sums[b];
+    for (long long j = b * m_block; j < k; ++j) addTexel(s, row, j);
     return s;
 }
 

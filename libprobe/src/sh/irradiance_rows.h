@@ -4,9 +4,14 @@
 
 #include <probe/irradiance.h>
 
+#include <cmath>
 #include <vector>
 
 namespace probe::detail {
+
+/// Whether all three channels of an RGB texel are finite (non-finite texels count as 0 in the
+/// exact method under NonfinitePolicy::Zero).
+inline bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
 /// Closed-form texel moments of the gltf lat-long layout: for the cell theta in [t0, t1] (from
 /// +Y), phi in [p0, p1], with d = (sin t cos p, cos t, sin t sin p) and dOmega = sin t dt dp:
@@ -43,13 +48,11 @@ public:
     /// its rows in order), faster for neighbouring normals (a row's sums are read once for all).
     void irradiance(const glm::dvec3* normals, size_t count, glm::dvec3* out) const;
 
-    /// Bytes held (prefix sums and per-row and per-column tables).
-    size_t bytes() const;
-
 private:
     struct Sums {
         double v[9];  // per channel c: sum L_c, sum L_c cos(phi), sum L_c sin(phi) at 3c, 3c + 1, 3c + 2
     };
+    void addTexel(Sums& s, int row, long long j) const;   // texel j of a row (non-finite: 0)
     Sums prefix(int row, long long k) const;              // sums over the texels [0, k) of a row, k in [0, W]
     Sums run(int row, long long j0, long long j1) const;  // the cyclic run [j0, j1], unwrapped
 
